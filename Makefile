@@ -1,0 +1,46 @@
+# foamcouple — every target installs what it needs and is idempotent (a second run only checks).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := .cache/stamps
+DEMO_DIR ?= demo/riser
+PYTEST_ARGS ?=
+
+.PHONY: all system venv library test demo bench doctor clean
+
+all: test
+
+# --- Debian packages: OpenFOAM 1912, g++ and dpkg-dev (apt-get source for the headers) ---------------
+system:
+	@bash .ci/install-system.sh
+
+# --- Python virtual environment, package installed editable with the test extras --------------------
+venv: $(STAMP)/venv
+$(STAMP)/venv: pyproject.toml
+	@mkdir -p $(STAMP)
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	@$(PY) -m pip install --quiet --upgrade pip
+	@$(PY) -m pip install --quiet -e '.[test]'
+	@touch $@
+
+# --- The compiled fvOption library (rebuilt when its source or the openfoam version changes) ---------
+library: system venv
+	@$(PY) -m foamcouple.foam.library build
+
+test: system venv library
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+demo: system venv library
+	$(PY) -m foamcouple.cli setup riser -o $(DEMO_DIR) --force
+	$(PY) -m foamcouple.cli run $(DEMO_DIR)
+	$(PY) -m foamcouple.cli post $(DEMO_DIR)
+
+bench: system venv library
+	$(PY) bench/run.py
+
+doctor: venv
+	@$(PY) -m foamcouple.cli doctor
+
+clean:
+	rm -rf $(VENV) .cache build *.egg-info demo

@@ -1,0 +1,1 @@
+"""Compute backends. Only ``foamcouple.backends.numba`` imports numba (STYLE point 1)."""

@@ -1,0 +1,119 @@
+"""Parcel state as structure of arrays, kept sorted by cell.
+
+Each parcel stands for ``weight`` real particles. Slots ``[0, n)`` are live; the arrays have spare
+capacity so injection does not reallocate every step. A parcel marked with ``cell = -1`` (left the
+domain) is dropped by the next :meth:`Cloud.sort`.
+
+State per parcel (bytes): position 24, velocity 24, angular velocity 24, weight 8, diameter 8,
+density 8, cell 4, eddy velocity 24, eddy age 8, id 8 — 140 bytes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from foamcouple.backends.numba import sort as _sort
+
+VECTORS = ("position", "velocity", "omega", "eddy_velocity")
+SCALARS = ("weight", "diameter", "density", "eddy_age")
+INTEGERS = ("cell", "ident")
+
+
+def _zeros(capacity: int) -> dict[str, np.ndarray]:
+    arrays = {name: np.zeros((capacity, 3)) for name in VECTORS}
+    arrays |= {name: np.zeros(capacity) for name in SCALARS}
+    arrays["cell"] = np.full(capacity, -1, dtype=np.int32)
+    arrays["ident"] = np.zeros(capacity, dtype=np.int64)
+    return arrays
+
+
+@dataclass
+class Cloud:
+    """Structure-of-arrays parcel state; ``n`` live parcels in slots ``[0, n)``."""
+
+    n_cells: int
+    capacity: int = 1024
+    n: int = 0
+    next_ident: int = 0
+    cell_start: np.ndarray = field(init=False)
+    position: np.ndarray = field(init=False)
+    velocity: np.ndarray = field(init=False)
+    omega: np.ndarray = field(init=False)
+    eddy_velocity: np.ndarray = field(init=False)
+    weight: np.ndarray = field(init=False)
+    diameter: np.ndarray = field(init=False)
+    density: np.ndarray = field(init=False)
+    eddy_age: np.ndarray = field(init=False)
+    cell: np.ndarray = field(init=False)
+    ident: np.ndarray = field(init=False)
+
+    BYTES_PER_PARCEL = 3 * 8 * len(VECTORS) + 8 * len(SCALARS) + 4 + 8
+
+    def __post_init__(self) -> None:
+        for name, array in _zeros(self.capacity).items():
+            setattr(self, name, array)
+        self.cell_start = _sort.empty_offsets(self.n_cells)
+        self._order = np.zeros(self.capacity, dtype=np.int64)
+        self._scratch_vec = np.zeros((self.capacity, 3))
+        self._scratch_int = np.zeros(self.capacity, dtype=np.int64)
+        self._scratch_cell = np.zeros(self.capacity, dtype=np.int32)
+
+    # --- capacity ----------------------------------------------------------------------------
+    def reserve(self, capacity: int) -> None:
+        """Grow the arrays to hold at least ``capacity`` parcels (amortised doubling)."""
+        if capacity <= self.capacity:
+            return
+        new_capacity = max(capacity, 2 * self.capacity)
+        for name, array in _zeros(new_capacity).items():
+            array[: self.n] = getattr(self, name)[: self.n]
+            setattr(self, name, array)
+        self.capacity = new_capacity
+        self._order = np.zeros(new_capacity, dtype=np.int64)
+        self._scratch_vec = np.zeros((new_capacity, 3))
+        self._scratch_int = np.zeros(new_capacity, dtype=np.int64)
+        self._scratch_cell = np.zeros(new_capacity, dtype=np.int32)
+
+    def add(self, count: int) -> slice:
+        """Append ``count`` parcels with fresh ids; returns their slots for the caller to fill."""
+        self.reserve(self.n + count)
+        slots = slice(self.n, self.n + count)
+        self.ident[slots] = np.arange(self.next_ident, self.next_ident + count)
+        self.eddy_age[slots] = 0.0
+        self.eddy_velocity[slots] = 0.0
+        self.omega[slots] = 0.0
+        self.next_ident += count
+        self.n += count
+        return slots
+
+    # --- views -------------------------------------------------------------------------------
+    def live(self, name: str) -> np.ndarray:
+        return getattr(self, name)[: self.n]
+
+    @property
+    def mass(self) -> np.ndarray:
+        """Mass of one real particle of each live parcel [kg]."""
+        d = self.live("diameter")
+        return self.live("density") * np.pi * d**3 / 6.0
+
+    @property
+    def real_mass(self) -> float:
+        """Mass of all real particles the live parcels stand for [kg]."""
+        return float(np.sum(self.live("weight") * self.mass))
+
+    # --- sort by cell ------------------------------------------------------------------------
+    def sort(self) -> int:
+        """Counting sort by cell, dropping parcels with cell < 0; returns how many were dropped."""
+        kept = _sort.counting_sort_order(self.cell, self.n, self.n_cells, self._order, self.cell_start)
+        order = self._order
+        for name in VECTORS:
+            _sort.gather_rows(getattr(self, name), order, kept, self._scratch_vec)
+        for name in SCALARS:
+            _sort.gather(getattr(self, name), order, kept, self._scratch_vec[:, 0])
+        _sort.gather(self.ident, order, kept, self._scratch_int)
+        _sort.gather(self.cell, order, kept, self._scratch_cell)
+        dropped = self.n - int(kept)
+        self.cell[kept : self.n] = -1
+        self.n = int(kept)
+        return dropped

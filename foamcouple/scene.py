@@ -1,0 +1,304 @@
+"""The typed scene: TOML in, frozen dataclasses out.
+
+Resolution order (pyro2's runparams): the defaults below, then a built-in scene from ``cases/NAME.toml``
+or a user's TOML file, then ``section.key=value`` overrides from the command line. Unknown sections or
+keys and out-of-range values raise :class:`FoamcoupleError` with a one-line message that names the key
+and the valid choices (or the nearest valid key).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, get_type_hints
+
+import tomli_w
+
+from foamcouple.errors import FoamcoupleError
+
+CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
+
+
+def _key(default, *, choices=None, low=None, high=None, low_open=False, high_open=False, doc=""):
+    """A scene key: its default, its valid choices or bounds, and a one-line meaning (for the README)."""
+    meta = dict(choices=choices, low=low, high=high, low_open=low_open, high_open=high_open, doc=doc)
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class SceneInfo:
+    name: str = _key("riser", doc="scene name (free text)")
+    kind: str = _key("riser", choices=("riser", "pipe", "box"), doc="what is simulated")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    length: float = _key(5.0, low=0, low_open=True, doc="riser/pipe length along z [m]")
+    diameter: float = _key(0.28, low=0, low_open=True, doc="riser/pipe diameter [m]")
+    cells_radial: int = _key(20, low=2, doc="cells from the axis to the wall")
+    cells_axial: int = _key(200, low=1, doc="cells along z")
+    wedge_angle: float = _key(5.0, low=0, high=10, low_open=True, doc="wedge opening angle [deg]")
+    radial_grading: float = _key(
+        0.5, low=0, low_open=True, doc="blockMesh expansion ratio, wall cell / axis cell (<1: finer at the wall)"
+    )
+
+
+@dataclass(frozen=True)
+class Gas:
+    model: str = _key("kEpsilon", choices=("kEpsilon", "laminar", "off"), doc="gas turbulence model")
+    velocity: float = _key(8.0, low=0, doc="inlet (riser) or bulk (pipe) velocity [m/s]")
+    density: float = _key(1.2, low=0, low_open=True, doc="gas density [kg/m^3]")
+    viscosity: float = _key(1.8e-5, low=0, low_open=True, doc="dynamic viscosity [Pa s]")
+    turbulence_intensity: float = _key(0.05, low=0, high=1, low_open=True, doc="inlet turbulence intensity")
+    turbulence_length_scale: float = _key(0.0196, low=0, low_open=True, doc="inlet mixing length [m] (0.07 D)")
+    max_iterations: int = _key(2000, low=1, doc="simpleFoam iteration limit")
+    tolerance: float = _key(1e-4, low=0, low_open=True, doc="residualControl on p, k, epsilon")
+
+    @property
+    def kinematic_viscosity(self) -> float:
+        return self.viscosity / self.density
+
+
+@dataclass(frozen=True)
+class Particles:
+    diameter: float = _key(0.406e-3, low=0, low_open=True, doc="particle diameter [m]")
+    density: float = _key(1038.0, low=0, low_open=True, doc="particle material density [kg/m^3]")
+    velocity: float = _key(2.0, low=0, doc="inlet particle velocity along z [m/s]")
+    mass_flux: float = _key(30.0, low=0, doc="inlet solids mass flux G_s [kg/m^2 s]")
+    parcels: int = _key(20000, low=1, doc="target number of resident parcels (sets the parcel weight)")
+    drag: str = _key("SchillerNaumann", choices=("SchillerNaumann", "Stokes"), doc="drag law")
+    dt: float = _key(0.002, low=0, low_open=True, doc="particle time step [s]")
+    wall_restitution: float = _key(0.9, low=0, high=1, doc="normal restitution at the wall")
+    wall_friction: float = _key(0.3, low=0, doc="Coulomb friction coefficient at the wall")
+    sort_interval: int = _key(1, low=1, doc="steps between counting sorts by cell")
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    model: str = _key("eddy", choices=("eddy", "off"), doc="turbulent dispersion model")
+    lifetime: str = _key("fixed", choices=("fixed", "exponential"), doc="eddy lifetime rule")
+    C_mu: float = _key(0.09, low=0, low_open=True, doc="C_mu in the eddy length C_mu^(3/4) k^(3/2)/eps")
+
+
+@dataclass(frozen=True)
+class Collisions:
+    scheme: str = _key(
+        "nanbu_babovsky", choices=("nanbu_babovsky", "babovsky_pairs", "ntc", "off"), doc="DSMC collision scheme"
+    )
+    restitution: float = _key(0.94, low=0, high=1, doc="normal restitution e between particles")
+    friction: float = _key(0.3, low=0, doc="Coulomb friction coefficient between particles")
+    g0: str = _key("none", choices=("none", "CarnahanStarling", "MaAhmadi", "LunSavage"), doc="Enskog factor")
+    alpha_max: float = _key(0.6, low=0, high=0.74, low_open=True, high_open=True, doc="cap on alpha in g0")
+    max_probability: float = _key(0.5, low=0, high=1, low_open=True, doc="sub-cycle so acceptance stays below")
+
+
+@dataclass(frozen=True)
+class Coupling:
+    mode: str = _key("two-way", choices=("off", "one-way", "two-way"), doc="gas-particle coupling")
+    max_iterations: int = _key(8, low=1, doc="outer gas-particle iterations")
+    relaxation: float = _key(0.5, low=0, high=1, low_open=True, doc="under-relaxation of the sources")
+    tolerance: float = _key(0.02, low=0, low_open=True, doc="relative change that counts as converged")
+    warmup_time: float = _key(2.0, low=0, doc="particle time before averaging starts [s]")
+    averaging_time: float = _key(2.0, low=0, low_open=True, doc="averaging window T_avg [s]")
+
+
+@dataclass(frozen=True)
+class Box:
+    length: float = _key(0.02, low=0, low_open=True, doc="side of the periodic cube [m]")
+    cells: int = _key(4, low=1, doc="cells per side")
+    volume_fraction: float = _key(0.01, low=0, high=0.6, low_open=True, doc="solids volume fraction")
+    Txx: float = _key(1e-2, low=0, doc="initial translational temperature along x [m^2/s^2]")
+    Tyy: float = _key(1e-2, low=0, doc="initial translational temperature along y [m^2/s^2]")
+    Tzz: float = _key(1e-2, low=0, doc="initial translational temperature along z [m^2/s^2]")
+    Trot: float = _key(0.0, low=0, doc="initial rotational temperature I<w^2>/(3m) [m^2/s^2]")
+    end_time: float = _key(0.05, low=0, low_open=True, doc="simulated time [s]")
+    output_interval: int = _key(1, low=1, doc="steps between rows of box.csv")
+
+
+@dataclass(frozen=True)
+class Run:
+    seed: int = _key(12345, low=0, doc="random seed")
+    threads: int = _key(1, low=1, doc="Numba threads")
+    np: int = _key(1, low=1, doc="MPI ranks for the gas solver")
+
+
+@dataclass(frozen=True)
+class Scene:
+    scene: SceneInfo = field(default_factory=SceneInfo)
+    geometry: Geometry = field(default_factory=Geometry)
+    gas: Gas = field(default_factory=Gas)
+    particles: Particles = field(default_factory=Particles)
+    dispersion: Dispersion = field(default_factory=Dispersion)
+    collisions: Collisions = field(default_factory=Collisions)
+    coupling: Coupling = field(default_factory=Coupling)
+    box: Box = field(default_factory=Box)
+    run: Run = field(default_factory=Run)
+
+    # --- what the scene uses (a scene declares its physics; unused stages are not run) ------------
+    @property
+    def has_gas(self) -> bool:
+        return self.scene.kind != "box" and self.gas.model != "off"
+
+    @property
+    def has_particles(self) -> bool:
+        return self.scene.kind == "box" or (self.scene.kind == "riser" and self.coupling.mode != "off")
+
+    @property
+    def has_particle_sources(self) -> bool:
+        """Two-way coupling writes particleForce/particleSp and needs system/fvOptions."""
+        return self.scene.kind == "riser" and self.coupling.mode == "two-way"
+
+    @property
+    def has_collisions(self) -> bool:
+        return self.has_particles and self.collisions.scheme != "off"
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        return dataclasses.asdict(self)
+
+    def to_toml(self) -> str:
+        return tomli_w.dumps(self.to_dict())
+
+    def replace(self, **overrides: Any) -> "Scene":
+        """A copy with ``section.key`` overrides (values already typed), validated."""
+        data = self.to_dict()
+        for dotted, value in overrides.items():
+            section, key = _split_dotted(dotted)
+            data.setdefault(section, {})[key] = value
+        return scene_from_dict(data)
+
+
+SECTIONS: dict[str, type] = {f.name: get_type_hints(Scene)[f.name] for f in fields(Scene)}
+
+
+def _nearest(name: str, valid: list[str]) -> str:
+    close = difflib.get_close_matches(name, valid, n=1)
+    return f"did you mean '{close[0]}'?" if close else f"valid: {', '.join(valid)}"
+
+
+def _split_dotted(dotted: str) -> tuple[str, str]:
+    if dotted.count(".") != 1:
+        raise FoamcoupleError(f"override '{dotted}' must be section.key=value (e.g. particles.dt=0.001)")
+    section, key = dotted.split(".")
+    return section, key
+
+
+def _check_value(section: str, f: dataclasses.Field, value: Any, kind: type) -> Any:
+    name = f"{section}.{f.name}"
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if (isinstance(value, bool) and kind is not bool) or not isinstance(value, kind):
+        raise FoamcoupleError(f"{name} = {value!r}: expected {kind.__name__}")
+    meta = f.metadata
+    if meta.get("choices") and value not in meta["choices"]:
+        raise FoamcoupleError(f"{name} = {value!r}: valid choices are {', '.join(meta['choices'])}")
+    if kind in (int, float):
+        if isinstance(value, float) and not math.isfinite(value):
+            raise FoamcoupleError(f"{name} = {value!r}: must be finite")
+        low, high = meta.get("low"), meta.get("high")
+        if low is not None and (value < low or (meta["low_open"] and value == low)):
+            bound = ">" if meta["low_open"] else ">="
+            raise FoamcoupleError(f"{name} = {value!r}: must be {bound} {low}")
+        if high is not None and (value > high or (meta["high_open"] and value == high)):
+            bound = "<" if meta["high_open"] else "<="
+            raise FoamcoupleError(f"{name} = {value!r}: must be {bound} {high}")
+    return value
+
+
+def scene_from_dict(data: dict[str, Any]) -> Scene:
+    """Validate a nested dict (sections of keys) against the schema; missing keys take defaults."""
+    built = {}
+    for section, values in data.items():
+        if section not in SECTIONS:
+            raise FoamcoupleError(f"unknown scene section '{section}': {_nearest(section, list(SECTIONS))}")
+        if not isinstance(values, dict):
+            raise FoamcoupleError(f"scene section '{section}' must be a table of keys")
+        cls = SECTIONS[section]
+        hints = get_type_hints(cls)
+        by_name = {f.name: f for f in fields(cls)}
+        kwargs = {}
+        for key, value in values.items():
+            if key not in by_name:
+                raise FoamcoupleError(f"unknown scene key '{section}.{key}': {_nearest(key, list(by_name))}")
+            kwargs[key] = _check_value(section, by_name[key], value, hints[key])
+        built[section] = cls(**kwargs)
+    scene = Scene(**built)
+    _check_consistency(scene)
+    return scene
+
+
+def _check_consistency(scene: Scene) -> None:
+    """Cross-key checks that a single key's bounds cannot express."""
+    if scene.scene.kind == "riser" and scene.has_particles:
+        dr_min = _smallest_radial_cell(scene.geometry)
+        if scene.particles.diameter >= dr_min:
+            raise FoamcoupleError(
+                f"particles.diameter = {scene.particles.diameter} m is not smaller than the smallest cell "
+                f"({dr_min:.3g} m): lower it or coarsen geometry.cells_radial"
+            )
+
+
+def _smallest_radial_cell(geometry: Geometry) -> float:
+    from foamcouple.mesh import graded_faces
+
+    radius = 0.5 * geometry.diameter
+    r = graded_faces(radius, geometry.cells_radial, geometry.radial_grading)
+    dz = geometry.length / geometry.cells_axial
+    return float(min(min(r[1:] - r[:-1]), dz))
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``section.key=value`` with the value read as TOML (number, bool, quoted string) or a bare string."""
+    if "=" not in text:
+        raise FoamcoupleError(f"override '{text}' must be section.key=value")
+    dotted, raw = text.split("=", 1)
+    dotted = dotted.strip()
+    _split_dotted(dotted)
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return dotted, value
+
+
+def builtin_scenes() -> list[str]:
+    return sorted(p.stem for p in CASES_DIR.glob("*.toml"))
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise FoamcoupleError(f"{path}: not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise FoamcoupleError(f"{path}: cannot read ({exc.strerror})") from None
+
+
+def load_scene(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scene:
+    """A built-in scene by name, or a user's TOML file, with ``section.key=value`` overrides applied."""
+    path = Path(name_or_path)
+    if not path.suffix and (CASES_DIR / f"{path}.toml").is_file():
+        path = CASES_DIR / f"{path}.toml"
+    elif not path.is_file():
+        raise FoamcoupleError(
+            f"scene '{name_or_path}' is neither a built-in scene ({', '.join(builtin_scenes())}) nor a TOML file"
+        )
+    data = _read_toml(path)
+    for text in overrides:
+        dotted, value = parse_override(text)
+        section, key = _split_dotted(dotted)
+        if not isinstance(data.setdefault(section, {}), dict):
+            raise FoamcoupleError(f"scene section '{section}' must be a table of keys")
+        data[section][key] = value
+    return scene_from_dict(data)
+
+
+def read_case_scene(case_dir: Path) -> Scene:
+    """The resolved scene a ``foamcouple setup`` wrote into a case directory."""
+    path = Path(case_dir) / "scene.toml"
+    if not path.is_file():
+        raise FoamcoupleError(f"{case_dir} is not a foamcouple case (no scene.toml): create one with 'foamcouple setup'")
+    return scene_from_dict(_read_toml(path))

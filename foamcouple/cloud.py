@@ -5,7 +5,8 @@ capacity so injection does not reallocate every step. A parcel marked with ``cel
 domain) is dropped by the next :meth:`Cloud.sort`.
 
 State per parcel (bytes): position 24, velocity 24, angular velocity 24, weight 8, diameter 8,
-density 8, cell 4, eddy velocity 24, eddy age 8, id 8 — 140 bytes.
+density 8, cell 4, eddy velocity 24, eddy age 8, eddy lifetime 8 (the interaction time of the current
+eddy: it expires when ``eddy_age >= eddy_lifetime``), id 8 — 148 bytes (``Cloud.BYTES_PER_PARCEL``).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 from foamcouple.backends.numba import sort as _sort
 
 VECTORS = ("position", "velocity", "omega", "eddy_velocity")
-SCALARS = ("weight", "diameter", "density", "eddy_age")
+SCALARS = ("weight", "diameter", "density", "eddy_age", "eddy_lifetime")
 INTEGERS = ("cell", "ident")
 
 
@@ -46,6 +47,7 @@ class Cloud:
     diameter: np.ndarray = field(init=False)
     density: np.ndarray = field(init=False)
     eddy_age: np.ndarray = field(init=False)
+    eddy_lifetime: np.ndarray = field(init=False)
     cell: np.ndarray = field(init=False)
     ident: np.ndarray = field(init=False)
 
@@ -81,6 +83,7 @@ class Cloud:
         slots = slice(self.n, self.n + count)
         self.ident[slots] = np.arange(self.next_ident, self.next_ident + count)
         self.eddy_age[slots] = 0.0
+        self.eddy_lifetime[slots] = 0.0  # expired: the first sub-step draws an eddy
         self.eddy_velocity[slots] = 0.0
         self.omega[slots] = 0.0
         self.next_ident += count
@@ -101,6 +104,20 @@ class Cloud:
     def real_mass(self) -> float:
         """Mass of all real particles the live parcels stand for [kg]."""
         return float(np.sum(self.live("weight") * self.mass))
+
+    @property
+    def resident(self) -> np.ndarray:
+        """Mask of the live slots still in the domain (``cell >= 0``; the others await the next sort)."""
+        return self.live("cell") >= 0
+
+    @property
+    def resident_count(self) -> int:
+        return int(np.count_nonzero(self.resident))
+
+    @property
+    def resident_mass(self) -> float:
+        """Real mass of the parcels in the domain [kg] (excludes slots marked ``cell < 0``)."""
+        return float(np.sum((self.live("weight") * self.mass)[self.resident]))
 
     # --- sort by cell ------------------------------------------------------------------------
     def sort(self) -> int:

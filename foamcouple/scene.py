@@ -103,6 +103,7 @@ class Coupling:
     relaxation: float = _key(0.5, low=0, high=1, low_open=True, doc="under-relaxation of the sources")
     tolerance: float = _key(0.02, low=0, low_open=True, doc="relative change that counts as converged")
     warmup_time: float = _key(2.0, low=0, doc="particle time before averaging starts [s]")
+    rewarm_time: float = _key(0.5, low=0, doc="particle time before averaging in later outer iterations [s]")
     averaging_time: float = _key(2.0, low=0, low_open=True, doc="averaging window T_avg [s]")
 
 
@@ -302,3 +303,23 @@ def read_case_scene(case_dir: Path) -> Scene:
     if not path.is_file():
         raise FoamcoupleError(f"{case_dir} is not a foamcouple case (no scene.toml): create one with 'foamcouple setup'")
     return scene_from_dict(_read_toml(path))
+
+
+def reference_markdown() -> str:
+    """The scene-key table of the README (``python -m foamcouple.scene``), generated from the schema."""
+    lines = ["| key | default | valid | meaning |", "|---|---|---|---|"]
+    for section, cls in SECTIONS.items():
+        for f in fields(cls):
+            meta = f.metadata
+            if meta.get("choices"):
+                valid = " / ".join(meta["choices"])
+            else:
+                low = "" if meta.get("low") is None else f"{'>' if meta['low_open'] else '≥'} {meta['low']:g}"
+                high = "" if meta.get("high") is None else f"{'<' if meta['high_open'] else '≤'} {meta['high']:g}"
+                valid = ", ".join(x for x in (low, high) if x)
+            lines.append(f"| `{section}.{f.name}` | `{f.default!r}` | {valid} | {meta.get('doc', '')} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(reference_markdown())

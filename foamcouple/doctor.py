@@ -1,0 +1,66 @@
+"""``foamcouple doctor``: what a user needs to know before a run, each missing piece with its fix."""
+
+from __future__ import annotations
+
+import shutil
+from importlib import metadata
+
+from foamcouple.errors import FoamcoupleError
+
+PYTHON_PACKAGES = ("numpy", "numba", "meshio", "pyvista", "PyFoam", "rich", "matplotlib", "tomli-w")
+
+
+def _line(ok: bool, what: str, detail: str) -> bool:
+    print(f"  [{'ok' if ok else 'MISSING'}] {what}: {detail}")
+    return ok
+
+
+def _openfoam() -> bool:
+    from foamcouple.foam.library import openfoam_version
+    from foamcouple.foam.runner import openfoam_bin_dir
+
+    try:
+        bin_dir = openfoam_bin_dir()
+    except FoamcoupleError as exc:
+        return _line(False, "OpenFOAM", str(exc))
+    version = openfoam_version() or "unknown version (not the Debian package?)"
+    ok = _line(True, "OpenFOAM", f"{version}, applications in {bin_dir}")
+    mpirun = shutil.which("mpirun")
+    return _line(mpirun is not None, "mpirun", mpirun or "not found (needed for --np > 1): run 'make system'") and ok
+
+
+def _library() -> bool:
+    from foamcouple.foam import library
+
+    stamp = library.read_stamp()
+    if library.is_current():
+        return _line(True, "fvOption library", f"{library.library_file()} (built for openfoam {stamp['openfoam_version']})")
+    if stamp is None or not library.library_file().is_file():
+        return _line(False, "fvOption library", "not built: run 'make library'")
+    return _line(False, "fvOption library",
+                 f"out of date (built for openfoam {stamp.get('openfoam_version')} from other source): run 'make library'")
+
+
+def _packages() -> bool:
+    ok = True
+    for name in PYTHON_PACKAGES:
+        try:
+            _line(True, f"python {name}", metadata.version(name))
+        except metadata.PackageNotFoundError:
+            ok = _line(False, f"python {name}", "not installed: run 'make venv'")
+    return ok
+
+
+def _numba_threads() -> bool:
+    try:
+        import numba
+    except ImportError:
+        return _line(False, "Numba threads", "numba not installed: run 'make venv'")
+    return _line(True, "Numba threads", f"{numba.config.NUMBA_NUM_THREADS} (set NUMBA_NUM_THREADS or run.threads)")
+
+
+def doctor() -> bool:
+    """Print one line per piece; True when everything a riser run needs is in place."""
+    print("foamcouple doctor")
+    results = [_openfoam(), _library(), _packages(), _numba_threads()]
+    return all(results)

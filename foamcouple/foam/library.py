@@ -1,0 +1,174 @@
+"""Build the ``particleSources`` fvOption library once, into ``.cache/`` inside the checkout.
+
+Debian's openfoam package ships no headers and no wmake (DESIGN §2), so the build fetches the exact
+matching source with ``apt-get source openfoam`` (needs ``dpkg-dev`` and a bookworm ``deb-src`` entry,
+both set up by ``make system``), makes flat ``lnInclude`` directories of its headers (what
+``wmakeLnInclude`` does) and compiles ``templates/fvoption/particleSources`` with plain g++ and the flags
+in ``Make.toml``. A stamp records the hash of the C++ source and the installed openfoam version; a
+second ``build`` with both unchanged only checks.
+
+    python -m foamcouple.foam.library build     # what ``make library`` runs
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+from foamcouple import atomic
+from foamcouple.errors import FoamcoupleError
+
+ROOT = Path(__file__).resolve().parents[2]
+SOURCE_DIR = ROOT / "templates" / "fvoption" / "particleSources"
+CACHE_DIR = ROOT / ".cache" / "fvoption"
+OPENFOAM_SOURCE_DIR = ROOT / ".cache" / "openfoam-source"
+STAMP = CACHE_DIR / "stamp.json"
+FIX = "run 'make library'"
+
+
+def openfoam_version() -> str | None:
+    """The installed Debian openfoam package version (e.g. ``1912.200626-1+b1``), or None."""
+    try:
+        out = subprocess.run(["dpkg-query", "-W", "-f=${Version}", "openfoam"], capture_output=True, text=True)
+    except FileNotFoundError:
+        return None
+    return out.stdout.strip() if out.returncode == 0 and out.stdout.strip() else None
+
+
+def _source_version() -> str:
+    """The source package version that built the installed binaries (a binNMU '+b1' has none of its own)."""
+    out = subprocess.run(["dpkg-query", "-W", "-f=${source:Version}", "openfoam"], capture_output=True, text=True)
+    return out.stdout.strip()
+
+
+def _build_description() -> dict:
+    return tomllib.loads((SOURCE_DIR / "Make.toml").read_text())
+
+
+def source_hash() -> str:
+    """Hash of everything that goes into the build: the C++ files and the build description."""
+    digest = hashlib.sha256()
+    for path in sorted(SOURCE_DIR.iterdir()):
+        if path.is_file():
+            digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
+def library_file() -> Path:
+    return CACHE_DIR / _build_description()["library"]
+
+
+def read_stamp() -> dict | None:
+    """What the last successful build recorded (source hash, openfoam version, library path)."""
+    try:
+        return json.loads(STAMP.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def is_current() -> bool:
+    stamp = read_stamp()
+    return (
+        stamp is not None
+        and library_file().is_file()
+        and stamp.get("source_hash") == source_hash()
+        and stamp.get("openfoam_version") == openfoam_version()
+    )
+
+
+def library_path() -> Path:
+    """Absolute path of the built library, for ``libs (...)`` in controlDict; raises with the fix."""
+    if not library_file().is_file():
+        raise FoamcoupleError(f"the particleSources fvOption library is not built: {FIX}")
+    if not is_current():
+        raise FoamcoupleError(f"the particleSources fvOption library is out of date (source or openfoam changed): {FIX}")
+    return library_file().resolve()
+
+
+def _run(cmd: list[str], cwd: Path, what: str) -> None:
+    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        tail = " | ".join((proc.stderr or proc.stdout).strip().splitlines()[-3:])
+        raise FoamcoupleError(f"{what} failed ({tail})")
+
+
+def fetch_openfoam_source() -> Path:
+    """The unpacked openfoam source tree of the installed version (``apt-get source``, cached)."""
+    version = _source_version()
+    if not version:
+        raise FoamcoupleError("the Debian package openfoam is not installed: run 'make system'")
+    upstream = version.split(":")[-1].rsplit("-", 1)[0]
+    tree = OPENFOAM_SOURCE_DIR / f"openfoam-{upstream}"
+    if (tree / "src" / "OpenFOAM").is_dir():
+        return tree
+    OPENFOAM_SOURCE_DIR.mkdir(parents=True, exist_ok=True)
+    print(f"foamcouple: fetching the openfoam {version} source (apt-get source, ~45 MB)")
+    _run(["apt-get", "source", "-q", f"openfoam={version}"], OPENFOAM_SOURCE_DIR,
+         "apt-get source openfoam (needs dpkg-dev and a deb-src entry: run 'make system')")
+    if not (tree / "src" / "OpenFOAM").is_dir():
+        raise FoamcoupleError(f"apt-get source openfoam did not unpack {tree}")
+    return tree
+
+
+def _ln_include(tree: Path, library: str) -> Path:
+    """A flat directory of links to every header/template of ``src/<library>`` (wmakeLnInclude's job)."""
+    target = CACHE_DIR / "lnInclude" / tree.name / library.replace("/", "_")
+    if target.is_dir():
+        return target
+    staging = target.with_name(target.name + ".tmp")
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    for path in sorted((tree / "src" / library).rglob("*")):
+        if path.suffix in (".H", ".C", ".hxx", ".h") and path.is_file() and "lnInclude" not in path.parts:
+            link = staging / path.name
+            if not link.exists():
+                link.symlink_to(path.resolve())
+    staging.rename(target)
+    return target
+
+
+def build(force: bool = False) -> Path:
+    """Compile the library unless the stamp says it is current; returns its absolute path."""
+    if not force and is_current():
+        print(f"foamcouple: fvOption library is up to date ({library_file()})")
+        return library_file().resolve()
+    version = openfoam_version()
+    if version is None:
+        raise FoamcoupleError("the Debian package openfoam is not installed: run 'make system'")
+    if shutil.which("g++") is None:
+        raise FoamcoupleError("g++ not found: run 'make system'")
+    desc = _build_description()
+    tree = fetch_openfoam_source()
+    includes = [f"-I{_ln_include(tree, lib)}" for lib in desc["include_libraries"]]
+    CACHE_DIR.mkdir(parents=True, exist_ok=True)
+    out = library_file()
+    tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
+    sources = [str(SOURCE_DIR / name) for name in desc["sources"]]
+    print(f"foamcouple: compiling {out.name} for openfoam {version}")
+    _run(["g++", *desc["cxxflags"], f"-I{SOURCE_DIR}", *includes, *sources, "-o", str(tmp), *desc["ldflags"]],
+         SOURCE_DIR, "g++ build of the particleSources fvOption")
+    os.replace(tmp, out)
+    atomic.write_json(STAMP, {"source_hash": source_hash(), "openfoam_version": version, "library": str(out)})
+    return out.resolve()
+
+
+def main(argv: list[str]) -> int:
+    if argv[:1] != ["build"] or len(argv) > 2 or (len(argv) == 2 and argv[1] != "--force"):
+        print("usage: python -m foamcouple.foam.library build [--force]", file=sys.stderr)
+        return 2
+    try:
+        build(force="--force" in argv)
+    except FoamcoupleError as exc:
+        print(f"foamcouple: {exc}", file=sys.stderr)
+        return exc.exit_code
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,66 @@
+"""Key figures of a finished gas run, for ``postProcessing/foamcouple/summary.json``.
+
+simpleFoam solves for the kinematic pressure p/ρ; the figures in Pa multiply by the scene's density.
+- riser: ``dp_total_Pa`` = ρ (area-averaged p on the inlet − on the outlet), from the
+  ``surfaceFieldValue`` function objects of ``system/functions``; ``Uc_over_Ub`` = axial velocity of the
+  axis cell in the outlet row over the inlet (= bulk) velocity.
+- pipe: ``dp_dz`` = ρ × meanVelocityForce's pressure gradient (its last ``pressure gradient =`` log line);
+  ``dp_total_Pa`` = dp_dz × length; ``Uc_over_Ub`` from the axis cell (every row is the same).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from foamcouple.errors import FoamcoupleError
+from foamcouple.foam.fields import read_gas_field
+from foamcouple.scene import Scene
+
+_GRADIENT = re.compile(r"pressure gradient = (\S+)")
+
+
+def patch_average_pressure(case_dir: str | Path, function_name: str) -> float:
+    """Last value written by a ``surfaceFieldValue`` function object (latest restart's file)."""
+    files = sorted(Path(case_dir).glob(f"postProcessing/{function_name}/*/surfaceFieldValue*.dat"),
+                   key=lambda p: float(p.parent.name))
+    if not files:
+        raise FoamcoupleError(f"{case_dir}: no postProcessing/{function_name} output (did simpleFoam run?)")
+    rows = [line.split() for line in files[-1].read_text().splitlines() if line.strip() and not line.startswith("#")]
+    if not rows:
+        raise FoamcoupleError(f"{files[-1]} is empty")
+    return float(rows[-1][1])
+
+
+def kinematic_pressure_drop(case_dir: str | Path) -> float:
+    """Inlet minus outlet area-averaged kinematic pressure of a riser case [m^2/s^2]."""
+    return patch_average_pressure(case_dir, "inletPressure") - patch_average_pressure(case_dir, "outletPressure")
+
+
+def pipe_pressure_gradient(case_dir: str | Path) -> float:
+    """meanVelocityForce's kinematic pressure gradient [m/s^2] from the last simpleFoam log."""
+    log = Path(case_dir) / "log.simpleFoam"
+    found = _GRADIENT.findall(log.read_text()) if log.is_file() else []
+    if not found:
+        raise FoamcoupleError(f"{log}: no 'pressure gradient =' line (is meanVelocityForce active?)")
+    return float(found[-1])
+
+
+def gas_summary(scene: Scene, case_dir: str | Path, result) -> dict:
+    """The summary dict of a gas run (without wall time, which the caller knows)."""
+    gas = read_gas_field(case_dir, scene)
+    nr, nz = scene.geometry.cells_radial, scene.geometry.cells_axial
+    summary = {
+        "scene": scene.scene.name,
+        "kind": scene.scene.kind,
+        "converged": result.converged,
+        "iterations": int(float(result.end_time)),  # total SIMPLE iterations of the case (resumes add up)
+        "residuals": result.residuals,
+        "Uc_over_Ub": float(gas.u_z[(nz - 1) * nr] / scene.gas.velocity),
+    }
+    if scene.scene.kind == "pipe":
+        dp_dz = scene.gas.density * pipe_pressure_gradient(case_dir)
+        summary.update(dp_dz=dp_dz, dp_total_Pa=dp_dz * scene.geometry.length)
+    else:
+        summary["dp_total_Pa"] = scene.gas.density * kinematic_pressure_drop(case_dir)
+    return summary

@@ -1,0 +1,160 @@
+"""``foamcouple study``: run a scene over parcel counts, time steps and a grid of scene keys.
+
+Per run it records the wall time, the key outputs of ``summary.json`` with their Monte Carlo standard
+errors (batch means), and the error against the finest run of its group (most parcels, smallest Δt,
+same physics keys). Writes ``study.csv``, ``error_vs_time.png`` (log–log) and one
+``sweep_<key>.png`` per swept physics key. Runs whose ``summary.json`` exists are not run again, so
+an interrupted study resumes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import itertools
+import json
+import math
+from pathlib import Path
+
+from foamcouple import atomic
+from foamcouple.errors import FoamcoupleError
+from foamcouple.scene import load_scene, parse_override
+
+NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
+OUTPUTS = ("alpha_bottom_over_top", "alpha_wall_over_core_2.5", "alpha_wall_over_core_4",
+           "dp_total_Pa", "solids_holdup_kg")
+
+
+def _values(text: str, key: str) -> list:
+    if not text:
+        raise FoamcoupleError(f"--vary {key}= needs at least one value")
+    return [parse_override(f"{key}={item}")[1] for item in text.split(",")]
+
+
+def study_grid(args: argparse.Namespace) -> list[dict]:
+    """The list of override dicts, one per run: the cartesian product of every swept key."""
+    axes: dict[str, list] = {}
+    if args.parcels:
+        axes["particles.parcels"] = _values(args.parcels, "particles.parcels")
+    if args.dt:
+        axes["particles.dt"] = _values(args.dt, "particles.dt")
+    for item in args.vary:
+        if "=" not in item:
+            raise FoamcoupleError(f"--vary '{item}' must be section.key=v1,v2")
+        key, values = item.split("=", 1)
+        axes[key.strip()] = _values(values, key.strip())
+    keys = list(axes)
+    return [dict(zip(keys, combo)) for combo in itertools.product(*axes.values())] or [{}]
+
+
+def _run_name(index: int, overrides: dict) -> str:
+    parts = [f"{k.split('.')[-1]}={v}" for k, v in overrides.items()]
+    return f"run{index:03d}" + ("_" + "_".join(parts) if parts else "").replace("/", "-")
+
+
+def _finest(runs: list[dict], run: dict) -> dict:
+    """The reference of a run: same physics keys, most parcels, smallest dt."""
+    physics = {k: v for k, v in run["overrides"].items() if k not in NUMERICAL_KEYS}
+    group = [r for r in runs if {k: v for k, v in r["overrides"].items() if k not in NUMERICAL_KEYS} == physics]
+    return min(group, key=lambda r: (-r["scene"].particles.parcels, r["scene"].particles.dt))
+
+
+def run_study(args: argparse.Namespace) -> list[dict]:
+    from foamcouple.cli import main as cli_main
+
+    base = [str(o) for o in args.overrides]
+    out = Path(args.output or f"study-{Path(args.scene).stem}")
+    runs = []
+    for index, overrides in enumerate(study_grid(args)):
+        texts = base + [f"{k}={json.dumps(v) if isinstance(v, str) else v}" for k, v in overrides.items()]
+        scene = load_scene(args.scene, texts)  # validate every run before running any
+        runs.append({"name": _run_name(index, overrides), "overrides": overrides, "texts": texts, "scene": scene})
+    for run in runs:
+        case = out / run["name"]
+        summary = case / "postProcessing" / "foamcouple" / "summary.json"
+        if not summary.is_file():
+            for argv in (["setup", args.scene, "-o", str(case), "--force", *run["texts"]], ["run", str(case)],
+                         ["post", str(case)]):
+                if cli_main(argv) != 0:
+                    raise FoamcoupleError(f"study run {run['name']} failed at '{argv[0]}' (see its case directory)")
+        run["summary"] = json.loads(summary.read_text())
+    rows = _table(runs)
+    _write_csv(out / "study.csv", rows)
+    _plots(out, runs, rows)
+    print(f"foamcouple: study of {len(runs)} runs in {out}: study.csv, error_vs_time.png")
+    return rows
+
+
+def _flat(summary: dict) -> dict[str, float]:
+    flat = {k: summary.get(k) for k in ("alpha_bottom_over_top", "dp_total_Pa", "solids_holdup_kg")}
+    for height, value in (summary.get("alpha_wall_over_core") or {}).items():
+        flat[f"alpha_wall_over_core_{float(height):g}"] = value
+    errors = summary.get("standard_errors", {})
+    flat |= {f"{k}_se": errors.get(k) for k in OUTPUTS}
+    return flat
+
+
+def _table(runs: list[dict]) -> list[dict]:
+    rows = []
+    for run in runs:
+        ref = _flat(_finest(runs, run)["summary"])
+        values = _flat(run["summary"])
+        row = {"run": run["name"], **{k: v for k, v in run["overrides"].items()},
+               "parcels": run["scene"].particles.parcels, "dt": run["scene"].particles.dt,
+               "wall_time_s": run["summary"].get("wall_time_s"), "converged": run["summary"].get("converged")}
+        for key in OUTPUTS:
+            value, reference = values.get(key), ref.get(key)
+            row[key] = value
+            row[f"{key}_se"] = values.get(f"{key}_se")
+            ok = value is not None and reference not in (None, 0)
+            row[f"{key}_error"] = abs(value - reference) / abs(reference) if ok else None
+        rows.append(row)
+    return rows
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=columns)
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic.write_text(path, buffer.getvalue())
+
+
+def _plots(out: Path, runs: list[dict], rows: list[dict]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for key in ("alpha_bottom_over_top", "dp_total_Pa"):
+        points = [(r["wall_time_s"], r[f"{key}_error"]) for r in rows
+                  if r.get(f"{key}_error") and r["wall_time_s"] and math.isfinite(r[f"{key}_error"])]
+        if points:
+            ax.loglog(*zip(*points), "o", label=f"{key} (error vs finest)")
+    ax.set_xlabel("wall time [s]")
+    ax.set_ylabel("relative error against the finest run")
+    ax.grid(True, which="both", alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "error_vs_time.png", dpi=120)
+    plt.close(fig)
+
+    swept = [k for k in dict.fromkeys(k for r in runs for k in r["overrides"]) if k not in NUMERICAL_KEYS]
+    for key in swept:
+        fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+        labels = [str(r["overrides"].get(key)) for r in runs]
+        for ax, output in zip(axes, ("alpha_bottom_over_top", "alpha_wall_over_core_4", "dp_total_Pa")):
+            ys = [row.get(output) for row in rows]
+            errs = [row.get(f"{output}_se") or 0.0 for row in rows]
+            ax.errorbar(range(len(rows)), [y if y is not None else math.nan for y in ys], yerr=errs, fmt="o")
+            ax.set_xticks(range(len(rows)), [f"{lab}\n{row['run'][:6]}" for lab, row in zip(labels, rows)],
+                          fontsize=7)
+            ax.set_title(output)
+            ax.set_xlabel(key)
+        fig.tight_layout()
+        fig.savefig(out / f"sweep_{key.replace('.', '_')}.png", dpi=110)
+        plt.close(fig)

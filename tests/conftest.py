@@ -1,0 +1,51 @@
+"""Shared fixtures: OpenFOAM cases run once per test session through the real CLI (no mocks)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def foamcouple_cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    """``python -m foamcouple.cli ARGS`` as a user runs it."""
+    return subprocess.run([sys.executable, "-m", "foamcouple.cli", *args], capture_output=True, text=True, env=env)
+
+
+def _run_case(root: Path, scene: str, *overrides: str) -> Path:
+    case = root / scene
+    for args in (("setup", scene, "-o", str(case), *overrides), ("run", str(case))):
+        proc = foamcouple_cli(*args)
+        assert proc.returncode == 0, proc.stderr
+    return case
+
+
+@pytest.fixture(scope="session")
+def riser_gas_case(tmp_path_factory) -> Path:
+    """The built-in riser, gas only (coupling.mode=off), converged once for the whole session."""
+    return _run_case(tmp_path_factory.mktemp("cases"), "riser", "coupling.mode=off")
+
+
+@pytest.fixture(scope="session")
+def pipe_case(tmp_path_factory) -> Path:
+    """The built-in periodic pipe, converged once for the whole session."""
+    return _run_case(tmp_path_factory.mktemp("cases"), "pipe")
+
+
+def read_summary(case: Path) -> dict:
+    return json.loads((case / "postProcessing" / "foamcouple" / "summary.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Runs ``python -m foamcouple.cli`` in a subprocess; returns the CompletedProcess."""
+    return foamcouple_cli
+
+
+@pytest.fixture(scope="session")
+def summary_of():
+    """Reads a case's ``postProcessing/foamcouple/summary.json``."""
+    return read_summary

@@ -1,0 +1,47 @@
+"""Move-kernel building blocks: the O(1) cell lookup against the mesh's reference, PSIC accumulation."""
+
+import math
+
+import numpy as np
+import pytest
+
+from foamcouple.backends.numba.move import locate_cells
+from foamcouple.gas_field import GasField
+from foamcouple.mesh import AxisymmetricMesh
+from foamcouple.scene import Scene
+from foamcouple.tracker import Tracker, mesh_arguments
+
+
+@pytest.mark.parametrize("grading", [1.0, 0.5, 3.0])
+def test_locate_matches_the_mesh_reference_including_faces(grading):
+    mesh = AxisymmetricMesh(radius=0.14, length=5.0, cells_radial=20, cells_axial=50, radial_grading=grading,
+                            wedge_angle_deg=5.0)
+    rng = np.random.default_rng(1)
+    r = np.concatenate((rng.uniform(0, 0.14, 5000), mesh.r_faces[:-1], [0.14, 0.1400001]))
+    z = np.concatenate((rng.uniform(-0.1, 5.1, 5000), mesh.z_faces[: len(mesh.r_faces) - 1], [1.0, 1.0]))
+    phi = rng.uniform(0, 2 * np.pi, len(r))
+    position = np.column_stack((r * np.cos(phi), r * np.sin(phi), z))
+    r_exact = np.sqrt(position[:, 0] ** 2 + position[:, 1] ** 2)  # the kernel's own r, to the last bit
+    cell = np.zeros(len(r), dtype=np.int32)
+    locate_cells(position, len(r), cell, *mesh_arguments(mesh))
+    np.testing.assert_array_equal(cell, mesh.locate(r_exact, z))
+
+
+def test_psic_accumulates_beta_and_beta_velocity_of_a_settled_parcel():
+    # Stokes parcel at its terminal velocity in still gas: beta = W m/tau, beta v = beta v_t (axial)
+    scene = Scene().replace(**{"dispersion.model": "off", "particles.drag": "Stokes"})
+    mesh = AxisymmetricMesh(radius=1.0, length=10.0, cells_radial=1, cells_axial=1, radial_grading=1.0,
+                            wedge_angle_deg=5.0)
+    gas = GasField.uniform(mesh, u_z=0.0, k=0.0, density=1.2, viscosity=1.8e-5)
+    tracker = Tracker(scene, gas, parcel_weight=3.0, inject=False)
+    d, rho = 1e-4, 1000.0
+    tau = rho * d * d / (18 * 1.8e-5)
+    v_t = -9.81 * (1 - 1.2 / rho) * tau
+    tracker.add_parcels(np.array([[0.1, 0.0, 9.0]]), np.array([[0.0, 0.0, v_t]]), diameter=d, density=rho)
+    psic = tracker.psic_accumulator()
+    tracker.run(10, 0.01, psic=psic)
+    beta, beta_v = psic.beta(mesh.ring_volumes())
+    coefficient = 3.0 * rho * math.pi * d**3 / 6 / tau
+    assert beta[0] == pytest.approx(coefficient / mesh.ring_volumes()[0], rel=1e-12)
+    assert beta_v[0, 1] == pytest.approx(beta[0] * v_t, rel=1e-10)
+    assert abs(beta_v[0, 0]) < 1e-12 * abs(beta_v[0, 1])

@@ -1,0 +1,65 @@
+"""Tracker orchestration: injection rate and its r^2-uniform placement, parcel weight, statistics."""
+
+import math
+
+import numpy as np
+import pytest
+
+from foamcouple.gas_field import GasField
+from foamcouple.mesh import AxisymmetricMesh
+from foamcouple.scene import Scene
+from foamcouple.tracker import Tracker, default_parcel_weight
+
+
+def make_tracker(**overrides):
+    scene = Scene().replace(**{"geometry.length": 1.0, "geometry.cells_axial": 10, "geometry.cells_radial": 8,
+                               "dispersion.model": "off", **overrides})
+    mesh = AxisymmetricMesh.from_geometry(scene.geometry)
+    return scene, mesh, Tracker(scene, GasField.uniform(mesh, u_z=5.0))
+
+
+def test_injection_brings_in_the_inlet_mass_flux_uniform_in_r_squared():
+    # Arrange
+    scene, mesh, tracker = make_tracker(**{"particles.parcels": 20000})
+    dt = scene.particles.dt
+    # Act
+    for _ in range(20):
+        tracker.inject(dt)
+    # Assert: injected mass within one parcel of G_s pi R^2 t
+    target = scene.particles.mass_flux * math.pi * mesh.radius**2 * 20 * dt
+    parcel_mass = tracker.parcel_weight * scene.particles.density * math.pi * scene.particles.diameter**3 / 6
+    assert abs(tracker.balance.injected_mass - target) <= parcel_mass * (1 + 1e-9)
+    # r^2 / R_c^2 is U(0, 1): mean 1/2 with standard error 1/sqrt(12 N); 5 standard errors
+    pos = tracker.cloud.live("position")
+    u = np.hypot(pos[:, 0], pos[:, 1]) ** 2 / (mesh.radius - 0.5 * scene.particles.diameter) ** 2
+    assert u.max() <= 1.0
+    assert abs(u.mean() - 0.5) < 5 / math.sqrt(12 * len(u))
+    assert np.all((pos[:, 2] >= 0) & (pos[:, 2] <= scene.particles.velocity * dt))
+
+
+def test_default_parcel_weight_from_the_target_count():
+    scene, mesh, tracker = make_tracker()
+    p = scene.particles
+    resident = p.mass_flux * math.pi * mesh.radius**2 * mesh.length / p.velocity
+    assert default_parcel_weight(p, mesh) == pytest.approx(resident / (p.parcels * p.density * math.pi
+                                                                      * p.diameter**3 / 6))
+
+
+def test_cell_statistics_of_a_steady_uniform_stream():
+    # parcels injected at 2 m/s into gas moving so that they keep 2 m/s (no gravity, u_g = v): the solids
+    # flux through every cell of the filled region is G_s and alpha = G_s/(rho_p v)
+    scene = Scene().replace(**{"geometry.length": 0.5, "geometry.cells_axial": 5, "geometry.cells_radial": 4,
+                               "geometry.radial_grading": 1.0, "dispersion.model": "off",
+                               "particles.parcels": 20000, "particles.wall_restitution": 1.0})
+    mesh = AxisymmetricMesh.from_geometry(scene.geometry)
+    tracker = Tracker(scene, GasField.uniform(mesh, u_z=2.0), gravity=(0.0, 0.0, 0.0))
+    tracker.run(300)  # 0.6 s: the column (0.25 s transit) is full
+    stats = tracker.cell_statistics()
+    tracker.run(200, statistics=stats)
+    result = stats.result()
+    p = scene.particles
+    # flux and alpha fluctuate with the parcel count per cell (~1000): a few % (Poisson 1/sqrt(N_cell))
+    np.testing.assert_allclose(result["mass_flux"], p.mass_flux, rtol=0.1)
+    np.testing.assert_allclose(result["volume_fraction"], p.mass_flux / (p.density * 2.0), rtol=0.1)
+    np.testing.assert_allclose(result["velocity"][:, 2], 2.0, rtol=1e-9)
+    assert np.all(result["granular_temperature"] < 1e-12)

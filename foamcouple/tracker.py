@@ -10,9 +10,9 @@ r <= R - d/2 (uniform in r^2, not in r) and, as if they had entered at a uniform
 step, at z = v_in dt U, U ~ U(0, 1).
 
 Parcel weight: unless the caller passes ``parcel_weight``, it is set so that ``particles.parcels``
-parcels would be resident if parcels crossed the riser at the inlet velocity: residence time L / v_in,
-resident mass ``G_s pi R^2 L / v_in``, ``W = resident mass / (parcels m_p)``. Slip and clustering make the
-real residence longer (more parcels); pass the weight when that matters.
+parcels would be resident if parcels crossed the riser at v_res = max(v_in, U_g - v_t): residence time
+L / v_res, resident mass ``G_s pi R^2 L / v_res``, ``W = resident mass / (parcels m_p)``. Slip and
+clustering make the real residence differ; pass the weight when that matters.
 
 Mass balance: ``injected == left (outlet + inlet) + resident`` to round-off; parcels that would have
 ended a step outside the domain are counted (``wall_hits`` bounce back, ``rescued`` are brought back
@@ -33,7 +33,7 @@ from foamcouple.cloud import INTEGERS, SCALARS, VECTORS, Cloud
 from foamcouple.errors import FoamcoupleError
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
-from foamcouple.physics.drag import STANDARD_GRAVITY, drag_model
+from foamcouple.physics.drag import STANDARD_GRAVITY, drag_model, terminal_velocity
 from foamcouple.physics.dispersion import dispersion_code
 from foamcouple.timers import PhaseTimers
 
@@ -48,12 +48,24 @@ def mesh_arguments(mesh: AxisymmetricMesh) -> tuple:
             float(mesh.length / mesh.cells_axial), np.ascontiguousarray(mesh.r_faces, dtype=np.float64))
 
 
-def default_parcel_weight(particles, mesh: AxisymmetricMesh) -> float:
-    """W such that ``particles.parcels`` parcels are resident for a residence time L / v_in."""
+def residence_velocity(scene) -> float:
+    """Mean rise speed a parcel is expected to have: the inlet speed, or, where the gas carries the
+    particles, the fully accelerated U_g - v_t if that is faster (Schiller–Naumann terminal velocity)."""
+    p, g = scene.particles, scene.gas
+    if not scene.has_gas:
+        return p.velocity
+    v_t = terminal_velocity(drag_model(p.drag), p.diameter, p.density, g.density, g.viscosity)
+    return max(p.velocity, g.velocity - v_t)
+
+
+def default_parcel_weight(scene, mesh: AxisymmetricMesh) -> float:
+    """W such that ``particles.parcels`` parcels are resident for a residence time L / v_res
+    (:func:`residence_velocity`); slip, clusters and a dense bottom zone make the real count differ."""
+    particles = scene.particles
     if particles.velocity <= 0.0 or particles.mass_flux <= 0.0:
         raise FoamcoupleError("particles.velocity and particles.mass_flux must be > 0 to set the parcel weight: "
                               "pass parcel_weight instead")
-    resident_mass = particles.mass_flux * math.pi * mesh.radius**2 * mesh.length / particles.velocity
+    resident_mass = particles.mass_flux * math.pi * mesh.radius**2 * mesh.length / residence_velocity(scene)
     particle_mass = particles.density * math.pi * particles.diameter**3 / 6.0
     return resident_mass / (particles.parcels * particle_mass)
 
@@ -187,7 +199,7 @@ class Tracker:
         self.gravity = tuple(float(g) for g in gravity)
         self.inject_enabled = inject
         self.parcel_weight = (parcel_weight if parcel_weight is not None
-                              else default_parcel_weight(self.particles, self.mesh))
+                              else default_parcel_weight(scene, self.mesh))
         self.cloud = Cloud(self.mesh.n_cells, capacity=max(1024, int(1.2 * self.particles.parcels)))
         self.balance = MassBalance()
         self.threads = set_threads(threads if threads is not None else scene.run.threads)
@@ -338,8 +350,7 @@ class Tracker:
         c.reserve(count)
         for name in (*VECTORS, *SCALARS, *INTEGERS):
             getattr(c, name)[:count] = state[f"cloud_{name}"]
-        c.n = count
-        c.sort()
+        c.n = count  # in the saved order (not re-sorted): the random streams then repeat exactly
         self.balance.counters[:] = state["counters"]
         injected_mass, injected_parcels, steps, time_, carry, next_ident = state["scalars"]
         self.balance.injected_mass, self.balance.injected_parcels = float(injected_mass), int(injected_parcels)

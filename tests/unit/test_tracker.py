@@ -40,9 +40,10 @@ def test_injection_brings_in_the_inlet_mass_flux_uniform_in_r_squared():
 def test_default_parcel_weight_from_the_target_count():
     scene, mesh, tracker = make_tracker()
     p = scene.particles
-    resident = p.mass_flux * math.pi * mesh.radius**2 * mesh.length / p.velocity
-    assert default_parcel_weight(p, mesh) == pytest.approx(resident / (p.parcels * p.density * math.pi
-                                                                      * p.diameter**3 / 6))
+    # the seed riser: Schiller–Naumann v_t = 1.6856 m/s, so parcels rise at 8 - 1.6856 m/s, faster than 2 m/s
+    resident = p.mass_flux * math.pi * mesh.radius**2 * mesh.length / (scene.gas.velocity - 1.6856)
+    assert default_parcel_weight(scene, mesh) == pytest.approx(resident / (p.parcels * p.density * math.pi
+                                                                          * p.diameter**3 / 6), rel=1e-4)
 
 
 def test_cell_statistics_of_a_steady_uniform_stream():

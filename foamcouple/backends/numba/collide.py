@@ -1,0 +1,503 @@
+"""DSMC collision step on parcels sorted by cell: the schemes by name, O(N) per cell.
+
+Schemes (DESIGN §5); in a cell of N parcels, weights W, volume V (the full ring volume on the riser),
+Enskog factor g0, the pair probability per unit time is W_k sigma_ik g_ik g0 / V:
+
+- ``nanbu_babovsky`` (Nanbu 1980, J. Phys. Soc. Jpn 49, 2042; Babovsky 1986, Eur. J. Mech. B 5, 567):
+  for each parcel i draw R ~ U[0,1), candidate k = floor(R N) (k = i: no collision),
+  P_ik = W_k sigma g_ik dt g0 / V, collide if R >= (k+1)/N - P_ik; only i is updated (one-sided), so
+  each update counts as half a binary collision. Exact expected count while N P_ik <= 1.
+- ``babovsky_pairs`` (Babovsky 1989, symmetric form): shuffle, floor(N/2) disjoint pairs, accept with
+  p = [N(N-1)/2 / floor(N/2)] W sigma g dt g0 / V (the count of *other* parcels, N - 1, enters through
+  the number of pairs; odd N: the left-out parcel is compensated by the factor N(N-1)/2/floor(N/2),
+  so every parcel's expected rate is the same), both updated: momentum exact per collision.
+- ``ntc`` (Bird 1994, *Molecular Gas Dynamics and the Direct Simulation of Gas Flows*, §11.1):
+  (1/2) N (N-1) W_max (sigma g)_max dt g0 / V candidate pairs (stochastic rounding), each accepted
+  with sigma g W_pair / ((sigma g)_max W_max); (sigma g)_max = sqrt(2) sigma_max g_max, refreshed per sub-cycle.
+- ``off``: nothing.
+
+Unequal weights (pairs, ntc): a pair is tested with W_max of the pair; the lighter-weight parcel is
+always updated, the heavier with probability W_min/W_max (Boyd 1996) — momentum exact only for equal
+weights. Each accepted pair stands for W_min real collisions.
+
+Stability: per cell, the number of sub-cycles s is chosen so that the bound
+N W_max sigma_max g_max (dt/s) g0 / V <= max_probability, with g_max = 2 max|v - <v>| >= every
+pair's relative speed. Counters per cell (columns ``COUNTERS``) are reduced by :func:`collide`.
+
+Random numbers: SplitMix64 streams keyed by (seed, step, cell), so results do not depend on the
+number of threads. Callers pass a distinct ``step`` per call.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numba
+import numpy as np
+
+from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
+from foamcouple.errors import FoamcoupleError
+
+SCHEMES = ("nanbu_babovsky", "babovsky_pairs", "ntc", "off")
+SCHEME_ID = {name: index for index, name in enumerate(SCHEMES)}
+
+COUNTERS = (
+    "candidates",
+    "accepted",
+    "collisions",
+    "real_collisions",
+    "sub_cycles",
+    "max_probability",
+    "probabilities_above_one",
+    "invalid_probabilities",
+    "needed_sub_cycles",
+)
+_CAND, _ACC, _COLL, _REAL, _SUB, _PMAX, _ABOVE, _INVALID, _NEEDED = range(len(COUNTERS))
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX2 = np.uint64(0x94D049BB133111EB)
+_TO_UNIT = 1.0 / 9007199254740992.0  # 2^-53
+_S30 = np.uint64(30)
+_S27 = np.uint64(27)
+_S31 = np.uint64(31)
+_S11 = np.uint64(11)
+_TANGENTIAL_INERTIA = 3.5  # B = 1 + 1/(2/5) for any pair of solid spheres (physics/collision.py)
+
+
+# --- random numbers -------------------------------------------------------------------------------
+@numba.njit(**JIT_FLAGS)
+def _mix(z):
+    z = (z ^ (z >> _S30)) * _MIX1
+    z = (z ^ (z >> _S27)) * _MIX2
+    return z ^ (z >> _S31)
+
+
+@numba.njit(**JIT_FLAGS)
+def _next(state):
+    """SplitMix64 (Steele, Lea & Flood 2014): (new state, uniform on [0, 1))."""
+    state = state + _GOLDEN
+    return state, (_mix(state) >> _S11) * _TO_UNIT
+
+
+@numba.njit(**JIT_FLAGS)
+def _stream(seed, step, cell):
+    s = _mix(np.uint64(seed) + _GOLDEN * np.uint64(step + 1))
+    return _mix(s ^ (np.uint64(cell) * _MIX2 + _GOLDEN))
+
+
+# --- one binary collision -------------------------------------------------------------------------
+@numba.njit(**JIT_FLAGS)
+def collision_normal(gx, gy, gz, u_theta, u_phi):
+    """Contact normal k ~ (g_hat . k) on the hemisphere (physics.collision.collision_normal)."""
+    g = math.sqrt(gx * gx + gy * gy + gz * gz)
+    hx, hy, hz = gx / g, gy / g, gz / g
+    if abs(hx) < 0.5:
+        norm = math.sqrt(hy * hy + hz * hz)
+        e1x, e1y, e1z = 0.0, -hz / norm, hy / norm
+    else:
+        norm = math.sqrt(hx * hx + hz * hz)
+        e1x, e1y, e1z = hz / norm, 0.0, -hx / norm
+    e2x = hy * e1z - hz * e1y
+    e2y = hz * e1x - hx * e1z
+    e2z = hx * e1y - hy * e1x
+    cos_t = math.sqrt(1.0 - u_theta)
+    sin_t = math.sqrt(u_theta)
+    phi = 2.0 * math.pi * u_phi
+    cp, sp = math.cos(phi), math.sin(phi)
+    return (
+        cos_t * hx + sin_t * (cp * e1x + sp * e2x),
+        cos_t * hy + sin_t * (cp * e1y + sp * e2y),
+        cos_t * hz + sin_t * (cp * e1z + sp * e2z),
+    )
+
+
+@numba.njit(**JIT_FLAGS)
+def hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, friction):
+    """Impulse on i (physics.collision.hard_sphere_impulse) as (J_n, J_t), 3 + 3 components;
+    s = a_i omega_i + a_j omega_j. Only J_t turns the spins (k x J_n = 0), so mu = 0 leaves them exact."""
+    g_n = gx * kx + gy * ky + gz * kz
+    if g_n <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    cx = gx + (sy * kz - sz * ky)
+    cy = gy + (sz * kx - sx * kz)
+    cz = gz + (sx * ky - sy * kx)
+    c_n = cx * kx + cy * ky + cz * kz
+    tx, ty, tz = cx - c_n * kx, cy - c_n * ky, cz - c_n * kz
+    g_t = math.sqrt(tx * tx + ty * ty + tz * tz)
+    j_n = -(1.0 + restitution) * m_eff * g_n
+    if friction == 0.0:
+        f = 0.0
+    elif g_t <= _TANGENTIAL_INERTIA * friction * (1.0 + restitution) * g_n:
+        f = -m_eff / _TANGENTIAL_INERTIA  # sticking: tangential contact velocity -> 0
+    else:
+        f = -friction * (1.0 + restitution) * m_eff * g_n / g_t  # sliding: |J_t| = mu |J_n|
+    return j_n * kx, j_n * ky, j_n * kz, f * tx, f * ty, f * tz
+
+
+@numba.njit(**JIT_FLAGS)
+def collide_parcels(velocity, omega, diameter, density, i, j, restitution, friction, u_theta, u_phi, update_i, update_j):
+    """Collide parcels i and j with a sampled normal; update i and/or j. Returns False if g = 0."""
+    gx = velocity[i, 0] - velocity[j, 0]
+    gy = velocity[i, 1] - velocity[j, 1]
+    gz = velocity[i, 2] - velocity[j, 2]
+    if gx * gx + gy * gy + gz * gz == 0.0:
+        return False
+    kx, ky, kz = collision_normal(gx, gy, gz, u_theta, u_phi)
+    d_i, d_j = diameter[i], diameter[j]
+    m_i = density[i] * math.pi * d_i**3 / 6.0
+    m_j = density[j] * math.pi * d_j**3 / 6.0
+    a_i, a_j = 0.5 * d_i, 0.5 * d_j
+    m_eff = m_i * m_j / (m_i + m_j)
+    sx = a_i * omega[i, 0] + a_j * omega[j, 0]
+    sy = a_i * omega[i, 1] + a_j * omega[j, 1]
+    sz = a_i * omega[i, 2] + a_j * omega[j, 2]
+    nx, ny, nz, tx, ty, tz = hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, friction)
+    Jx, Jy, Jz = nx + tx, ny + ty, nz + tz
+    qx = ky * tz - kz * ty  # k x J = k x J_t
+    qy = kz * tx - kx * tz
+    qz = kx * ty - ky * tx
+    if update_i:
+        inertia_i = 0.4 * m_i * a_i * a_i
+        velocity[i, 0] += Jx / m_i
+        velocity[i, 1] += Jy / m_i
+        velocity[i, 2] += Jz / m_i
+        omega[i, 0] += a_i * qx / inertia_i
+        omega[i, 1] += a_i * qy / inertia_i
+        omega[i, 2] += a_i * qz / inertia_i
+    if update_j:
+        inertia_j = 0.4 * m_j * a_j * a_j
+        velocity[j, 0] -= Jx / m_j
+        velocity[j, 1] -= Jy / m_j
+        velocity[j, 2] -= Jz / m_j
+        omega[j, 0] += a_j * qx / inertia_j
+        omega[j, 1] += a_j * qy / inertia_j
+        omega[j, 2] += a_j * qz / inertia_j
+    return True
+
+
+# --- per cell -------------------------------------------------------------------------------------
+@numba.njit(**JIT_FLAGS)
+def _cell_bounds(velocity, diameter, weight, start, end):
+    """(g_max = 2 max|v - <v>|, largest diameter, largest weight) of the cell's parcels."""
+    count = end - start
+    ux = uy = uz = 0.0
+    d_max = 0.0
+    w_max = 0.0
+    for p in range(start, end):
+        ux += velocity[p, 0]
+        uy += velocity[p, 1]
+        uz += velocity[p, 2]
+        if diameter[p] > d_max:
+            d_max = diameter[p]
+        if weight[p] > w_max:
+            w_max = weight[p]
+    ux /= count
+    uy /= count
+    uz /= count
+    c2_max = 0.0
+    for p in range(start, end):
+        cx, cy, cz = velocity[p, 0] - ux, velocity[p, 1] - uy, velocity[p, 2] - uz
+        c2 = cx * cx + cy * cy + cz * cz
+        if c2 > c2_max:
+            c2_max = c2
+    return 2.0 * math.sqrt(c2_max), d_max, w_max
+
+
+@numba.njit(**JIT_FLAGS)
+def _relative_speed(velocity, i, j):
+    gx = velocity[i, 0] - velocity[j, 0]
+    gy = velocity[i, 1] - velocity[j, 1]
+    gz = velocity[i, 2] - velocity[j, 2]
+    return math.sqrt(gx * gx + gy * gy + gz * gz)
+
+
+@numba.njit(**JIT_FLAGS)
+def _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitution, friction, state):
+    """Symmetric update with the weight rule: the lighter-weight parcel always, the heavier with
+    probability W_min/W_max. Returns (state, real collisions = W_min)."""
+    state, u_theta = _next(state)
+    state, u_phi = _next(state)
+    w_i, w_j = weight[i], weight[j]
+    update_i = True
+    update_j = True
+    if w_i != w_j:
+        state, u = _next(state)
+        if w_i > w_j:
+            update_i = u < w_j / w_i
+        else:
+            update_j = u < w_i / w_j
+    collide_parcels(velocity, omega, diameter, density, i, j, restitution, friction, u_theta, u_phi, update_i, update_j)
+    return state, min(w_i, w_j)
+
+
+@numba.njit(**JIT_FLAGS)
+def _collide_cell(
+    scheme, c, start, end, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
+    max_probability, max_sub_cycles, state, perm, counters,
+):  # fmt: skip
+    count = end - start
+    g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
+    sigma_max = math.pi * d_max * d_max
+    bound = count * w_max * sigma_max * g_max * dt * g0 / volume
+    if not (bound >= 0.0 and bound < 1e300):
+        counters[c, _INVALID] += 1.0
+        return
+    sub_cycles = 1 if bound <= max_probability else int(math.ceil(bound / max_probability))
+    counters[c, _NEEDED] = sub_cycles
+    if sub_cycles > max_sub_cycles:
+        return
+    coefficient = (dt / sub_cycles) * g0 / volume  # P per unit W sigma g
+    candidates = 0.0
+    accepted = 0.0
+    collisions = 0.0
+    real = 0.0
+    p_max = 0.0
+    above = 0.0
+    invalid = 0.0
+    for cycle in range(sub_cycles):
+        if scheme == 0:  # nanbu_babovsky
+            for li in range(count):
+                state, R = _next(state)
+                lk = int(R * count)
+                if lk >= count:
+                    lk = count - 1
+                candidates += 1.0
+                if lk == li:
+                    continue
+                i = start + li
+                k = start + lk
+                sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
+                P = weight[k] * sigma * _relative_speed(velocity, i, k) * coefficient
+                if not (P >= 0.0 and P < 1e300):
+                    invalid += 1.0
+                    continue
+                q = count * P
+                if q > p_max:
+                    p_max = q
+                if q > 1.0 + 1e-12:  # beyond round-off
+                    above += 1.0
+                if R >= (lk + 1) / count - P:
+                    state, u_theta = _next(state)
+                    state, u_phi = _next(state)
+                    collide_parcels(
+                        velocity, omega, diameter, density, i, k, restitution, friction, u_theta, u_phi, True, False
+                    )
+                    accepted += 1.0
+                    collisions += 0.5
+                    real += 0.5 * weight[i]
+        elif scheme == 1:  # babovsky_pairs
+            for a in range(count):
+                perm[start + a] = a
+            for a in range(count - 1, 0, -1):
+                state, u = _next(state)
+                b = int(u * (a + 1))
+                if b > a:
+                    b = a
+                tmp = perm[start + a]
+                perm[start + a] = perm[start + b]
+                perm[start + b] = tmp
+            pairs = count // 2
+            factor = 0.5 * count * (count - 1) / pairs
+            for pair in range(pairs):
+                i = start + perm[start + 2 * pair]
+                j = start + perm[start + 2 * pair + 1]
+                sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
+                w_pair = max(weight[i], weight[j])
+                P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
+                candidates += 1.0
+                if not (P >= 0.0 and P < 1e300):
+                    invalid += 1.0
+                    continue
+                if P > p_max:
+                    p_max = P
+                if P > 1.0 + 1e-12:
+                    above += 1.0
+                state, R = _next(state)
+                if R < P:
+                    state, w_min = _collide_weighted(
+                        velocity, omega, diameter, density, weight, i, j, restitution, friction, state
+                    )
+                    accepted += 1.0
+                    collisions += 1.0
+                    real += w_min
+        else:  # ntc: (sigma g)_max refreshed each sub-cycle (speeds spread as collisions proceed)
+            if cycle > 0:
+                g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
+            # sqrt 2 margin: after a collision |c'|^2 <= |c_i|^2 + |c_j|^2, so speeds can grow by sqrt 2
+            sg_max = sigma_max * g_max * math.sqrt(2.0)
+            expected = 0.5 * count * (count - 1) * w_max * sg_max * coefficient
+            n_pairs = int(expected)
+            state, u = _next(state)
+            if u < expected - n_pairs:
+                n_pairs += 1
+            for _pair in range(n_pairs):
+                state, u = _next(state)
+                li = min(int(u * count), count - 1)
+                state, u = _next(state)
+                lj = min(int(u * (count - 1)), count - 2)
+                if lj >= li:
+                    lj += 1
+                i = start + li
+                j = start + lj
+                sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
+                ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
+                candidates += 1.0
+                if not (ratio >= 0.0 and ratio < 1e300):
+                    invalid += 1.0
+                    continue
+                if ratio > p_max:
+                    p_max = ratio
+                if ratio > 1.0 + 1e-12:
+                    above += 1.0
+                state, R = _next(state)
+                if R < ratio:
+                    state, w_min = _collide_weighted(
+                        velocity, omega, diameter, density, weight, i, j, restitution, friction, state
+                    )
+                    accepted += 1.0
+                    collisions += 1.0
+                    real += w_min
+    counters[c, _CAND] = candidates
+    counters[c, _ACC] = accepted
+    counters[c, _COLL] = collisions
+    counters[c, _REAL] = real
+    counters[c, _SUB] = sub_cycles
+    counters[c, _PMAX] = p_max
+    counters[c, _ABOVE] = above
+    counters[c, _INVALID] += invalid
+
+
+@numba.njit(**PARALLEL_JIT_FLAGS)
+def _collide_cells(
+    scheme, velocity, omega, diameter, density, weight, cell_start, cell_volume, g0_cell, dt, restitution, friction,
+    max_probability, max_sub_cycles, seed, step, perm, counters,
+):  # fmt: skip
+    n_cells = cell_volume.shape[0]
+    for c in numba.prange(n_cells):
+        start = cell_start[c]
+        end = cell_start[c + 1]
+        if end - start < 2:
+            continue
+        state = _stream(seed, step, c)
+        _collide_cell(
+            scheme, c, start, end, velocity, omega, diameter, density, weight, cell_volume[c], g0_cell[c], dt,
+            restitution, friction, max_probability, max_sub_cycles, state, perm, counters,
+        )  # fmt: skip
+
+
+# --- Python entry point ---------------------------------------------------------------------------
+@dataclass
+class CollisionCounters:
+    """Counters of collision steps (sums, except the maxima)."""
+
+    candidates: int = 0  # candidate tests (Nanbu: N per cell and sub-cycle; pairs: floor(N/2); ntc: pairs drawn)
+    accepted: int = 0  # accepted tests (Nanbu: one-sided updates)
+    collisions: float = 0.0  # binary collisions between parcels (a one-sided Nanbu update counts 1/2)
+    real_collisions: float = 0.0  # real particle collisions (parcel weights applied)
+    sub_cycles: int = 0  # sum over cells with >= 2 parcels of the sub-cycles used
+    max_sub_cycles: int = 0  # largest sub-cycle count of one cell
+    max_probability: float = 0.0  # largest acceptance probability met (Nanbu: N P_ik; pairs: p; ntc: ratio)
+    probabilities_above_one: int = 0  # tests whose probability exceeded 1 (truncated: collisions lost)
+    invalid_probabilities: int = 0  # negative or non-finite probabilities (bad input state)
+    steps: int = 0
+
+    def merge(self, other: "CollisionCounters") -> "CollisionCounters":
+        """Accumulate ``other`` into self (sums and maxima); returns self."""
+        for f in fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            setattr(self, f.name, max(a, b) if f.name.startswith("max_") else a + b)
+        return self
+
+    def as_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def cell_volume_fraction(diameter, weight, cell_start, cell_volume) -> np.ndarray:
+    """Instantaneous alpha per cell, sum(W pi d^3/6)/V, from the sorted parcels.
+
+    In a cell of few parcels its fluctuations bias g0(alpha) upward (the correlation of N(N-1) with
+    alpha is about 2 alpha g0'/(N g0)); pass a time- or ensemble-averaged alpha where one exists."""
+    n_cells = cell_volume.shape[0]
+    kept = int(cell_start[n_cells])
+    solid = np.concatenate(([0.0], np.cumsum(weight[:kept] * np.pi * diameter[:kept] ** 3 / 6.0)))
+    return (solid[cell_start[1:]] - solid[cell_start[:-1]]) / cell_volume
+
+
+def collide(
+    scheme: str,
+    velocity: np.ndarray,
+    omega: np.ndarray,
+    diameter: np.ndarray,
+    density: np.ndarray,
+    weight: np.ndarray,
+    cell_start: np.ndarray,
+    cell_volume: np.ndarray,
+    dt: float,
+    *,
+    restitution: float,
+    friction: float,
+    g0: str = "none",
+    alpha_max: float = 0.6,
+    max_probability: float = 0.5,
+    seed: int = 0,
+    step: int = 0,
+    alpha: np.ndarray | None = None,
+    max_sub_cycles: int = 100_000,
+    cell_collisions: np.ndarray | None = None,
+) -> CollisionCounters:
+    """One DSMC collision step over all cells; updates ``velocity`` and ``omega`` in place.
+
+    Arrays are the Cloud's (any capacity; slots below ``cell_start[-1]`` are used, sorted by cell).
+    ``cell_volume`` (n_cells,) is the volume each cell's number density refers to (the ring volume on
+    the riser). ``alpha`` (n_cells,) is the volume fraction for g0 (default: the instantaneous one of
+    the parcels). ``cell_collisions`` (n_cells,), if given, accumulates real collisions per cell.
+    Raises FoamcoupleError for an unknown scheme or g0, or when a cell needs more than
+    ``max_sub_cycles`` sub-cycles (that cell is then left uncollided)."""
+    from foamcouple.physics.g0 import radial_distribution
+
+    if scheme not in SCHEME_ID:
+        raise FoamcoupleError(f"unknown collision scheme '{scheme}': valid are {', '.join(SCHEMES)}")
+    if not 0.0 < max_probability <= 1.0:
+        raise FoamcoupleError(f"collisions.max_probability = {max_probability} must lie in (0, 1]")
+    n_cells = int(cell_volume.shape[0])
+    if cell_start.shape[0] != n_cells + 1:
+        raise FoamcoupleError(f"cell_start has {cell_start.shape[0]} offsets for {n_cells} cells")
+    counters = CollisionCounters(steps=1)
+    if scheme == "off" or n_cells == 0:
+        return counters
+    if g0 == "none":
+        g0_cell = np.ones(n_cells)
+    else:
+        if alpha is None:
+            alpha = cell_volume_fraction(diameter, weight, cell_start, cell_volume)
+        g0_cell = np.asarray(radial_distribution(g0, alpha, alpha_max), dtype=float) * np.ones(n_cells)
+    kept = int(cell_start[n_cells])
+    perm = np.empty(kept if scheme == "babovsky_pairs" else 1, dtype=np.int64)
+    per_cell = np.zeros((n_cells, len(COUNTERS)))
+    _collide_cells(
+        SCHEME_ID[scheme], velocity, omega, diameter, density, weight, cell_start.astype(np.int64, copy=False),
+        np.ascontiguousarray(cell_volume, dtype=float), g0_cell, float(dt), float(restitution), float(friction),
+        float(max_probability), int(max_sub_cycles), int(seed), int(step), perm, per_cell,
+    )  # fmt: skip
+    totals = per_cell.sum(axis=0)
+    counters.candidates = int(totals[_CAND])
+    counters.accepted = int(totals[_ACC])
+    counters.collisions = float(totals[_COLL])
+    counters.real_collisions = float(totals[_REAL])
+    counters.sub_cycles = int(totals[_SUB])
+    counters.max_sub_cycles = int(per_cell[:, _SUB].max())
+    counters.max_probability = float(per_cell[:, _PMAX].max())
+    counters.probabilities_above_one = int(totals[_ABOVE])
+    counters.invalid_probabilities = int(totals[_INVALID])
+    if cell_collisions is not None:
+        cell_collisions += per_cell[:, _REAL]
+    too_many = per_cell[:, _NEEDED] > max_sub_cycles
+    if np.any(too_many):
+        raise FoamcoupleError(
+            f"collision step: {int(too_many.sum())} cell(s) need up to {int(per_cell[:, _NEEDED].max())} sub-cycles "
+            f"(limit {max_sub_cycles}) to keep the acceptance probability below {max_probability}: "
+            "lower particles.dt or raise collisions.max_probability"
+        )
+    return counters

@@ -1,0 +1,233 @@
+"""The homogeneous periodic box: DSMC collisions alone, verified against kinetic theory (DESIGN §5, §8).
+
+A cube of side ``box.length`` with ``box.cells``^3 cells holds ``particles.parcels`` parcels at volume
+fraction ``box.volume_fraction``: n = 6 alpha/(pi d^3), parcel weight W = n L^3 / N. Velocities are
+Maxwellian with temperatures Txx, Tyy, Tzz (the mean removed), spins Gaussian with
+I<omega^2>/(3m) = Trot. Each step: free flight with periodic wrap, counting sort, collision step.
+
+Outputs (``run_box``): ``postProcessing/foamcouple/box.csv`` with ``t,T,Txx,Tyy,Tzz,Trot,collisions,a2``
+(mass-weighted moments of the peculiar velocity, Trot per unit mass, collisions = cumulative real
+binary collisions per unit volume, a2 = (3/5)<c^4>/<c^2>^2 - 1) and ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from foamcouple import atomic
+from foamcouple.backends.numba.collide import SCHEMES, CollisionCounters, collide
+from foamcouple.backends.numba.periodic import free_flight_periodic
+from foamcouple.cloud import Cloud
+from foamcouple.errors import FoamcoupleError
+from foamcouple.mesh import PeriodicBoxMesh
+from foamcouple.physics import kinetic
+from foamcouple.physics.g0 import check_closure, radial_distribution
+from foamcouple.scene import Scene
+
+COLUMNS = ("t", "T", "Txx", "Tyy", "Tzz", "Trot", "collisions", "a2")
+
+
+@dataclass
+class BoxResult:
+    """Rows of box.csv (one array per column) and the summary."""
+
+    rows: dict[str, np.ndarray]
+    summary: dict
+    counters: CollisionCounters = field(default_factory=CollisionCounters)
+
+
+def moments(cloud: Cloud) -> dict[str, float]:
+    """Mass-weighted T, Txx, Tyy, Tzz, Trot (per unit mass) and a2 of the live parcels."""
+    v = cloud.live("velocity")
+    d = cloud.live("diameter")
+    mass = cloud.live("weight") * cloud.mass
+    total = mass.sum()
+    c = v - (mass @ v) / total
+    tii = (mass @ (c * c)) / total
+    c2 = np.einsum("ij,ij->i", c, c)
+    mean_c2 = (mass @ c2) / total
+    mean_c4 = (mass @ (c2 * c2)) / total
+    omega = cloud.live("omega")
+    # I/m = d^2/10: Trot = sum(W I w^2) / (3 sum(W m))
+    trot = (mass @ (0.1 * d * d * np.einsum("ij,ij->i", omega, omega))) / (3.0 * total)
+    a2 = 0.6 * mean_c4 / mean_c2**2 - 1.0 if mean_c2 > 0 else 0.0
+    return dict(T=float(tii.mean()), Txx=float(tii[0]), Tyy=float(tii[1]), Tzz=float(tii[2]), Trot=float(trot), a2=float(a2))
+
+
+def haff_fit(t: np.ndarray, temperature: np.ndarray) -> float:
+    """tau of T = T0/(1 + t/tau)^2 by least squares of sqrt(T0/T) - 1 = t/tau through the origin
+    (T0 the measured first row)."""
+    ok = (temperature > 0) & (t > 0)
+    y = np.sqrt(temperature[0] / temperature[ok]) - 1.0
+    x = t[ok]
+    slope = float(x @ y / (x @ x)) if x.size else 0.0
+    return math.inf if slope <= 0 else 1.0 / slope
+
+
+def _initial_cloud(scene: Scene, mesh: PeriodicBoxMesh, parcel_weight: float, rng: np.random.Generator) -> Cloud:
+    box, particles = scene.box, scene.particles
+    n = particles.parcels
+    cloud = Cloud(n_cells=mesh.n_cells, capacity=n)
+    slots = cloud.add(n)
+    cloud.position[slots] = rng.uniform(0.0, box.length, size=(n, 3))
+    sigma = np.sqrt([box.Txx, box.Tyy, box.Tzz])
+    velocity = rng.standard_normal((n, 3)) * sigma
+    cloud.velocity[slots] = velocity - velocity.mean(axis=0)
+    # I<w^2>/(3m) = Trot with I/m = d^2/10: each component has variance 10 Trot / d^2
+    cloud.omega[slots] = rng.standard_normal((n, 3)) * math.sqrt(10.0 * box.Trot) / particles.diameter
+    cloud.weight[slots] = parcel_weight
+    cloud.diameter[slots] = particles.diameter
+    cloud.density[slots] = particles.density
+    free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, 0.0, box.length, box.cells)
+    cloud.sort()
+    return cloud
+
+
+def _check(scene: Scene) -> None:
+    col = scene.collisions
+    if col.scheme not in SCHEMES:
+        raise FoamcoupleError(f"collisions.scheme = '{col.scheme}': valid are {', '.join(SCHEMES)}")
+    check_closure(col.g0, col.alpha_max)
+    if col.g0 != "none" and scene.box.volume_fraction >= col.alpha_max:
+        raise FoamcoupleError(
+            f"box.volume_fraction = {scene.box.volume_fraction} is not below collisions.alpha_max = {col.alpha_max}"
+        )
+    if scene.particles.diameter >= scene.box.length / scene.box.cells:
+        raise FoamcoupleError("particles.diameter is not smaller than the box cell: lower box.cells")
+
+
+def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
+    """Run the box scene in memory; ``progress(step, steps)`` is called after each step if given."""
+    _check(scene)
+    box, particles, col = scene.box, scene.particles, scene.collisions
+    wall_start = time.perf_counter()
+    mesh = PeriodicBoxMesh(box.length, box.cells)
+    box_volume = box.length**3
+    cell_volume = mesh.ring_volumes()
+    number_density = kinetic.number_density(box.volume_fraction, particles.diameter)
+    parcel_weight = number_density * box_volume / particles.parcels
+    rng = np.random.default_rng(scene.run.seed)
+    cloud = _initial_cloud(scene, mesh, parcel_weight, rng)
+    # the box is homogeneous: g0 from its exact alpha (the instantaneous cell alpha is biased, see collide)
+    alpha = np.full(mesh.n_cells, box.volume_fraction)
+    g0 = radial_distribution(col.g0, box.volume_fraction, col.alpha_max)
+
+    dt = particles.dt
+    steps = max(1, int(round(box.end_time / dt)))
+    first = moments(cloud)
+    theory_rate = kinetic.collision_rate(number_density, particles.diameter, first["T"], g0)
+    nu_dt = kinetic.collision_frequency(number_density, particles.diameter, first["T"], g0) * dt
+
+    rows = {name: [] for name in COLUMNS}
+
+    def record(t: float, collisions_per_volume: float) -> None:
+        m = moments(cloud)
+        for name, value in (("t", t), ("collisions", collisions_per_volume), *m.items()):
+            rows[name].append(value)
+
+    record(0.0, 0.0)
+    totals = CollisionCounters()
+    timing = dict(move=0.0, sort=0.0, collide=0.0, statistics=0.0)
+    real_collisions = 0.0
+    for step in range(1, steps + 1):
+        t0 = time.perf_counter()
+        free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, box.length, box.cells)
+        t1 = time.perf_counter()
+        cloud.sort()
+        t2 = time.perf_counter()
+        counters = collide(
+            col.scheme, cloud.velocity, cloud.omega, cloud.diameter, cloud.density, cloud.weight, cloud.cell_start,
+            cell_volume, dt, restitution=col.restitution, friction=col.friction, g0=col.g0,
+            alpha_max=col.alpha_max, max_probability=col.max_probability, seed=scene.run.seed, step=step, alpha=alpha,
+        )  # fmt: skip
+        t3 = time.perf_counter()
+        totals.merge(counters)
+        real_collisions += counters.real_collisions
+        if step % box.output_interval == 0 or step == steps:
+            record(step * dt, real_collisions / box_volume)
+        t4 = time.perf_counter()
+        timing["move"] += t1 - t0
+        timing["sort"] += t2 - t1
+        timing["collide"] += t3 - t2
+        timing["statistics"] += t4 - t3
+        if progress is not None:
+            progress(step, steps)
+
+    arrays = {name: np.asarray(values, dtype=float) for name, values in rows.items()}
+    if not np.all(np.isfinite(np.column_stack(list(arrays.values())))):
+        raise FoamcoupleError("box: non-finite temperatures (NaN/inf) in the run: lower particles.dt")
+    t_end = steps * dt
+    measured_rate = real_collisions / (box_volume * t_end)
+    summary = dict(
+        scheme=col.scheme,
+        parcels=cloud.n,
+        parcels_per_cell=cloud.n / mesh.n_cells,
+        parcel_weight=parcel_weight,
+        number_density=number_density,
+        volume_fraction=box.volume_fraction,
+        g0=g0,
+        steps=steps,
+        dt=dt,
+        end_time=t_end,
+        initial_temperature=first["T"],
+        final_temperature=float(arrays["T"][-1]),
+        nu_dt=nu_dt,
+        collision_rate_measured=measured_rate,
+        collision_rate_theory=theory_rate,
+        collision_rate_ratio=measured_rate / theory_rate if theory_rate > 0 else math.nan,
+        parcel_collisions=totals.collisions,
+        collision_rate_tolerance=(4.0 / math.sqrt(totals.collisions) + 0.005) if totals.collisions > 0 else math.inf,
+        counters=totals.as_dict(),
+        mean_sub_cycles=totals.sub_cycles / max(1, steps * int(np.count_nonzero(np.diff(cloud.cell_start) >= 2))),
+        wall_time=time.perf_counter() - wall_start,
+        wall_time_phases=timing,
+        parcel_steps_per_second_collide=cloud.n * steps / timing["collide"] if timing["collide"] > 0 else math.inf,
+    )
+    if col.restitution < 1.0 and col.scheme != "off":
+        tau_theory = kinetic.haff_time(number_density, particles.diameter, first["T"], col.restitution, g0)
+        summary["haff_tau_theory"] = tau_theory
+        summary["haff_tau_fit"] = haff_fit(arrays["t"], arrays["T"])
+        summary["haff_tau_ratio"] = summary["haff_tau_fit"] / tau_theory
+        if col.friction > 0.0 or box.Trot > 0.0:
+            summary["haff_note"] = "Haff's law is for smooth spheres (friction = 0, Trot = 0): tau is indicative only"
+    return BoxResult(rows=arrays, summary=summary, counters=totals)
+
+
+def write_csv(path: Path, rows: dict[str, np.ndarray]) -> None:
+    buffer = io.StringIO()
+    buffer.write(",".join(COLUMNS) + "\n")
+    for values in zip(*(rows[name] for name in COLUMNS)):
+        buffer.write(",".join(f"{v:.10g}" for v in values) + "\n")
+    atomic.write_text(path, buffer.getvalue())
+
+
+def run_box(scene: Scene, case_dir: Path) -> BoxResult:
+    """Run the box scene and write ``postProcessing/foamcouple/box.csv`` and ``summary.json`` (atomic)."""
+    out = Path(case_dir) / "postProcessing" / "foamcouple"
+    result = simulate_box(scene)
+    write_csv(out / "box.csv", result.rows)
+    atomic.write_json(out / "summary.json", _json_safe(result.summary))
+    s = result.summary
+    line = (
+        f"foamcouple: box {s['scheme']}: {s['parcels']} parcels, {s['steps']} steps, "
+        f"Z measured/theory = {s['collision_rate_ratio']:.4f} (tolerance {s['collision_rate_tolerance']:.4f})"
+    )
+    if "haff_tau_ratio" in s:
+        line += f", Haff tau fit/theory = {s['haff_tau_ratio']:.4f}"
+    print(line + f", wall {s['wall_time']:.1f} s; wrote {out}")
+    return result
+
+
+def _json_safe(value):
+    """Replace inf/nan (not JSON) by None, recursively."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value

@@ -1,0 +1,78 @@
+"""Dense box, alpha = 0.1 (Carnahan-Starling g0 = 1.303), dt with nu dt ~ 3: the per-cell sub-cycling
+keeps every acceptance probability below max_probability, so the measured rate still matches
+Z = (1/2) n^2 sigma <g> g0 within 4/sqrt(N_coll) + 0.5 % (as in test_collision_rate: Poisson count;
+nanbu's energy random walk after ~6 updates per parcel of 1e5 parcels is ~0.2 % in the rate).
+Without sub-cycling the pairwise rate would saturate (DESIGN §5: -52 % at nu dt = 2).
+At e = 0 too: no NaN, no negative or non-finite probability, and cooling."""
+
+import math
+
+import numpy as np
+import pytest
+
+import os
+
+from foamcouple.physics import kinetic
+from foamcouple.scene import load_scene
+
+FULL = os.environ.get("FOAMCOUPLE_FULL") == "1"
+DIAMETER = 0.406e-3
+TEMPERATURE = 0.01
+
+
+def nu0(volume_fraction: float, g0: float = 1.0) -> float:
+    return kinetic.collision_frequency(kinetic.number_density(volume_fraction, DIAMETER), DIAMETER, TEMPERATURE, g0)
+
+
+def box_scene(**overrides):
+    """The built-in box scene with ``section.key`` overrides."""
+    base = {"box.Txx": TEMPERATURE, "box.Tyy": TEMPERATURE, "box.Tzz": TEMPERATURE, "particles.diameter": DIAMETER}
+    base.update(overrides)
+    return load_scene("box").replace(**base)
+
+PARCELS = 100_000
+G0 = 0.95 / 0.9**3
+
+
+def _scene(scheme, restitution, steps=2):
+    dt = 3.0 / nu0(0.1, G0)
+    return box_scene(**{
+        "collisions.scheme": scheme, "collisions.restitution": restitution, "collisions.friction": 0.0,
+        "collisions.g0": "CarnahanStarling", "box.cells": 17, "box.volume_fraction": 0.1,
+        "particles.parcels": PARCELS, "particles.dt": dt, "box.end_time": steps * dt, "run.seed": 21,
+    })  # fmt: skip
+
+
+NANBU_BIAS = (
+    "one-sided updates do not conserve cell momentum: with ~3 collisions per parcel per step and no mixing "
+    "in between, the cell-mean velocity random-walks and the intra-cell spread contracts; measured "
+    "Z/theory = 0.947 at 20, 0.894 at 9.4, 0.987 at 100 parcels per cell (a ~1/N bias, not saturation)"
+)
+
+
+@pytest.mark.parametrize(
+    "scheme", [pytest.param("nanbu_babovsky", marks=pytest.mark.xfail(strict=True, reason=NANBU_BIAS)), "babovsky_pairs", "ntc"]
+)
+def test_dense_rate_with_sub_cycling(scheme):
+    from foamcouple.box import simulate_box
+
+    summary = simulate_box(_scene(scheme, 1.0)).summary
+    assert summary["nu_dt"] == pytest.approx(3.0, rel=0.02)
+    counters = summary["counters"]
+    assert summary["mean_sub_cycles"] > 5
+    if scheme != "ntc":  # ntc's probability is the ratio sigma g / (sigma g)_max <= 1
+        assert counters["max_probability"] <= 0.5 * 1.5  # bound set at the step start; speeds may grow
+    assert counters["probabilities_above_one"] == 0 and counters["invalid_probabilities"] == 0
+    tolerance = 4.0 / math.sqrt(summary["parcel_collisions"]) + 0.005
+    assert abs(summary["collision_rate_ratio"] - 1.0) < tolerance, (summary["collision_rate_ratio"], tolerance)
+
+
+@pytest.mark.parametrize("scheme", ["nanbu_babovsky", "babovsky_pairs", "ntc"])
+def test_dense_fully_inelastic_stays_finite(scheme):
+    from foamcouple.box import simulate_box
+
+    result = simulate_box(_scene(scheme, 0.0, steps=4))
+    rows = np.column_stack(list(result.rows.values()))
+    assert np.all(np.isfinite(rows))
+    assert result.counters.invalid_probabilities == 0 and result.counters.probabilities_above_one == 0
+    assert np.all(np.diff(result.rows["T"]) < 0) and result.rows["T"][-1] > 0

@@ -1,0 +1,122 @@
+"""The coupled riser end to end through the CLI with real OpenFOAM (issue 5), at a tiny size.
+
+One two-way and one one-way run per session (2000 parcels, 0.5 s warm-up and window, ≤ 4 outer
+iterations); the full-size seed riser is `make demo` and the README study.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.conftest import foamcouple_cli, read_summary
+
+pytestmark = pytest.mark.openfoam
+
+TINY = ("particles.parcels=2000", "coupling.warmup_time=0.5", "coupling.rewarm_time=0.2",
+        "coupling.averaging_time=0.5", "coupling.max_iterations=4")
+PARTICLE_FIELDS = ("alpha.particles", "U.particles", "n.particles", "Theta.particles", "collisionRate")
+
+
+def _run(case: Path, *overrides: str) -> Path:
+    for args in (("setup", "riser", "-o", str(case), *TINY, *overrides), ("run", str(case)), ("post", str(case))):
+        proc = foamcouple_cli(*args)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+    return case
+
+
+@pytest.fixture(scope="module")
+def two_way(tmp_path_factory) -> Path:
+    return _run(tmp_path_factory.mktemp("coupled") / "two-way")
+
+
+@pytest.fixture(scope="module")
+def one_way(tmp_path_factory) -> Path:
+    return _run(tmp_path_factory.mktemp("coupled") / "one-way", "coupling.mode=\"one-way\"")
+
+
+def _latest(case: Path) -> Path:
+    return max((p for p in case.iterdir() if p.name.replace(".", "").isdigit()), key=lambda p: float(p.name))
+
+
+def test_two_way_summary(two_way):
+    summary = read_summary(two_way)
+    for key in ("converged", "outer_iterations", "alpha_mean_axial", "alpha_bottom_over_top", "alpha_wall_over_core",
+                "dp_total_Pa", "solids_holdup_kg", "mass_balance_error", "parcels_lost", "wall_time_s",
+                "standard_errors"):
+        assert key in summary, key
+    assert summary["mass_balance_error"] < 1e-9
+    assert summary["parcels_lost"] == 0
+    assert set(summary["alpha_wall_over_core"]) == {"2.5", "4"}
+    assert len(summary["alpha_mean_axial"]) == 200
+    assert summary["dp_total_Pa"] > summary["dp_gas_only_Pa"]  # the solids load the gas
+
+
+def test_two_way_writes_fields_history_and_plots(two_way):
+    latest = _latest(two_way)
+    for name in (*PARTICLE_FIELDS, "particleForce", "particleSp"):
+        assert (latest / name).is_file(), name
+    out = two_way / "postProcessing" / "foamcouple"
+    rows = list(csv.DictReader(open(out / "history.csv")))
+    assert [int(r["iteration"]) for r in rows] == list(range(len(rows)))
+    for png in ("alpha_axial.png", "alpha_radial.png", "convergence.png", "particles_snapshot.png"):
+        assert (out / png).stat().st_size > 1000, png
+
+
+def test_one_way_writes_no_sources(one_way):
+    assert not (one_way / "system" / "fvOptions").exists()
+    assert not list(one_way.glob("*/particleForce")) and not list(one_way.glob("*/particleSp"))
+    rows = list(csv.DictReader(open(one_way / "postProcessing" / "foamcouple" / "history.csv")))
+    assert int(rows[0]["gas_iterations"]) > 0
+    assert all(int(r["gas_iterations"]) == 0 for r in rows[1:])  # the gas is solved once
+    for name in PARTICLE_FIELDS:
+        assert (_latest(one_way) / name).is_file()
+    summary = read_summary(one_way)
+    assert summary["mass_balance_error"] < 1e-9 and summary["parcels_lost"] == 0
+
+
+@pytest.mark.skipif(shutil.which("pvbatch") is None, reason="ParaView's pvbatch is installed by 'make system'")
+def test_paraview_opens_case_and_particle_series(two_way):
+    series = two_way / "postProcessing" / "foamcouple" / "particles" / "particles.vtp.series"
+    proc = subprocess.run(["pvbatch", str(Path(__file__).with_name("paraview_check.py")), str(two_way / "case.foam"),
+                           str(series)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    found = json.loads(proc.stdout.strip().splitlines()[-1])
+    for name in (*PARTICLE_FIELDS, "U", "p", "particleForce"):
+        assert name in found["cell_arrays"], name
+    assert found["n_cells"] == 4000
+    assert found["points"] > 0 and "speed" in found["point_arrays"]
+    assert len(found["series_times"]) == read_summary(two_way)["outer_iterations"]
+
+
+def test_kill_and_resume_reproduces_the_uninterrupted_run(two_way, tmp_path):
+    case = tmp_path / "resumed"
+    assert foamcouple_cli("setup", "riser", "-o", str(case), *TINY).returncode == 0
+    checkpoint = case / "postProcessing" / "foamcouple" / "checkpoint.npz"
+    proc = subprocess.Popen([sys.executable, "-m", "foamcouple.cli", "run", str(case)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    time.sleep(1.0)  # now inside outer iteration 1 (gas solve or tracking)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert checkpoint.exists()
+    for args in (("run", str(case)), ("post", str(case))):
+        done = foamcouple_cli(*args)
+        assert done.returncode == 0, done.stderr
+    resumed, reference = read_summary(case), read_summary(two_way)
+    assert resumed["outer_iterations"] == reference["outer_iterations"]
+    np.testing.assert_allclose(np.array(resumed["alpha_mean_axial"]), np.array(reference["alpha_mean_axial"]),
+                               rtol=1e-9, atol=0)
+    assert resumed["mass_balance_error"] < 1e-9 and resumed["parcels_lost"] == 0

@@ -226,7 +226,7 @@ def kernel_section(sizes, threads_list, quick: bool) -> dict:
             for scheme in SCHEMES:
                 _try(row, skipped, f"collide_{scheme} {label}", lambda: {
                     f"collide_{scheme}": measure_collide(scheme, parcels, threads, steps=steps, tracker=tracker)["collide"]})
-            del tracker
+            tracker = None  # free the cloud before the full-step run
             gc.collect()
             _try(row, skipped, f"full_step {label}", lambda: measure_full_step(parcels, threads, steps=steps))
             gc.collect()

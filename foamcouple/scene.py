@@ -99,8 +99,8 @@ class Collisions:
 @dataclass(frozen=True)
 class Coupling:
     mode: str = _key("two-way", choices=("off", "one-way", "two-way"), doc="gas-particle coupling")
-    max_iterations: int = _key(8, low=1, doc="outer gas-particle iterations")
-    relaxation: float = _key(0.5, low=0, high=1, low_open=True, doc="under-relaxation of the sources")
+    max_iterations: int = _key(12, low=1, doc="outer gas-particle iterations")
+    relaxation: float = _key(0.7, low=0, high=1, low_open=True, doc="under-relaxation of the sources")
     tolerance: float = _key(0.02, low=0, low_open=True, doc="relative change that counts as converged")
     warmup_time: float = _key(2.0, low=0, doc="particle time before averaging starts [s]")
     rewarm_time: float = _key(0.5, low=0, doc="particle time before averaging in later outer iterations [s]")
@@ -306,7 +306,7 @@ def read_case_scene(case_dir: Path) -> Scene:
 
 
 def reference_markdown() -> str:
-    """The scene-key table of the README (``python -m foamcouple.scene``), generated from the schema."""
+    """The scene-key table of the README, generated from the schema (tests/unit/test_readme.py keeps them equal)."""
     lines = ["| key | default | valid | meaning |", "|---|---|---|---|"]
     for section, cls in SECTIONS.items():
         for f in fields(cls):
@@ -319,7 +319,3 @@ def reference_markdown() -> str:
                 valid = ", ".join(x for x in (low, high) if x)
             lines.append(f"| `{section}.{f.name}` | `{f.default!r}` | {valid} | {meta.get('doc', '')} |")
     return "\n".join(lines)
-
-
-if __name__ == "__main__":
-    print(reference_markdown())

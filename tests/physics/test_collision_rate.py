@@ -12,27 +12,7 @@ import math
 
 import pytest
 
-
-
-import os
-
-from foamcouple.physics import kinetic
-from foamcouple.scene import load_scene
-
-FULL = os.environ.get("FOAMCOUPLE_FULL") == "1"
-DIAMETER = 0.406e-3
-TEMPERATURE = 0.01
-
-
-def nu0(volume_fraction: float, g0: float = 1.0) -> float:
-    return kinetic.collision_frequency(kinetic.number_density(volume_fraction, DIAMETER), DIAMETER, TEMPERATURE, g0)
-
-
-def box_scene(**overrides):
-    """The built-in box scene with ``section.key`` overrides."""
-    base = {"box.Txx": TEMPERATURE, "box.Tyy": TEMPERATURE, "box.Tzz": TEMPERATURE, "particles.diameter": DIAMETER}
-    base.update(overrides)
-    return load_scene("box").replace(**base)
+from tests.physics.box_common import box_scene, nu0
 
 PARCELS = 200_000
 

@@ -1,8 +1,11 @@
 """Run with pvbatch: open a case.foam and a particle .vtp.series with ParaView's own readers, print what they hold."""
 
-import json, sys
-from paraview.simple import OpenFOAMReader, OpenDataFile, UpdatePipeline
+import json
+import sys
+
 from paraview import servermanager
+from paraview.simple import OpenDataFile, OpenFOAMReader
+
 case, series = sys.argv[1], sys.argv[2]
 reader = OpenFOAMReader(FileName=case)
 reader.MeshRegions = ["internalMesh"]

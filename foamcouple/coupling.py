@@ -45,6 +45,7 @@ from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.physics.drag import STANDARD_GRAVITY
 from foamcouple.post.profiles import batch_standard_error
 from foamcouple.post.vtk import write_snapshot
+from foamcouple.progress import progress_bar
 from foamcouple.psic import relax, semi_implicit_sources
 from foamcouple.scene import Scene
 from foamcouple.timers import PhaseTimers
@@ -182,23 +183,28 @@ class CoupledRun:
             self.collider.reset_counters()
         collide = self.collider.collide if self.collider is not None else None
         warmup = scene.coupling.warmup_time if self.iteration == 0 else scene.coupling.rewarm_time
-        for _ in range(int(round(warmup / dt))):
-            tracker.step(dt, collide=collide, timers=timers)
-        if self.collider is not None:
-            self.collider.reset_counters()
+        warmup_steps = int(round(warmup / dt))
         steps = max(BATCHES, int(round(scene.coupling.averaging_time / dt)))
         per_batch = np.diff(np.linspace(0, steps, BATCHES + 1).round().astype(int))
         statistics, psic = tracker.cell_statistics(), tracker.psic_accumulator()
         alpha_batches, source_batches = [], []
-        for batch_steps in per_batch:
-            batch_stats, batch_psic = tracker.cell_statistics(), tracker.psic_accumulator()
-            for _ in range(batch_steps):
-                tracker.step(dt, psic=batch_psic, statistics=batch_stats, collide=collide, timers=timers)
-            alpha_batches.append(batch_stats.result()["volume_fraction"])
-            beta, beta_v = batch_psic.beta(self.volumes)
-            source_batches.append(beta_v[:, 1] - beta * self._gas_uz)
-            statistics.merge(batch_stats)
-            psic.merge(batch_psic)
+        with progress_bar(f"particles [iteration {self.iteration}]") as bar:
+            task = bar.add_task("track", total=warmup_steps + steps)
+            for _ in range(warmup_steps):
+                tracker.step(dt, collide=collide, timers=timers)
+                bar.advance(task)
+            if self.collider is not None:
+                self.collider.reset_counters()
+            for batch_steps in per_batch:
+                batch_stats, batch_psic = tracker.cell_statistics(), tracker.psic_accumulator()
+                for _ in range(batch_steps):
+                    tracker.step(dt, psic=batch_psic, statistics=batch_stats, collide=collide, timers=timers)
+                    bar.advance(task)
+                alpha_batches.append(batch_stats.result()["volume_fraction"])
+                beta, beta_v = batch_psic.beta(self.volumes)
+                source_batches.append(beta_v[:, 1] - beta * self._gas_uz)
+                statistics.merge(batch_stats)
+                psic.merge(batch_psic)
         result = statistics.result()
         beta, beta_v = psic.beta(self.volumes)
         window_time = psic.elapsed

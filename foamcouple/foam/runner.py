@@ -21,11 +21,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
+from foamcouple.progress import progress_bar
 from foamcouple.scene import Scene
 
 WM_PROJECT_DIR = "/usr/share/openfoam"
@@ -99,8 +97,7 @@ def run_app(
     log = case_dir / (log_name or f"log.{app}")
     lines: list[str] = []
     tail: deque[str] = deque(maxlen=8)
-    bar = Progress(TextColumn(f"{app} [{case_dir.name}]"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                   console=Console(stderr=True), disable=not progress, transient=True)
+    bar = progress_bar(f"{app} [{case_dir.name}]", progress)
     with open(log, "w") as handle, bar:
         task = bar.add_task(app, total=total)
         proc = subprocess.Popen(command, cwd=case_dir, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,

@@ -21,6 +21,7 @@ from foamcouple.post import profiles
 from foamcouple.scene import Scene
 
 RADIAL_HEIGHTS = (1.0, 2.5, 4.0)
+SNAPSHOT_STRETCH = 4.0  # radial exaggeration of the side view (the riser is 18 diameters long)
 
 
 def output_dir(case_dir: Path) -> Path:
@@ -149,7 +150,8 @@ def _plot_history(out: Path) -> Path:
 
 
 def _plot_snapshot(out: Path) -> Path | None:
-    """The last particle snapshot coloured by speed, rendered off-screen with pyvista."""
+    """The last particle snapshot coloured by speed, rendered off-screen with pyvista: a slab
+    |y| < R/8 through the axis seen from the side, z horizontal, r stretched ×SNAPSHOT_STRETCH."""
     series = out / "particles" / "particles.vtp.series"
     if not series.is_file():
         return None
@@ -158,10 +160,20 @@ def _plot_snapshot(out: Path) -> Path | None:
     pyvista.OFF_SCREEN = True
     last = json.loads(series.read_text())["files"][-1]["name"]
     cloud = pyvista.read(out / "particles" / last)
-    plotter = pyvista.Plotter(off_screen=True, window_size=(500, 1200))
-    plotter.add_mesh(cloud, scalars="speed", point_size=2, render_points_as_spheres=False, cmap="viridis")
-    plotter.view_xz()
-    plotter.camera.zoom(1.3)
+    points = np.asarray(cloud.points)
+    radius = float(np.max(np.hypot(points[:, 0], points[:, 1]))) if len(points) else 1.0
+    slab = np.abs(points[:, 1]) < radius / 8.0
+    side = pyvista.PolyData(np.column_stack((points[slab, 2], SNAPSHOT_STRETCH * points[slab, 0],
+                                             np.zeros(int(slab.sum())))))
+    side.point_data["speed [m/s]"] = np.asarray(cloud.point_data["speed"])[slab]
+    plotter = pyvista.Plotter(off_screen=True, window_size=(1600, 420))
+    plotter.set_background("white")
+    plotter.add_mesh(side, scalars="speed [m/s]", point_size=3, cmap="viridis",
+                     scalar_bar_args={"color": "black", "vertical": True, "position_x": 0.92, "width": 0.04})
+    plotter.add_text(f"particles in the slab -R/8 < y < R/8; horizontal z [0, {points[:, 2].max():.1f} m], "
+                     f"vertical r stretched x{SNAPSHOT_STRETCH:g}", font_size=9, color="black")
+    plotter.view_xy()
+    plotter.camera.zoom(2.3)
     path = out / "particles_snapshot.png"
     plotter.screenshot(str(path))
     plotter.close()

@@ -82,7 +82,8 @@ def run_study(args: argparse.Namespace) -> list[dict]:
     rows = _table(runs)
     _write_csv(out / "study.csv", rows)
     _plots(out, runs, rows)
-    print(f"foamcouple: study of {len(runs)} runs in {out}: study.csv, error_vs_time.png")
+    print(f"foamcouple: study of {len(runs)} runs in {out}: " + ", ".join(p.name for p in sorted(out.glob("*.csv")) +
+                                                                   sorted(out.glob("*.png"))))
     return rows
 
 
@@ -128,33 +129,54 @@ def _plots(out: Path, runs: list[dict], rows: list[dict]) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    for key in ("alpha_bottom_over_top", "dp_total_Pa"):
-        points = [(r["wall_time_s"], r[f"{key}_error"]) for r in rows
-                  if r.get(f"{key}_error") and r["wall_time_s"] and math.isfinite(r[f"{key}_error"])]
-        if points:
-            ax.loglog(*zip(*points), "o", label=f"{key} (error vs finest)")
+    if any(k in r["overrides"] for r in runs for k in NUMERICAL_KEYS):
+        _plot_error_vs_time(plt, out, rows)
+    swept = [k for k in dict.fromkeys(k for r in runs for k in r["overrides"]) if k not in NUMERICAL_KEYS]
+    for key in swept:
+        _plot_sweep(plt, out, runs, rows, key, [k for k in swept if k != key])
+
+
+def _plot_error_vs_time(plt, out: Path, rows: list[dict]) -> None:
+    """Log–log error against the finest run of each group versus wall time, one marker per output."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    for key, marker in zip(OUTPUTS, "osD^v"):
+        points = [(r["wall_time_s"], r[f"{key}_error"], r.get(f"{key}_se") and r[f"{key}_se"] / abs(r[key]))
+                  for r in rows if r.get(f"{key}_error") and r.get("wall_time_s") and r.get(key)]
+        if not points:
+            continue
+        times, errors, noise = zip(*points)
+        line = ax.loglog(times, errors, marker, label=f"{key}")[0]
+        ax.loglog(times, [n or math.nan for n in noise], marker, mfc="none", color=line.get_color(), alpha=0.6)
     ax.set_xlabel("wall time [s]")
-    ax.set_ylabel("relative error against the finest run")
+    ax.set_ylabel("relative error vs finest run (filled), MC standard error (open)")
     ax.grid(True, which="both", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
-        ax.legend()
+        ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "error_vs_time.png", dpi=120)
     plt.close(fig)
 
-    swept = [k for k in dict.fromkeys(k for r in runs for k in r["overrides"]) if k not in NUMERICAL_KEYS]
-    for key in swept:
-        fig, axes = plt.subplots(1, 3, figsize=(13, 4))
-        labels = [str(r["overrides"].get(key)) for r in runs]
-        for ax, output in zip(axes, ("alpha_bottom_over_top", "alpha_wall_over_core_4", "dp_total_Pa")):
-            ys = [row.get(output) for row in rows]
-            errs = [row.get(f"{output}_se") or 0.0 for row in rows]
-            ax.errorbar(range(len(rows)), [y if y is not None else math.nan for y in ys], yerr=errs, fmt="o")
-            ax.set_xticks(range(len(rows)), [f"{lab}\n{row['run'][:6]}" for lab, row in zip(labels, rows)],
-                          fontsize=7)
-            ax.set_title(output)
-            ax.set_xlabel(key)
-        fig.tight_layout()
-        fig.savefig(out / f"sweep_{key.replace('.', '_')}.png", dpi=110)
-        plt.close(fig)
+
+def _plot_sweep(plt, out: Path, runs: list[dict], rows: list[dict], key: str, others: list[str]) -> None:
+    """The key outputs against one swept key; one line per combination of the other swept keys."""
+    values = list(dict.fromkeys(r["overrides"][key] for r in runs))
+    groups: dict[tuple, list[int]] = {}
+    for index, run in enumerate(runs):
+        groups.setdefault(tuple(run["overrides"].get(k) for k in others), []).append(index)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
+    for ax, output in zip(axes, ("alpha_bottom_over_top", "alpha_wall_over_core_4", "dp_total_Pa")):
+        for number, (combo, members) in enumerate(groups.items()):
+            x = [values.index(runs[i]["overrides"][key]) for i in members]
+            y = [rows[i].get(output) if rows[i].get(output) is not None else math.nan for i in members]
+            err = [rows[i].get(f"{output}_se") or 0.0 for i in members]
+            label = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in zip(others, combo))
+            ax.errorbar(x, y, yerr=err, marker="os^vD"[number % 5], capsize=3, label=label or None,
+                        color=plt.cm.tab20(number % 20))
+        ax.set_xticks(range(len(values)), [str(v) for v in values])
+        ax.set_xlabel(key)
+        ax.set_title(output)
+    if axes[0].get_legend_handles_labels()[0]:
+        axes[-1].legend(fontsize=6, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    fig.tight_layout()
+    fig.savefig(out / f"sweep_{key.replace('.', '_')}.png", dpi=110)
+    plt.close(fig)

@@ -32,7 +32,17 @@ def test_run_again_resumes_from_the_converged_time(riser_gas_case, summary_of, c
 
 @pytest.mark.parametrize(
     "override, named",
-    [("gas.velocty=8", "gas.velocty"), ("particles.diameter=-1e-3", "particles.diameter")],
+    [
+        ("gas.velocty=8", "gas.velocty"),
+        ("particles.diameter=-1e-3", "particles.diameter"),
+        ("particles.diameter=0.01", "particles.diameter"),  # larger than the 3.6 mm wall cell
+        ("particles.dt=0", "particles.dt"),
+        ("particles.dt=-0.002", "particles.dt"),
+        ("coupling.relaxation=0", "coupling.relaxation"),
+        ("coupling.relaxation=1.5", "coupling.relaxation"),
+        ("particles.mass_flux=-30", "particles.mass_flux"),
+        ("collisions.restitution=1.2", "collisions.restitution"),
+    ],
 )
 def test_bad_scene_input_writes_nothing(tmp_path, cli, override, named):
     out = tmp_path / "case"

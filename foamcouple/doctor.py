@@ -26,7 +26,10 @@ def _openfoam() -> bool:
     version = openfoam_version() or "unknown version (not the Debian package?)"
     ok = _line(True, "OpenFOAM", f"{version}, applications in {bin_dir}")
     mpirun = shutil.which("mpirun")
-    return _line(mpirun is not None, "mpirun", mpirun or "not found (needed for --np > 1): run 'make system'") and ok
+    ok = _line(mpirun is not None, "mpirun", mpirun or "not found (needed for --np > 1): run 'make system'") and ok
+    pvbatch = shutil.which("pvbatch")
+    missing = "not found (opens case.foam headless): run 'make system'"
+    return _line(pvbatch is not None, "ParaView pvbatch", pvbatch or missing) and ok
 
 
 def _library() -> bool:

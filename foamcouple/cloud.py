@@ -57,10 +57,13 @@ class Cloud:
         for name, array in _zeros(self.capacity).items():
             setattr(self, name, array)
         self.cell_start = _sort.empty_offsets(self.n_cells)
-        self._order = np.zeros(self.capacity, dtype=np.int64)
-        self._scratch_vec = np.zeros((self.capacity, 3))
-        self._scratch_int = np.zeros(self.capacity, dtype=np.int64)
-        self._scratch_cell = np.zeros(self.capacity, dtype=np.int32)
+        self._sort_buffers(self.capacity)
+
+    def _sort_buffers(self, capacity: int) -> None:
+        """The sort's order and one spare array per kind: each gathered array is swapped with its spare."""
+        self._order = np.zeros(capacity, dtype=np.int64)
+        self._spare = {"vector": np.zeros((capacity, 3)), "scalar": np.zeros(capacity),
+                       "cell": np.full(capacity, -1, dtype=np.int32), "ident": np.zeros(capacity, dtype=np.int64)}
 
     # --- capacity ----------------------------------------------------------------------------
     def reserve(self, capacity: int) -> None:
@@ -72,10 +75,7 @@ class Cloud:
             array[: self.n] = getattr(self, name)[: self.n]
             setattr(self, name, array)
         self.capacity = new_capacity
-        self._order = np.zeros(new_capacity, dtype=np.int64)
-        self._scratch_vec = np.zeros((new_capacity, 3))
-        self._scratch_int = np.zeros(new_capacity, dtype=np.int64)
-        self._scratch_cell = np.zeros(new_capacity, dtype=np.int32)
+        self._sort_buffers(new_capacity)
 
     def add(self, count: int) -> slice:
         """Append ``count`` parcels with fresh ids; returns their slots for the caller to fill."""
@@ -121,16 +121,21 @@ class Cloud:
 
     # --- sort by cell ------------------------------------------------------------------------
     def sort(self) -> int:
-        """Counting sort by cell, dropping parcels with cell < 0; returns how many were dropped."""
+        """Counting sort by cell, dropping parcels with cell < 0; returns how many were dropped.
+
+        Each array is gathered into a spare of its kind that then takes its place (one pass per array,
+        no copy back): hold no reference to a Cloud array across a sort."""
         kept = _sort.counting_sort_order(self.cell, self.n, self.n_cells, self._order, self.cell_start)
         order = self._order
-        for name in VECTORS:
-            _sort.gather_rows(getattr(self, name), order, kept, self._scratch_vec)
-        for name in SCALARS:
-            _sort.gather(getattr(self, name), order, kept, self._scratch_vec[:, 0])
-        _sort.gather(self.ident, order, kept, self._scratch_int)
-        _sort.gather(self.cell, order, kept, self._scratch_cell)
+        for names, kind, gather in ((VECTORS, "vector", _sort.gather_rows), (SCALARS, "scalar", _sort.gather),
+                                    (("cell",), "cell", _sort.gather), (("ident",), "ident", _sort.gather)):
+            for name in names:
+                spare = self._spare[kind]
+                gather(getattr(self, name), order, kept, spare)
+                self._spare[kind] = getattr(self, name)
+                setattr(self, name, spare)
         dropped = self.n - int(kept)
         self.cell[kept : self.n] = -1
         self.n = int(kept)
         return dropped
+

@@ -33,8 +33,8 @@ from foamcouple.cloud import INTEGERS, SCALARS, VECTORS, Cloud
 from foamcouple.errors import FoamcoupleError
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
-from foamcouple.physics.drag import STANDARD_GRAVITY, drag_model, terminal_velocity
 from foamcouple.physics.dispersion import dispersion_code
+from foamcouple.physics.drag import STANDARD_GRAVITY, drag_model, terminal_velocity
 from foamcouple.timers import PhaseTimers
 
 GRAVITY = (0.0, 0.0, -STANDARD_GRAVITY)  # z is the riser axis, up
@@ -183,8 +183,9 @@ class MassBalance:
 class Tracker:
     """Parcels in a gas field on the axisymmetric mesh; :meth:`step` is one particle time step.
 
-    ``threads``: Numba threads for the move kernel (``None``: the scene's ``run.threads``); with 1 the serial,
-    reproducible kernel runs. ``gravity``: Cartesian vector [m/s^2], z up the axis.
+    ``threads``: Numba threads for the kernels (``None``: the scene's ``run.threads``); with 1 the serial move
+    kernel runs, with more the threaded one, which gives the same parcel states (random streams keyed by
+    parcel id). ``gravity``: Cartesian vector [m/s^2], z up the axis.
     """
 
     def __init__(self, scene, gas: GasField, *, parcel_weight: float | None = None, threads: int | None = None,
@@ -209,15 +210,16 @@ class Tracker:
         self._timers = PhaseTimers()
         self._carry = 0.0
         self._counters = np.zeros((self.threads, _move.N_COUNTERS))
-        self._dummy = _move.dummy_accumulators(threaded=self.threads > 1)
+        self._dummy = _move.dummy_accumulators(self.threads if self.threads > 1 else 0)
+        self._eddy_scales = self._cell_eddy_scales(gas)
         self.reseed(scene.run.seed)
 
     def reseed(self, seed: int) -> None:
-        """Restart the kernel and injection random streams (each outer iteration, so a resume repeats it)."""
+        """Restart the kernel and injection random streams (each outer iteration, so a resume repeats it).
+        The move kernel's streams are keyed by (seed, moves since the reseed, parcel id)."""
         self._rng = np.random.default_rng(seed)
-        _move.seed(seed)
-        if self.threads > 1:
-            _move.seed_threads(seed, self.threads)
+        self._seed = int(seed)
+        self._moves = 0
 
     # --- the gas -------------------------------------------------------------------------------
     def set_gas(self, gas: GasField) -> None:
@@ -225,6 +227,14 @@ class Tracker:
         if gas.mesh != self.mesh:
             raise FoamcoupleError("Tracker.set_gas: the new gas field is on another mesh")
         self.gas = gas
+        self._eddy_scales = self._cell_eddy_scales(gas)
+
+    def _cell_eddy_scales(self, gas: GasField) -> np.ndarray:
+        """(sigma, l_e, t_e) per cell for the move kernel (:func:`move.eddy_scales`)."""
+        scales = np.empty((self.mesh.n_cells, 3))
+        _move.eddy_scales(np.ascontiguousarray(gas.k, dtype=float), np.ascontiguousarray(gas.epsilon, dtype=float),
+                          float(self.c_mu), scales)
+        return scales
 
     # --- injection -----------------------------------------------------------------------------
     def add_parcels(self, position: np.ndarray, velocity: np.ndarray, *, weight: float | None = None,
@@ -282,13 +292,14 @@ class Tracker:
         else:
             beta_time, beta_displacement = self._dummy
         args = (c.n, c.position, c.velocity, c.omega, c.eddy_velocity, c.eddy_age, c.eddy_lifetime, c.weight,
-                c.diameter, c.density, c.cell, g.u_r, g.u_z, g.k, g.epsilon, *self._mesh_args,
+                c.diameter, c.density, c.cell, c.ident, g.u_r, g.u_z, self._eddy_scales, *self._mesh_args,
                 float(dt), *self.gravity, float(g.density), float(g.viscosity), self.drag.code, self.dispersion,
-                float(self.c_mu), float(p.wall_restitution), float(p.wall_friction))
+                self._seed, self._moves, float(p.wall_restitution), float(p.wall_friction))
         if self.threads > 1:
             _move.move_threaded(*args, counters, psic is not None, beta_time, beta_displacement)
         else:
             _move.move(*args, counters[0], psic is not None, beta_time, beta_displacement)
+        self._moves += 1
         if psic is not None:
             psic.elapsed += dt
         step_counters = counters.sum(axis=0)

@@ -54,6 +54,10 @@ def riser_summary(scene: Scene, out: Path) -> dict:
     stats = np.load(_load(out, "statistics.npz"))
     run = json.loads(_load(out, "coupling.json").read_text())
     alpha, batches = stats["alpha"], stats["alpha_batches"]
+
+    def holdup(a: np.ndarray) -> float:
+        """Window-mean solids mass in the riser [kg] (``solids_holdup_kg`` is the final, exact one)."""
+        return float(np.sum(a * mesh.ring_volumes())) * scene.particles.density
     figures, errors = profiles.key_figures_with_errors(mesh, alpha, batches)
     z, axial = profiles.axial_profile(mesh, alpha)
     axial_se = profiles.batch_standard_error(np.array([profiles.axial_profile(mesh, a)[1] for a in batches]))
@@ -69,7 +73,10 @@ def riser_summary(scene: Scene, out: Path) -> dict:
             **run.get("standard_errors", {}),
         },
         "alpha_mean": float(np.sum(alpha * mesh.ring_volumes()) / np.sum(mesh.ring_volumes())),
+        "solids_holdup_mean_kg": float(holdup(alpha)),
     }
+    summary["standard_errors"]["solids_holdup_mean_kg"] = float(
+        profiles.batch_standard_error(np.array([[holdup(a)] for a in batches]))[0])
     return summary
 
 

@@ -23,7 +23,7 @@ from foamcouple.scene import load_scene, parse_override
 
 NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
 OUTPUTS = ("alpha_bottom_over_top", "alpha_wall_over_core_2.5", "alpha_wall_over_core_4",
-           "dp_total_Pa", "solids_holdup_kg")
+           "dp_total_Pa", "solids_holdup_mean_kg")
 
 
 def _values(text: str, key: str) -> list:
@@ -88,7 +88,7 @@ def run_study(args: argparse.Namespace) -> list[dict]:
 
 
 def _flat(summary: dict) -> dict[str, float]:
-    flat = {k: summary.get(k) for k in ("alpha_bottom_over_top", "dp_total_Pa", "solids_holdup_kg")}
+    flat = {k: summary.get(k) for k in ("alpha_bottom_over_top", "dp_total_Pa", "solids_holdup_mean_kg")}
     for height, value in (summary.get("alpha_wall_over_core") or {}).items():
         flat[f"alpha_wall_over_core_{float(height):g}"] = value
     errors = summary.get("standard_errors", {})

@@ -46,3 +46,27 @@ def test_add_resets_eddy_state_so_a_new_parcel_draws_an_eddy():
     cloud = Cloud(n_cells=1)
     slots = cloud.add(2)
     assert np.all(cloud.eddy_age[slots] >= cloud.eddy_lifetime[slots])
+
+
+def test_repeated_sorts_through_the_swapped_spares_keep_every_array_with_its_parcel():
+    # Arrange: the sort swaps each array with a spare, so a second sort writes into the first one's arrays
+    cloud = Cloud(n_cells=5)
+    slots = cloud.add(40)
+    rng = np.random.default_rng(2)
+    cloud.cell[slots] = rng.integers(0, 5, 40)
+    for name in ("position", "velocity", "omega", "eddy_velocity"):
+        getattr(cloud, name)[slots] = cloud.ident[slots, None] + np.arange(3) / 4
+    for name in SCALARS:
+        getattr(cloud, name)[slots] = cloud.ident[slots] + 0.5
+    # Act
+    for _ in range(3):
+        cloud.sort()
+        cloud.cell[: cloud.n] = rng.integers(-1, 5, cloud.n)
+    cloud.sort()
+    # Assert: every row still belongs to the parcel of its id, sorted by cell
+    ident = cloud.live("ident")
+    assert np.all(np.diff(cloud.live("cell")) >= 0) and cloud.n < 40
+    for name in ("position", "velocity", "omega", "eddy_velocity"):
+        np.testing.assert_array_equal(cloud.live(name), ident[:, None] + np.arange(3) / 4)
+    for name in SCALARS:
+        np.testing.assert_array_equal(cloud.live(name), ident + 0.5)

@@ -64,3 +64,34 @@ def test_cell_statistics_of_a_steady_uniform_stream():
     np.testing.assert_allclose(result["volume_fraction"], p.mass_flux / (p.density * 2.0), rtol=0.1)
     np.testing.assert_allclose(result["velocity"][:, 2], 2.0, rtol=1e-9)
     assert np.all(result["granular_temperature"] < 1e-12)
+
+
+def _track_with_threads(threads):
+    """A graded mesh, eddy dispersion in a k-epsilon field that needs sub-steps near the wall, walls,
+    the outlet, PSIC and the sort: every branch of the move kernel."""
+    scene = Scene().replace(**{"geometry.length": 0.5, "geometry.cells_axial": 20, "dispersion.model": "eddy",
+                               "run.threads": threads, "particles.parcels": 4000, "particles.mass_flux": 100.0})
+    mesh = AxisymmetricMesh.from_geometry(scene.geometry)
+    r, _ = mesh.cell_centres_rz()
+    x = r / mesh.radius
+    k, epsilon = 0.1 + 0.4 * x**40, 0.2 + 60.0 * x**60
+    gas = GasField(mesh, 0.05 * x, 8.0 * (1.0 - 0.2 * x**12), k, epsilon, 0.09 * k**2 / epsilon, 1.2, 1.8e-5)
+    tracker = Tracker(scene, gas)
+    psic = tracker.psic_accumulator()
+    for _ in range(40):
+        tracker.step(psic=psic)
+    return tracker, psic
+
+
+def test_threaded_move_gives_the_serial_parcel_states_to_the_bit():
+    # Arrange / Act: random streams are keyed by parcel id, not by thread
+    serial, serial_psic = _track_with_threads(1)
+    threaded, threaded_psic = _track_with_threads(2)
+    # Assert
+    assert serial.balance.counters[4] > 0  # wall hits happened
+    for name in ("position", "velocity", "omega", "eddy_velocity", "eddy_age", "eddy_lifetime", "cell", "ident"):
+        np.testing.assert_array_equal(threaded.cloud.live(name), serial.cloud.live(name))
+    np.testing.assert_allclose(threaded.balance.counters, serial.balance.counters, rtol=1e-12)  # sums by chunk
+    beta_serial, _ = serial_psic.beta(serial.mesh.ring_volumes())
+    beta_threaded, _ = threaded_psic.beta(threaded.mesh.ring_volumes())
+    np.testing.assert_allclose(beta_threaded, beta_serial, rtol=1e-12)

@@ -24,8 +24,8 @@ Stability: per cell, the number of sub-cycles s is chosen so that the bound
 N W_max sigma_max g_max (dt/s) g0 / V <= max_probability, with g_max = 2 max|v - <v>| >= every
 pair's relative speed. Counters per cell (columns ``COUNTERS``) are reduced by :func:`collide`.
 
-Random numbers: SplitMix64 streams keyed by (seed, step, cell), so results do not depend on the
-number of threads. Callers pass a distinct ``step`` per call.
+Random numbers: SplitMix64 streams keyed by (seed, step, cell) (:mod:`foamcouple.backends.numba.streams`),
+so results do not depend on the number of threads. Callers pass a distinct ``step`` per call.
 """
 
 from __future__ import annotations
@@ -37,6 +37,7 @@ import numba
 import numpy as np
 
 from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
+from foamcouple.backends.numba.streams import next_uniform, stream
 from foamcouple.errors import FoamcoupleError
 
 SCHEMES = ("nanbu_babovsky", "babovsky_pairs", "ntc", "off")
@@ -55,36 +56,7 @@ COUNTERS = (
 )
 _CAND, _ACC, _COLL, _REAL, _SUB, _PMAX, _ABOVE, _INVALID, _NEEDED = range(len(COUNTERS))
 
-_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
-_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
-_MIX2 = np.uint64(0x94D049BB133111EB)
-_TO_UNIT = 1.0 / 9007199254740992.0  # 2^-53
-_S30 = np.uint64(30)
-_S27 = np.uint64(27)
-_S31 = np.uint64(31)
-_S11 = np.uint64(11)
 _TANGENTIAL_INERTIA = 3.5  # B = 1 + 1/(2/5) for any pair of solid spheres (physics/collision.py)
-
-
-# --- random numbers -------------------------------------------------------------------------------
-@numba.njit(**JIT_FLAGS)
-def _mix(z):
-    z = (z ^ (z >> _S30)) * _MIX1
-    z = (z ^ (z >> _S27)) * _MIX2
-    return z ^ (z >> _S31)
-
-
-@numba.njit(**JIT_FLAGS)
-def _next(state):
-    """SplitMix64 (Steele, Lea & Flood 2014): (new state, uniform on [0, 1))."""
-    state = state + _GOLDEN
-    return state, (_mix(state) >> _S11) * _TO_UNIT
-
-
-@numba.njit(**JIT_FLAGS)
-def _stream(seed, step, cell):
-    s = _mix(np.uint64(seed) + _GOLDEN * np.uint64(step + 1))
-    return _mix(s ^ (np.uint64(cell) * _MIX2 + _GOLDEN))
 
 
 # --- one binary collision -------------------------------------------------------------------------
@@ -217,13 +189,13 @@ def _relative_speed(velocity, i, j):
 def _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitution, friction, state):
     """Symmetric update with the weight rule: the lighter-weight parcel always, the heavier with
     probability W_min/W_max. Returns (state, real collisions = W_min)."""
-    state, u_theta = _next(state)
-    state, u_phi = _next(state)
+    state, u_theta = next_uniform(state)
+    state, u_phi = next_uniform(state)
     w_i, w_j = weight[i], weight[j]
     update_i = True
     update_j = True
     if w_i != w_j:
-        state, u = _next(state)
+        state, u = next_uniform(state)
         if w_i > w_j:
             update_i = u < w_j / w_i
         else:
@@ -259,7 +231,7 @@ def _collide_cell(
     for cycle in range(sub_cycles):
         if scheme == 0:  # nanbu_babovsky
             for li in range(count):
-                state, R = _next(state)
+                state, R = next_uniform(state)
                 lk = int(R * count)
                 if lk >= count:
                     lk = count - 1
@@ -279,8 +251,8 @@ def _collide_cell(
                 if q > 1.0 + 1e-12:  # beyond round-off
                     above += 1.0
                 if R >= (lk + 1) / count - P:
-                    state, u_theta = _next(state)
-                    state, u_phi = _next(state)
+                    state, u_theta = next_uniform(state)
+                    state, u_phi = next_uniform(state)
                     collide_parcels(
                         velocity, omega, diameter, density, i, k, restitution, friction, u_theta, u_phi, True, False
                     )
@@ -291,7 +263,7 @@ def _collide_cell(
             for a in range(count):
                 perm[start + a] = a
             for a in range(count - 1, 0, -1):
-                state, u = _next(state)
+                state, u = next_uniform(state)
                 b = int(u * (a + 1))
                 if b > a:
                     b = a
@@ -314,7 +286,7 @@ def _collide_cell(
                     p_max = P
                 if P > 1.0 + 1e-12:
                     above += 1.0
-                state, R = _next(state)
+                state, R = next_uniform(state)
                 if R < P:
                     state, w_min = _collide_weighted(
                         velocity, omega, diameter, density, weight, i, j, restitution, friction, state
@@ -329,13 +301,13 @@ def _collide_cell(
             sg_max = sigma_max * g_max * math.sqrt(2.0)
             expected = 0.5 * count * (count - 1) * w_max * sg_max * coefficient
             n_pairs = int(expected)
-            state, u = _next(state)
+            state, u = next_uniform(state)
             if u < expected - n_pairs:
                 n_pairs += 1
             for _pair in range(n_pairs):
-                state, u = _next(state)
+                state, u = next_uniform(state)
                 li = min(int(u * count), count - 1)
-                state, u = _next(state)
+                state, u = next_uniform(state)
                 lj = min(int(u * (count - 1)), count - 2)
                 if lj >= li:
                     lj += 1
@@ -351,7 +323,7 @@ def _collide_cell(
                     p_max = ratio
                 if ratio > 1.0 + 1e-12:
                     above += 1.0
-                state, R = _next(state)
+                state, R = next_uniform(state)
                 if R < ratio:
                     state, w_min = _collide_weighted(
                         velocity, omega, diameter, density, weight, i, j, restitution, friction, state
@@ -380,11 +352,24 @@ def _collide_cells(
         end = cell_start[c + 1]
         if end - start < 2:
             continue
-        state = _stream(seed, step, c)
+        state = stream(seed, step, c)
         _collide_cell(
             scheme, c, start, end, velocity, omega, diameter, density, weight, cell_volume[c], g0_cell[c], dt,
             restitution, friction, max_probability, max_sub_cycles, state, perm, counters,
         )  # fmt: skip
+
+
+@numba.njit(**JIT_FLAGS)
+def _column_sums_and_maxima(per_cell):
+    """Sums and maxima of the per-cell counters' columns in one pass (counters are >= 0)."""
+    totals = np.zeros(per_cell.shape[1])
+    maxima = np.zeros(per_cell.shape[1])
+    for c in range(per_cell.shape[0]):
+        for j in range(per_cell.shape[1]):
+            value = per_cell[c, j]
+            totals[j] += value
+            maxima[j] = max(maxima[j], value)
+    return totals, maxima
 
 
 # --- Python entry point ---------------------------------------------------------------------------
@@ -481,22 +466,22 @@ def collide(
         np.ascontiguousarray(cell_volume, dtype=float), g0_cell, float(dt), float(restitution), float(friction),
         float(max_probability), int(max_sub_cycles), int(seed), int(step), perm, per_cell,
     )  # fmt: skip
-    totals = per_cell.sum(axis=0)
+    totals, maxima = _column_sums_and_maxima(per_cell)
     counters.candidates = int(totals[_CAND])
     counters.accepted = int(totals[_ACC])
     counters.collisions = float(totals[_COLL])
     counters.real_collisions = float(totals[_REAL])
     counters.sub_cycles = int(totals[_SUB])
-    counters.max_sub_cycles = int(per_cell[:, _SUB].max())
-    counters.max_probability = float(per_cell[:, _PMAX].max())
+    counters.max_sub_cycles = int(maxima[_SUB])
+    counters.max_probability = float(maxima[_PMAX])
     counters.probabilities_above_one = int(totals[_ABOVE])
     counters.invalid_probabilities = int(totals[_INVALID])
     if cell_collisions is not None:
         cell_collisions += per_cell[:, _REAL]
-    too_many = per_cell[:, _NEEDED] > max_sub_cycles
-    if np.any(too_many):
+    if maxima[_NEEDED] > max_sub_cycles:
+        too_many = int(np.count_nonzero(per_cell[:, _NEEDED] > max_sub_cycles))
         raise FoamcoupleError(
-            f"collision step: {int(too_many.sum())} cell(s) need up to {int(per_cell[:, _NEEDED].max())} sub-cycles "
+            f"collision step: {too_many} cell(s) need up to {int(maxima[_NEEDED])} sub-cycles "
             f"(limit {max_sub_cycles}) to keep the acceptance probability below {max_probability}: "
             "lower particles.dt or raise collisions.max_probability"
         )

@@ -26,7 +26,9 @@ moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4).
 * **Inlet and outlet**: a parcel whose chord reaches z = L (outlet) or z < 0 (back through the inlet)
   before the wall leaves: ``cell = -1``, its real mass and count go to the counters.
 * **Cell lookup**: :func:`locate_cell`, O(1) arithmetic on the graded radial faces; the same arithmetic
-  as :meth:`foamcouple.mesh.AxisymmetricMesh.locate`.
+  as :meth:`foamcouple.mesh.AxisymmetricMesh.locate`. After a sub-step :func:`relocate` first tests the
+  parcel's radial ring (two comparisons) and takes the logarithm only when it has left it.
+* **Per cell, once per gas field**: the eddy scales sigma, l_e, t_e (:func:`eddy_scales`).
 
 **PSIC hook** (DESIGN §6): with ``accumulate=True`` the kernel adds, per cell of the gas the parcel saw,
 ``beta_time[c] += W m_p / tau_p * h`` [kg] and ``beta_displacement[c] += W m_p / tau_p * (dx_r, dx_z)``
@@ -36,8 +38,9 @@ the exact time integral of v over h, ``beta_displacement`` is exactly the time i
 ``W m_p/tau_p v_p``. Divided by ``T_avg V_ring`` they are β and β v̄_p of DESIGN §6. With
 ``accumulate=False`` the arrays are not touched (pass ``dummy_accumulators()``).
 
-Random numbers come from Numba's generator (``np.random`` inside the kernels), seeded by :func:`seed`.
-The serial kernel is reproducible; the threaded one is not bit-reproducible across thread counts.
+Random numbers: each parcel draws from its own stream keyed by (seed, step, parcel id)
+(:mod:`foamcouple.backends.numba.streams`; normal deviates by the ziggurat), so the result is
+reproducible and the same for any number of threads and any order of the parcels.
 """
 
 import math
@@ -46,6 +49,7 @@ import numba
 import numpy as np
 
 from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
+from foamcouple.backends.numba.streams import next_exponential, next_normal, stream
 
 # Layout of the counters array (float64; masses in kg are of real particles).
 OUTLET_MASS, OUTLET_COUNT, INLET_MASS, INLET_COUNT, WALL_HITS, RESCUED, SUBSTEPS, EDDIES = range(8)
@@ -58,23 +62,11 @@ DRAG_STOKES, DRAG_SCHILLER_NAUMANN = 0, 1
 DISPERSION_OFF, DISPERSION_FIXED, DISPERSION_EXPONENTIAL = 0, 1, 2
 
 
-@numba.njit(**JIT_FLAGS)
-def seed(value):
-    """Seed Numba's generator of the calling thread."""
-    np.random.seed(value)
-
-
-@numba.njit(**PARALLEL_JIT_FLAGS)
-def seed_threads(value, threads):
-    """Best-effort seeding of every worker thread's generator (threaded runs are not bit-reproducible)."""
-    for t in numba.prange(threads):
-        np.random.seed(value + 7919 * (t + 1))
-
-
-def dummy_accumulators(threaded: bool = False):
-    """Arrays to pass as the PSIC accumulators when ``accumulate`` is False (one row per chunk if threaded)."""
-    if threaded:
-        return np.zeros((1, 1)), np.zeros((1, 1, 2))
+def dummy_accumulators(chunks: int = 0):
+    """Arrays to pass as the PSIC accumulators when ``accumulate`` is False: for :func:`move` (``chunks = 0``)
+    or with one row per chunk for :func:`move_threaded`."""
+    if chunks:
+        return np.zeros((chunks, 1)), np.zeros((chunks, 1, 2))
     return np.zeros(1), np.zeros((1, 2))
 
 
@@ -147,6 +139,32 @@ def wall_rebound(vx, vy, vz, wx, wy, wz, nx, ny, nz, diameter, restitution, fric
             wx + spin * (ny * jz - nz * jy), wy + spin * (nz * jx - nx * jz), wz + spin * (nx * jy - ny * jx))
 
 
+@numba.njit(**JIT_FLAGS)
+def eddy_scales(k, epsilon, c_mu, scales):
+    """Per cell the eddy scales of Gosman & Ioannides (1983), computed once per gas field:
+    ``scales[c] = (sigma, l_e, t_e)`` with sigma = sqrt(2k/3), l_e = C_mu^{3/4} k^{3/2}/epsilon,
+    t_e = l_e/sigma; all zero where k <= 0 or epsilon <= 0 (no turbulence: u' = 0)."""
+    length_factor = c_mu**0.75
+    for c in range(k.shape[0]):
+        kc, ec = k[c], epsilon[c]
+        if kc > 0.0 and ec > 0.0:
+            sigma = math.sqrt(2.0 * kc / 3.0)
+            size = length_factor * kc * math.sqrt(kc) / ec
+            scales[c, 0], scales[c, 1], scales[c, 2] = sigma, size, size / sigma
+        else:
+            scales[c, 0], scales[c, 1], scales[c, 2] = 0.0, 0.0, 0.0
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def relocate(r, z, ir, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces):
+    """(cell, radial index) of (r, z) for a parcel last in radial ring ``ir``: while r stays inside that
+    ring's faces only the axial index is computed (no log); the result is :func:`locate_cell`'s."""
+    if r_faces[ir] <= r < r_faces[ir + 1] and 0.0 <= z < length:
+        return min(int(z / dz), nz - 1) * nr + ir, ir
+    c = locate_cell(r, z, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces)
+    return c, c % nr
+
+
 @numba.njit(**JIT_FLAGS, inline="always")
 def _deposit(beta_time, beta_displacement, c, coefficient, h, x, y, dx, dy, dz):
     """PSIC accumulation of one piece of a sub-step (coefficient = W m_p / tau_p)."""
@@ -160,15 +178,19 @@ def _deposit(beta_time, beta_displacement, c, coefficient, h, x, y, dx, dy, dz):
 
 @numba.njit(**JIT_FLAGS)
 def advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight, diameter,
-                   density, cell, u_r, u_z, k, epsilon, radius, length, nr, nz, dr0, growth, log_growth, dz,
-                   r_faces, dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, c_mu,
-                   restitution, friction, counters, accumulate, beta_time, beta_displacement):
+                  density, cell, ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth, log_growth, dz,
+                  r_faces, dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code,
+                  seed, step, restitution, friction, counters, accumulate, beta_time, beta_displacement):
     """Advance parcels [start, stop) by dt (see the module docstring); counters and accumulators are added to.
-    One call per range, not per parcel: a call passing arrays costs reference counting per array."""
+    ``scales`` are the cells' :func:`eddy_scales`. One call per range, not per parcel: a call passing
+    arrays costs reference counting per array."""
+    substeps = 0.0
+    eddies = 0.0
     for i in range(start, stop):
         c = cell[i]
         if c < 0:
             continue
+        ir = c % nr
         d = diameter[i]
         rho_p = density[i]
         x, y, z = position[i, 0], position[i, 1], position[i, 2]
@@ -183,56 +205,55 @@ def advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_ag
         real_mass = weight[i] * rho_p * math.pi * d * d * d / 6.0
         r_wall = radius - 0.5 * d
         r_wall2 = r_wall * r_wall
-        eddy_length_factor = c_mu**0.75
+        r = math.sqrt(x * x + y * y)
+        state = stream(seed, step, ident[i])
         remaining = dt
         left = False
         while remaining > 0.0:
-            r = math.sqrt(x * x + y * y)
             ugz = u_z[c]
             if r > 0.0:
                 ugx, ugy = u_r[c] * x / r, u_r[c] * y / r
             else:
                 ugx, ugy = 0.0, 0.0
-            if dispersion_code != DISPERSION_OFF:
-                if age >= life:
-                    kc, ec = k[c], epsilon[c]
-                    if kc > 0.0 and ec > 0.0:
-                        sigma = math.sqrt(2.0 * kc / 3.0)
-                        ex = sigma * np.random.standard_normal()
-                        ey = sigma * np.random.standard_normal()
-                        ez = sigma * np.random.standard_normal()
-                        eddy_size = eddy_length_factor * kc**1.5 / ec
-                        t_e = eddy_size / sigma
-                        if dispersion_code == DISPERSION_EXPONENTIAL:
-                            life = np.random.exponential(t_e)
-                        else:
-                            life = t_e
-                        sx, sy, sz = ugx + ex - vx, ugy + ey - vy, ugz + ez - vz
-                        slip = math.sqrt(sx * sx + sy * sy + sz * sz)
-                        tau = tau_stokes / drag_factor(drag_code, re_per_slip * slip)
-                        reach = tau * slip
-                        if eddy_size < reach:
-                            life = min(life, -tau * math.log1p(-eddy_size / reach))
-                        counters[EDDIES] += 1.0
+            new_eddy = False
+            if dispersion_code != DISPERSION_OFF and age >= life:
+                sigma = scales[c, 0]
+                if sigma > 0.0:
+                    state, ex = next_normal(state)
+                    state, ey = next_normal(state)
+                    state, ez = next_normal(state)
+                    ex, ey, ez = sigma * ex, sigma * ey, sigma * ez
+                    if dispersion_code == DISPERSION_EXPONENTIAL:
+                        state, life = next_exponential(state, scales[c, 2])
                     else:
-                        ex, ey, ez = 0.0, 0.0, 0.0
-                        life = remaining
-                    age = 0.0
-                h = min(remaining, life - age)
-            else:
-                h = remaining
-            counters[SUBSTEPS] += 1.0
-            # frozen coefficients over h
+                        life = scales[c, 2]
+                    new_eddy = True
+                    eddies += 1.0
+                else:
+                    ex, ey, ez = 0.0, 0.0, 0.0
+                    life = remaining
+                age = 0.0
+            substeps += 1.0
+            # frozen coefficients over the sub-step, from the slip at its start (with the eddy just drawn)
             sx, sy, sz = ugx + ex - vx, ugy + ey - vy, ugz + ez - vz
             slip = math.sqrt(sx * sx + sy * sy + sz * sz)
             tau = tau_stokes / drag_factor(drag_code, re_per_slip * slip)
+            if new_eddy:
+                # crossing time t_r = -tau ln(1 - l_e/(tau |slip|)) when l_e < tau |slip|; since
+                # t_r >= l_e/|slip|, it can shorten the lifetime only when l_e < |slip| life
+                eddy_size = scales[c, 1]
+                reach = tau * slip
+                if eddy_size < reach and eddy_size < slip * life:
+                    life = min(life, -tau * math.log1p(-eddy_size / reach))
+            h = min(remaining, life - age) if dispersion_code != DISPERSION_OFF else remaining
             fx, fy, fz = ugx + ex + ax * tau, ugy + ey + ay * tau, ugz + ez + az * tau  # v_inf
             coefficient = real_mass / tau
             t_left = h
             bounces = 0
             while True:
-                decay = math.exp(-t_left / tau)
-                reach = -math.expm1(-t_left / tau) * tau
+                decay_m1 = math.expm1(-t_left / tau)  # e^{-t/tau} - 1
+                decay = 1.0 + decay_m1
+                reach = -decay_m1 * tau
                 xe = x + fx * t_left + (vx - fx) * reach
                 ye = y + fy * t_left + (vy - fy) * reach
                 ze = z + fz * t_left + (vz - fz) * reach
@@ -318,51 +339,55 @@ def advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_ag
             remaining -= h
             if left:
                 break
-            c = locate_cell(math.sqrt(x * x + y * y), z, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces)
+            r = math.sqrt(x * x + y * y)
+            c, ir = relocate(r, z, ir, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces)
             if c < 0:  # round-off put it outside: bring it back and count it, never delete it
                 counters[RESCUED] += 1.0
                 z = min(max(z, 0.0), length * (1.0 - 1e-15))
-                rr = math.sqrt(x * x + y * y)
-                if rr >= r_wall:
-                    x, y = x * (r_wall / rr) * (1.0 - 1e-15), y * (r_wall / rr) * (1.0 - 1e-15)
-                c = locate_cell(math.sqrt(x * x + y * y), z, radius, length, nr, nz, dr0, growth, log_growth, dz,
-                                r_faces)
+                if r >= r_wall:
+                    x, y = x * (r_wall / r) * (1.0 - 1e-15), y * (r_wall / r) * (1.0 - 1e-15)
+                r = math.sqrt(x * x + y * y)
+                c = locate_cell(r, z, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces)
+                ir = c % nr
         position[i, 0], position[i, 1], position[i, 2] = x, y, z
         velocity[i, 0], velocity[i, 1], velocity[i, 2] = vx, vy, vz
         omega[i, 0], omega[i, 1], omega[i, 2] = wx, wy, wz
         eddy_velocity[i, 0], eddy_velocity[i, 1], eddy_velocity[i, 2] = ex, ey, ez
         eddy_age[i], eddy_lifetime[i] = age, life
         cell[i] = -1 if left else c
+    counters[SUBSTEPS] += substeps
+    counters[EDDIES] += eddies
 
 
 @numba.njit(**JIT_FLAGS)
 def move(n, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight, diameter, density, cell,
-         u_r, u_z, k, epsilon, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces,
-         dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, c_mu, restitution, friction,
+         ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces,
+         dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, seed, step, restitution, friction,
          counters, accumulate, beta_time, beta_displacement):
-    """Advance parcels [0, n) by dt, serially (reproducible). counters: (N_COUNTERS,);
-    beta_time (n_cells,), beta_displacement (n_cells, 2) when accumulate, else ``dummy_accumulators()``."""
+    """Advance parcels [0, n) by dt, serially; random streams keyed by (seed, step, ident). counters:
+    (N_COUNTERS,); beta_time (n_cells,), beta_displacement (n_cells, 2) when accumulate, else
+    ``dummy_accumulators()``."""
     advance_range(0, n, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight, diameter,
-                  density, cell, u_r, u_z, k, epsilon, radius, length, nr, nz, dr0, growth, log_growth, dz,
-                  r_faces, dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, c_mu,
-                  restitution, friction, counters, accumulate, beta_time, beta_displacement)
+                  density, cell, ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth, log_growth, dz,
+                  r_faces, dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code,
+                  seed, step, restitution, friction, counters, accumulate, beta_time, beta_displacement)
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)
 def move_threaded(n, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight, diameter, density,
-                  cell, u_r, u_z, k, epsilon, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces,
-                  dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, c_mu, restitution, friction,
+                  cell, ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces,
+                  dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, seed, step, restitution, friction,
                   counters, accumulate, beta_time, beta_displacement):
     """As :func:`move`, parcels split into ``counters.shape[0]`` chunks run in parallel; each chunk adds to
     its own row of counters (chunks, N_COUNTERS) and, when accumulating, of beta_time (chunks, n_cells)
-    and beta_displacement (chunks, n_cells, 2). The caller sums the rows."""
+    and beta_displacement (chunks, n_cells, 2) (else ``dummy_accumulators(chunks)``). The caller sums the rows.
+    The parcels' states are the serial kernel's to the bit; the sums differ from its by round-off only."""
     chunks = counters.shape[0]
     for j in numba.prange(chunks):
         start = j * n // chunks
         stop = (j + 1) * n // chunks
-        row = j if accumulate else 0
         advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight,
-                      diameter, density, cell, u_r, u_z, k, epsilon, radius, length, nr, nz, dr0, growth,
+                      diameter, density, cell, ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth,
                       log_growth, dz, r_faces, dt, gx, gy, gz, gas_density, viscosity, drag_code,
-                      dispersion_code, c_mu, restitution, friction, counters[j], accumulate,
-                      beta_time[row], beta_displacement[row])
+                      dispersion_code, seed, step, restitution, friction, counters[j], accumulate,
+                      beta_time[j], beta_displacement[j])

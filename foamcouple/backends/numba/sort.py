@@ -6,7 +6,7 @@ After a sort the parcels of cell c are the contiguous slots ``cell_start[c] : ce
 import numba
 import numpy as np
 
-from foamcouple.backends.numba.conf import JIT_FLAGS
+from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
 
 
 @numba.njit(**JIT_FLAGS)
@@ -29,26 +29,22 @@ def counting_sort_order(cell, n, n_cells, order, cell_start):
     return cell_start[n_cells]
 
 
-@numba.njit(**JIT_FLAGS)
-def gather_rows(values, order, kept, scratch):
-    """values[:kept] = values[order[:kept]] for a 2-D array, through ``scratch`` (same shape or larger)."""
+@numba.njit(**PARALLEL_JIT_FLAGS)
+def gather_rows(values, order, kept, out):
+    """out[:kept] = values[order[:kept]] for 2-D arrays (out is the caller's spare array, swapped in after).
+    A copy: the result does not depend on the number of threads."""
     width = values.shape[1]
-    for j in range(kept):
+    for j in numba.prange(kept):
         src = order[j]
         for d in range(width):
-            scratch[j, d] = values[src, d]
-    for j in range(kept):
-        for d in range(width):
-            values[j, d] = scratch[j, d]
+            out[j, d] = values[src, d]
 
 
-@numba.njit(**JIT_FLAGS)
-def gather(values, order, kept, scratch):
-    """values[:kept] = values[order[:kept]] for a 1-D array, through ``scratch``."""
-    for j in range(kept):
-        scratch[j] = values[order[j]]
-    for j in range(kept):
-        values[j] = scratch[j]
+@numba.njit(**PARALLEL_JIT_FLAGS)
+def gather(values, order, kept, out):
+    """out[:kept] = values[order[:kept]] for 1-D arrays."""
+    for j in numba.prange(kept):
+        out[j] = values[order[j]]
 
 
 def empty_offsets(n_cells: int) -> np.ndarray:

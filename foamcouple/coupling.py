@@ -115,6 +115,7 @@ class CoupledRun:
         self.gas_only_dp: float | None = None
         self.wall_time = 0.0
         self.converged = False
+        self._warned = False
 
     # --- checkpoint --------------------------------------------------------------------------
     @property
@@ -219,6 +220,15 @@ class CoupledRun:
             counters=counters,
         )
 
+    def _warn_one_sided(self, window: WindowResult) -> None:
+        """nanbu_babovsky undercounts collisions by ~1/N in sub-cycled cells (README, limitations): say so."""
+        cycles = window.counters.get("max_sub_cycles", 0)
+        if self.scene.collisions.scheme == "nanbu_babovsky" and cycles > 1 and not self._warned:
+            print(f"foamcouple: warning: cells needed up to {cycles} collision sub-cycles per step; there the "
+                  "one-sided nanbu_babovsky update undercounts collisions by about 1/N (N parcels per cell): "
+                  "use collisions.scheme=babovsky_pairs or a smaller particles.dt to check", file=sys.stderr)
+            self._warned = True
+
     def _relax_sources(self, window: WindowResult) -> None:
         force, sp = semi_implicit_sources(window.beta, window.beta_velocity, self.scene.gas.density)
         self.force = relax(self.force, force, self.scene.coupling.relaxation)
@@ -281,6 +291,7 @@ class CoupledRun:
         self._gas_uz = gas.u_z
         self._tracker(gas, restored)
         window = self._track(timers)
+        self._warn_one_sided(window)
         rho = self.scene.gas.density
         applied = rho * (self.force[:, 2] - self.sp * gas.u_z)  # the axial source the gas just saw [N/m^3]
         if self.two_way:

@@ -26,9 +26,12 @@ def _scene(scheme, restitution, steps=2):
 
 
 NANBU_BIAS = (
-    "one-sided updates do not conserve cell momentum: with ~3 collisions per parcel per step and no mixing "
-    "in between, the cell-mean velocity random-walks and the intra-cell spread contracts; measured "
-    "Z/theory = 0.947 at 20, 0.894 at 9.4, 0.987 at 100 parcels per cell (a ~1/N bias, not saturation)"
+    "inherent to one-sided updates, not a bug: they do not conserve cell momentum, so within a step the "
+    "cell-mean velocity random-walks (each update moves it by a g_n k/N, a = (1+e)/2) and the intra-cell "
+    "variance shrinks by a^2 <g_n^2>/N = 4 a^2 T/N per update, dT_int/T = -(4/3) a^2 nu t/N; parcels barely "
+    "move between sub-cycles, so over a step Z/theory ~ <sqrt(T_int/T)> = 1 - nu dt/(3 N) = 0.951 at 20 per "
+    "cell (nu dt = 3; 0.894 at 9.4, 0.990 at 100). Measured: 0.947 at 20, 0.894 at 9.4, 0.987 at 100 with "
+    "in-place partners; 0.957 at 20.4 with Nanbu's start-of-sub-cycle partners (collide.py)"
 )
 
 

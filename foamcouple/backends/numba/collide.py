@@ -6,7 +6,12 @@ Enskog factor g0, the pair probability per unit time is W_k sigma_ik g_ik g0 / V
 - ``nanbu_babovsky`` (Nanbu 1980, J. Phys. Soc. Jpn 49, 2042; Babovsky 1986, Eur. J. Mech. B 5, 567):
   for each parcel i draw R ~ U[0,1), candidate k = floor(R N) (k = i: no collision),
   P_ik = W_k sigma g_ik dt g0 / V, collide if R >= (k+1)/N - P_ik; only i is updated (one-sided), so
-  each update counts as half a binary collision. Exact expected count while N P_ik <= 1.
+  each update counts as half a binary collision. Exact expected count while N P_ik <= 1. As in Nanbu's
+  scheme, P_ik and the update use the partners' start-of-(sub-)cycle velocities and spins (a snapshot):
+  reading partners updated earlier in the same sub-cycle (in place) made them on average half a step
+  cooler than i and sped inelastic cooling by (1/6)(1 + e) nu dt (Haff tau -1.8 % at nu0 dt = 0.1).
+  Inherent (not a bug): one-sided updates do not conserve cell momentum, so without streaming between
+  sub-cycles the intra-cell spread shrinks by (4/3) a^2 nu t/N, a = (1 + e)/2 (rate -nu dt/(3N) per step).
 - ``babovsky_pairs`` (Babovsky 1989, symmetric form): shuffle, floor(N/2) disjoint pairs, accept with
   p = [N(N-1)/2 / floor(N/2)] W sigma g dt g0 / V (the count of *other* parcels, N - 1, enters through
   the number of pairs; odd N: the left-out parcel is compensated by the factor N(N-1)/2/floor(N/2),
@@ -149,6 +154,40 @@ def collide_parcels(velocity, omega, diameter, density, i, j, restitution, frict
     return True
 
 
+@numba.njit(**JIT_FLAGS)
+def collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta, u_phi):
+    """Nanbu's one-sided update of i by partner k, both taken at their start-of-(sub-)step state ``old``
+    (rows: vx, vy, vz, wx, wy, wz): v_i(t + dt) depends on the velocities at t only (Nanbu 1980), not on
+    updates made earlier in the same (sub-)step. Only velocity[i] and omega[i] change. False if g = 0."""
+    gx = old[i, 0] - old[k, 0]
+    gy = old[i, 1] - old[k, 1]
+    gz = old[i, 2] - old[k, 2]
+    if gx * gx + gy * gy + gz * gz == 0.0:
+        return False
+    kx, ky, kz = collision_normal(gx, gy, gz, u_theta, u_phi)
+    d_i, d_k = diameter[i], diameter[k]
+    m_i = density[i] * math.pi * d_i**3 / 6.0
+    m_k = density[k] * math.pi * d_k**3 / 6.0
+    a_i, a_k = 0.5 * d_i, 0.5 * d_k
+    m_eff = m_i * m_k / (m_i + m_k)
+    sx = a_i * old[i, 3] + a_k * old[k, 3]
+    sy = a_i * old[i, 4] + a_k * old[k, 4]
+    sz = a_i * old[i, 5] + a_k * old[k, 5]
+    nx, ny, nz, tx, ty, tz = hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, friction)
+    Jx, Jy, Jz = nx + tx, ny + ty, nz + tz
+    qx = ky * tz - kz * ty
+    qy = kz * tx - kx * tz
+    qz = kx * ty - ky * tx
+    inertia_i = 0.4 * m_i * a_i * a_i
+    velocity[i, 0] = old[i, 0] + Jx / m_i
+    velocity[i, 1] = old[i, 1] + Jy / m_i
+    velocity[i, 2] = old[i, 2] + Jz / m_i
+    omega[i, 0] = old[i, 3] + a_i * qx / inertia_i
+    omega[i, 1] = old[i, 4] + a_i * qy / inertia_i
+    omega[i, 2] = old[i, 5] + a_i * qz / inertia_i
+    return True
+
+
 # --- per cell -------------------------------------------------------------------------------------
 @numba.njit(**JIT_FLAGS)
 def _cell_bounds(velocity, diameter, weight, start, end):
@@ -207,7 +246,7 @@ def _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitut
 @numba.njit(**JIT_FLAGS)
 def _collide_cell(
     scheme, c, start, end, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
-    max_probability, max_sub_cycles, state, perm, counters,
+    max_probability, max_sub_cycles, state, perm, old, counters,
 ):  # fmt: skip
     count = end - start
     g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
@@ -229,7 +268,11 @@ def _collide_cell(
     above = 0.0
     invalid = 0.0
     for cycle in range(sub_cycles):
-        if scheme == 0:  # nanbu_babovsky
+        if scheme == 0:  # nanbu_babovsky: partners at their start-of-sub-cycle state (Nanbu 1980)
+            for p in range(start, end):
+                for a in range(3):
+                    old[p, a] = velocity[p, a]
+                    old[p, 3 + a] = omega[p, a]
             for li in range(count):
                 state, R = next_uniform(state)
                 lk = int(R * count)
@@ -241,7 +284,7 @@ def _collide_cell(
                 i = start + li
                 k = start + lk
                 sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
-                P = weight[k] * sigma * _relative_speed(velocity, i, k) * coefficient
+                P = weight[k] * sigma * _relative_speed(old, i, k) * coefficient
                 if not (P >= 0.0 and P < 1e300):
                     invalid += 1.0
                     continue
@@ -253,9 +296,7 @@ def _collide_cell(
                 if R >= (lk + 1) / count - P:
                     state, u_theta = next_uniform(state)
                     state, u_phi = next_uniform(state)
-                    collide_parcels(
-                        velocity, omega, diameter, density, i, k, restitution, friction, u_theta, u_phi, True, False
-                    )
+                    collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta, u_phi)
                     accepted += 1.0
                     collisions += 0.5
                     real += 0.5 * weight[i]
@@ -344,7 +385,7 @@ def _collide_cell(
 @numba.njit(**PARALLEL_JIT_FLAGS)
 def _collide_cells(
     scheme, velocity, omega, diameter, density, weight, cell_start, cell_volume, g0_cell, dt, restitution, friction,
-    max_probability, max_sub_cycles, seed, step, perm, counters,
+    max_probability, max_sub_cycles, seed, step, perm, old, counters,
 ):  # fmt: skip
     n_cells = cell_volume.shape[0]
     for c in numba.prange(n_cells):
@@ -355,7 +396,7 @@ def _collide_cells(
         state = stream(seed, step, c)
         _collide_cell(
             scheme, c, start, end, velocity, omega, diameter, density, weight, cell_volume[c], g0_cell[c], dt,
-            restitution, friction, max_probability, max_sub_cycles, state, perm, counters,
+            restitution, friction, max_probability, max_sub_cycles, state, perm, old, counters,
         )  # fmt: skip
 
 
@@ -460,11 +501,12 @@ def collide(
         g0_cell = np.asarray(radial_distribution(g0, alpha, alpha_max), dtype=float) * np.ones(n_cells)
     kept = int(cell_start[n_cells])
     perm = np.empty(kept if scheme == "babovsky_pairs" else 1, dtype=np.int64)
+    old = np.empty((kept if scheme == "nanbu_babovsky" else 1, 6))  # start-of-sub-cycle v, omega
     per_cell = np.zeros((n_cells, len(COUNTERS)))
     _collide_cells(
         SCHEME_ID[scheme], velocity, omega, diameter, density, weight, cell_start.astype(np.int64, copy=False),
         np.ascontiguousarray(cell_volume, dtype=float), g0_cell, float(dt), float(restitution), float(friction),
-        float(max_probability), int(max_sub_cycles), int(seed), int(step), perm, per_cell,
+        float(max_probability), int(max_sub_cycles), int(seed), int(step), perm, old, per_cell,
     )  # fmt: skip
     totals, maxima = _column_sums_and_maxima(per_cell)
     counters.candidates = int(totals[_CAND])

@@ -3,14 +3,14 @@
 A benchmark, not a test (STYLE point 10): it prints a table and writes ``bench/results.json``; nothing here
 asserts on speed. Sections (each skipped with its reason when a piece is missing):
 
-1. **kernels** — per size (default 1e4, 1e5, 1e6, 1e7 parcels, ~20 per cell) and thread count (1, 2), on the
-   seed riser scaled so its cells keep the seed's size (20·s × 200·s cells, diameter 0.28·s, length 5·s), a
-   core–annulus gas field (as ``bench/bench_move.py``), parcels uniform in the volume with a 0.1 m/s spread on
-   a 2 m/s upflow, sorted by cell once before timing, Δt = 2 ms. Phases, in parcel-steps/s:
-   ``move_drag`` (drag + gravity + walls), ``move_eddy`` (+ eddy dispersion), ``move_eddy_psic`` (+ PSIC
-   accumulation), ``sort``, ``collide_<scheme>`` for each scheme, and ``full_step`` (move + eddy + PSIC +
-   sort + ``nanbu_babovsky``, through ``Tracker.step`` and its PhaseTimers — the timers ``foamcouple run``
-   prints). Functions: :func:`measure_move`, :func:`measure_collide`, :func:`measure_full_step`.
+1. **kernels** — per size (default 1e4, 1e5, 1e6, 1e7 parcels) and thread count (1, 2), on the one problem
+   of ``bench/problem.py`` (the seed riser made taller with the parcel count, ~20 parcels per 25 mm cell, the
+   surrogate of its converged k-epsilon field, Δt = 2 ms), timed by ``bench/measure.py`` (``Tracker.step`` and
+   its PhaseTimers — the timers ``foamcouple run`` prints). Phases, in parcel-steps/s: ``full_step`` (move +
+   eddy + PSIC + sort + ``nanbu_babovsky`` + statistics) with its own split (``move_eddy_psic``, ``sort``,
+   ``collide_nanbu_babovsky``, ``statistics``); ``collide_<scheme>`` of the full step with each other scheme;
+   ``move_drag`` (drag + gravity + walls) and ``move_eddy`` (+ eddy dispersion) of the step without
+   collisions; ``dispersion`` and ``psic_accumulation``, the marginal rates between two move figures.
 2. **O(N)** — cost per parcel-step of the full step at 1e7 parcels over that at 1e5 (1 thread).
 3. **memory** — ``Cloud.BYTES_PER_PARCEL`` and the peak RSS of the kernel sections (getrusage).
 4. **peer** — ``bench/peer_dpmfoam.py``: DPMFoam's particle part without and with DEM pair collisions; our
@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import gc
 import json
 import math
 import os
@@ -45,11 +44,6 @@ if str(BENCH_DIR) not in sys.path:
 
 DEFAULT_SIZES = (10_000, 100_000, 1_000_000, 10_000_000)
 QUICK_SIZES = (10_000, 30_000)
-PARCELS_PER_CELL = 20.0
-SCHEMES = ("nanbu_babovsky", "babovsky_pairs", "ntc")
-FULL_STEP_SCHEME = "nanbu_babovsky"
-VELOCITY_SPREAD = 0.1  # m/s, the granular fluctuation given to every parcel (so collisions happen)
-TARGET_PARCEL_STEPS = 3_000_000  # per measurement: steps = clamp(target / parcels, min_steps, max_steps)
 
 
 # --- what a missing piece looks like ------------------------------------------------------------------
@@ -69,180 +63,61 @@ def _require(module: str, *names: str):
     return [getattr(imported, name) for name in names] if len(names) != 1 else getattr(imported, names[0])
 
 
-# --- the problem our kernels run --------------------------------------------------------------------
-def scaled_scene(parcels: int, threads: int, dispersion: str = "eddy", scheme: str = FULL_STEP_SCHEME):
-    """The seed scene on a riser scaled to ``parcels / 20`` cells of the seed's cell size."""
-    Scene = _require("foamcouple.scene", "Scene")
-    cells = max(parcels / PARCELS_PER_CELL, 40.0)
-    scale = math.sqrt(cells / 4000.0)
-    nr = max(2, round(20 * scale))
-    nz = max(1, round(cells / nr))
-    return Scene().replace(**{
-        "geometry.cells_radial": nr, "geometry.cells_axial": nz,
-        "geometry.diameter": 0.28 * nr / 20, "geometry.length": 5.0 * nz / 200,
-        "dispersion.model": dispersion, "run.threads": threads, "particles.parcels": parcels,
-        "collisions.scheme": scheme,
-    })
-
-
-def build_tracker(parcels: int, threads: int, dispersion: str = "eddy", scheme: str = FULL_STEP_SCHEME, seed: int = 1):
-    """A Tracker with ``parcels`` parcels placed uniformly in the scaled riser, sorted by cell, no injection."""
-    GasField = _require("foamcouple.gas_field", "GasField")
-    AxisymmetricMesh = _require("foamcouple.mesh", "AxisymmetricMesh")
-    Tracker = _require("foamcouple.tracker", "Tracker")
-    scene = scaled_scene(parcels, threads, dispersion, scheme)
-    mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    r, _ = mesh.cell_centres_rz()
-    x = r / mesh.radius
-    u_z = 9.0 * (1 - x**8) + 0.3
-    k = 0.1 + 1.5 * x**10
-    eps = 0.6 + 300.0 * x**14
-    gas = GasField(mesh, np.zeros_like(r), u_z, k, eps, 0.09 * k**2 / eps, 1.2, 1.8e-5)
-    tracker = Tracker(scene, gas, inject=False, threads=threads)
-    rng = np.random.default_rng(seed)
-    rad = (mesh.radius - scene.particles.diameter) * np.sqrt(rng.random(parcels))
-    phi = rng.uniform(0, 2 * np.pi, parcels)
-    z = rng.uniform(0, mesh.length, parcels)
-    position = np.column_stack((rad * np.cos(phi), rad * np.sin(phi), z))
-    velocity = VELOCITY_SPREAD * rng.standard_normal((parcels, 3))
-    velocity[:, 2] += 2.0
-    tracker.add_parcels(position, velocity)
-    tracker.cloud.sort()
-    return tracker
-
-
-def _steps(parcels: int, min_steps: int = 3, max_steps: int = 100) -> int:
-    return int(min(max_steps, max(min_steps, TARGET_PARCEL_STEPS // max(parcels, 1))))
-
-
-# --- the three measurements the lead wires to the kernels ---------------------------------------------
-def measure_move(parcels: int, threads: int = 1, *, steps: int | None = None, dispersion: str = "eddy",
-                 psic: bool = False, tracker=None) -> dict[str, float]:
-    """Parcel-steps/s of ``Tracker.move`` (drag + gravity + walls [+ eddy dispersion] [+ PSIC accumulation])
-    and of the counting sort that follows each move: ``{'move': ..., 'sort': ..., 'substeps_per_parcel': ...}``."""
-    tracker = tracker if tracker is not None else build_tracker(parcels, threads, dispersion)
-    steps = steps or _steps(parcels)
-    dt = tracker.particles.dt
-    accumulator = tracker.psic_accumulator() if psic else None
-    tracker.move(1e-6, accumulator)  # compile / warm the caches
-    tracker.cloud.sort()
-    substep_index = _substep_counter_index()
-    moved = sorted_ = 0.0
-    parcel_steps, substeps = 0, 0.0
-    for _ in range(steps):
-        n = tracker.cloud.resident_count
-        began = time.perf_counter()
-        counters = tracker.move(dt, accumulator)
-        middle = time.perf_counter()
-        tracker.cloud.sort()
-        sorted_ += time.perf_counter() - middle
-        moved += middle - began
-        parcel_steps += n
-        if substep_index is not None:
-            substeps += float(counters[substep_index])
-    return {"move": parcel_steps / moved, "sort": parcel_steps / sorted_, "substeps_per_parcel": substeps / parcel_steps}
-
-
-def _substep_counter_index():
-    try:
-        return _require("foamcouple.backends.numba.move", "SUBSTEPS")
-    except Skipped:
-        return None
-
-
-def measure_collide(scheme: str, parcels: int, threads: int = 1, *, steps: int | None = None,
-                    tracker=None) -> dict[str, float]:
-    """Parcel-steps/s of one DSMC collision step (``Collider.collide`` on the sorted cloud) for ``scheme``:
-    ``{'collide': ..., 'accepted_per_parcel': ..., 'sub_cycles_per_cell': ...}``."""
-    Collider = _require("foamcouple.collider", "Collider")
-    tracker = tracker if tracker is not None else build_tracker(parcels, threads, "off", scheme)
-    steps = steps or _steps(parcels)
-    scene = tracker.scene.replace(**{"collisions.scheme": scheme})
-    collider = Collider(scene, tracker.mesh.ring_volumes())
-    cloud, dt = tracker.cloud, tracker.particles.dt
-    collider.collide(cloud, dt)  # compile
-    collider.reset_counters()
-    began = time.perf_counter()
-    for _ in range(steps):
-        collider.collide(cloud, dt)
-    elapsed = time.perf_counter() - began
-    totals = collider.totals
-    cells = max(1, tracker.mesh.n_cells)
-    return {"collide": cloud.n * steps / elapsed, "accepted_per_parcel": totals.accepted / (cloud.n * steps),
-            "sub_cycles_per_cell": totals.sub_cycles / (cells * steps)}
-
-
-def measure_full_step(parcels: int, threads: int = 1, *, steps: int | None = None, scheme: str = FULL_STEP_SCHEME,
-                      dispersion: str = "eddy", tracker=None) -> dict[str, float]:
-    """Parcel-steps/s of ``Tracker.step`` with PSIC, eddy dispersion and ``scheme`` collisions (move → sort →
-    collide), with its own PhaseTimers split: ``{'full_step': ..., 'phase_<name>': ...}``."""
-    Collider = _require("foamcouple.collider", "Collider")
-    PhaseTimers = _require("foamcouple.timers", "PhaseTimers")
-    tracker = tracker if tracker is not None else build_tracker(parcels, threads, dispersion, scheme)
-    steps = steps or _steps(parcels)
-    collider = Collider(tracker.scene, tracker.mesh.ring_volumes())
-    accumulator = tracker.psic_accumulator()
-    dt = tracker.particles.dt
-    timers = PhaseTimers()
-    tracker.step(1e-6, psic=accumulator, collide=collider.collide, timers=timers)  # compile
-    timers.reset()
-    parcel_steps = 0
-    began = time.perf_counter()
-    for _ in range(steps):
-        parcel_steps += tracker.cloud.resident_count
-        tracker.step(dt, psic=accumulator, collide=collider.collide, timers=timers)
-    elapsed = time.perf_counter() - began
-    result = {"full_step": parcel_steps / elapsed}
-    result |= {f"phase_{name}": parcel_steps / seconds for name, seconds in timers.as_dict().items() if seconds > 0}
-    return result
-
-
 # --- sections ---------------------------------------------------------------------------------------
 def kernel_section(sizes, threads_list, quick: bool) -> dict:
     """Every phase at every size and thread count: ``{'1e4': {'1': {phase: rate}}}`` plus skip reasons."""
+    try:
+        import measure
+        from problem import FULL_STEP_SCHEME, SCHEMES
+    except Exception as error:  # a kernel module that fails to import mid-edit
+        return {"table": {}, "schemes": [], "skipped": {"kernels": f"{type(error).__name__}: {error}"}}
     table: dict = {}
     skipped: dict[str, str] = {}
-    max_steps = 6 if quick else 100
     for parcels in sizes:
-        steps = _steps(parcels, max_steps=max_steps)
+        steps = measure.steps_for(parcels, max_steps=6 if quick else 100)
         for threads in threads_list:
             row: dict[str, float] = {}
             label = f"{parcels:.0e} parcels, {threads} thread(s)"
-            _try(row, skipped, f"move_drag {label}", lambda: {
-                "move_drag": (r := measure_move(parcels, threads, steps=steps, dispersion="off"))["move"],
-                "sort": r["sort"]})
-            gc.collect()
-            try:
-                tracker = build_tracker(parcels, threads, "eddy")
-            except Skipped as why:
-                skipped[f"kernels {label}"] = str(why)
-                table.setdefault(_size_key(parcels), {})[str(threads)] = row
-                continue
-            _try(row, skipped, f"move_eddy {label}", lambda: {
-                "move_eddy": (r := measure_move(parcels, threads, steps=steps, tracker=tracker))["move"],
-                "eddy_substeps_per_parcel": r["substeps_per_parcel"]})
-            _try(row, skipped, f"move_eddy_psic {label}", lambda: {
-                "move_eddy_psic": measure_move(parcels, threads, steps=steps, psic=True, tracker=tracker)["move"]})
+            # the full step's own PhaseTimers split, under the table's names (its move is move + eddy + PSIC)
+            full_step_names = {"full_step": "full_step", "move": "move_eddy_psic", "sort": "sort",
+                               "collide": f"collide_{FULL_STEP_SCHEME}", "statistics": "statistics",
+                               "substeps_per_parcel_step": "eddy_substeps_per_parcel",
+                               "eddies_per_parcel_step": "eddies_per_parcel",
+                               "accepted_per_parcel_step": "accepted_per_parcel"}
+            _try(row, skipped, f"full_step {label}", full_step_names, measure.measure_full_step, parcels, threads,
+                 steps=steps)
             for scheme in SCHEMES:
-                _try(row, skipped, f"collide_{scheme} {label}", lambda: {
-                    f"collide_{scheme}": measure_collide(scheme, parcels, threads, steps=steps, tracker=tracker)["collide"]})
-            tracker = None  # free the cloud before the full-step run
-            gc.collect()
-            _try(row, skipped, f"full_step {label}", lambda: measure_full_step(parcels, threads, steps=steps))
-            gc.collect()
+                if scheme != FULL_STEP_SCHEME:
+                    _try(row, skipped, f"collide_{scheme} {label}", {"collide": f"collide_{scheme}"},
+                         measure.measure_collide, scheme, parcels, threads, steps=steps)
+            for dispersion, name in (("off", "move_drag"), ("eddy", "move_eddy")):
+                _try(row, skipped, f"{name} {label}", {"move": name}, measure.measure_move, parcels, threads,
+                     dispersion=dispersion, steps=steps)
+            row["dispersion"] = _marginal(row.get("move_eddy"), row.get("move_drag"))
+            row["psic_accumulation"] = _marginal(row.get("move_eddy_psic"), row.get("move_eddy"))
             table.setdefault(_size_key(parcels), {})[str(threads)] = row
-            print(f"  {label}: " + ", ".join(f"{k} {v:.3g}" for k, v in row.items() if not k.startswith("phase_")),
-                  flush=True)
-    return {"table": table, "skipped": skipped}
+            print(f"  {label}: " + ", ".join(f"{k} {v:.3g}" for k, v in row.items() if v is not None), flush=True)
+    return {"table": table, "schemes": list(SCHEMES), "skipped": skipped}
 
 
-def _try(row: dict, skipped: dict, name: str, measure) -> None:
+def _try(row: dict, skipped: dict, name: str, names: dict[str, str], measurement, *args, **options) -> None:
+    """Run ``measurement(*args, **options)`` and copy its figures into ``row`` as ``names`` renames them;
+    a failure goes to ``skipped[name]`` and the harness goes on."""
     try:
-        row.update(measure())
+        result = measurement(*args, **options)
+        row.update({new: result[old] for old, new in names.items()})
     except Skipped as why:
         skipped[name] = str(why)
     except Exception as error:  # a kernel mid-edit: report the section, keep the harness going
         skipped[name] = f"{type(error).__name__}: {str(error).strip().splitlines()[0][:300]}"
+
+
+def _marginal(with_it: float | None, without_it: float | None) -> float | None:
+    """Parcel-steps/s of what one measurement adds to another (1 / the extra seconds per parcel-step);
+    None when the difference is within the noise (not positive)."""
+    if not with_it or not without_it or 1.0 / with_it <= 1.0 / without_it:
+        return None
+    return 1.0 / (1.0 / with_it - 1.0 / without_it)
 
 
 def _size_key(parcels: int) -> str:
@@ -285,6 +160,7 @@ def _rate(table: dict, parcels: int | None, threads: int, key: str) -> float | N
 # --- the harness -------------------------------------------------------------------------------------
 def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, stream: bool = True) -> dict:
     """Run every section and return the results dict (what ``bench/results.json`` holds)."""
+    began = time.perf_counter()
     sizes = sorted(int(s) for s in sizes)
     results: dict = {
         "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
@@ -302,6 +178,7 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, s
     print(f"kernels: sizes {', '.join(f'{s:.0e}' for s in sizes)}, threads {list(threads_list)}", flush=True)
     kernels = kernel_section(sizes, threads_list, quick)
     table = results["kernels"] = kernels["table"]
+    results["schemes"] = kernels["schemes"]
     skipped.update(kernels["skipped"])
     results["peak_rss_mib_kernels"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
@@ -357,6 +234,7 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, s
         skipped["peer"] = "--no-peer"
     _explain_missing(results)
     results["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    results["wall_s"] = time.perf_counter() - began
     results["peak_rss_mib_children"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
     return results
 
@@ -398,22 +276,27 @@ def _peer_section(results: dict, quick: bool) -> None:
     drag, dem = peer["drag"], peer.get("collisions")
     ours: dict = {}
     try:
-        # drag + gravity + walls + two-way sources (DPMFoam's coupled cloud), no dispersion, 1 thread
-        ours["move_drag_psic"] = measure_move(drag["parcels"], 1, dispersion="off", psic=True,
-                                              steps=_steps(drag["parcels"], max_steps=30))["move"]
-        results["ratio_vs_dpmfoam"] = ours["move_drag_psic"] / drag["parcel_steps_per_s"]
+        from measure import measure_move
+
+        # drag + gravity + walls + two-way sources (DPMFoam's coupled cloud), no dispersion, 1 thread; the
+        # whole step (move + PSIC + the sort foamcouple run does every step), and its move phase alone
+        drag_step = measure_move(drag["parcels"], 1, dispersion="off", psic=True)
+        ours["step_drag_psic"], ours["move_drag_psic"] = drag_step["step"], drag_step["move"]
+        results["ratio_vs_dpmfoam"] = ours["step_drag_psic"] / drag["parcel_steps_per_s"]
+        results["ratio_vs_dpmfoam_move_only"] = ours["move_drag_psic"] / drag["parcel_steps_per_s"]
     except Exception as error:
         skipped["ratio_vs_dpmfoam"] = f"{type(error).__name__}: {error}"
     if dem is not None:
         try:
-            ours["full_step"] = measure_full_step(dem["parcels"], 1, steps=_steps(dem["parcels"], max_steps=30))[
-                "full_step"]
-            # per parcel-step, each at its own step (ours 2 ms, DEM's 2e-5 s): the conservative ratio
+            from measure import measure_full_step
+            from problem import DT
+
+            ours["full_step"] = measure_full_step(dem["parcels"], 1)["full_step"]
+            # per parcel-step, each at its own step (ours 2 ms, DEM's 2e-5 s): the conservative ratio (the key)
             results["ratio_vs_dpmfoam_collisions"] = ours["full_step"] / dem["parcel_steps_per_s"]
-            # per simulated parcel-second (the same physical time) and per DEM sub-step, for the note
-            our_dt = scaled_scene(dem["parcels"], 1).particles.dt
+            # per simulated parcel-second (the same physical time) and per DEM move-collide sub-step
             results["ratio_vs_dpmfoam_collisions_simulated_time"] = (
-                ours["full_step"] * our_dt / dem["parcel_seconds_per_s"])
+                ours["full_step"] * DT / dem["parcel_seconds_per_s"])
             results["ratio_vs_dpmfoam_collisions_per_dem_substep"] = ours["full_step"] / dem["parcel_substeps_per_s"]
         except Exception as error:
             skipped["ratio_vs_dpmfoam_collisions"] = f"{type(error).__name__}: {error}"
@@ -421,40 +304,53 @@ def _peer_section(results: dict, quick: bool) -> None:
 
 
 # --- the table --------------------------------------------------------------------------------------
-PHASES = ("move_drag", "move_eddy", "move_eddy_psic", "sort", *(f"collide_{s}" for s in SCHEMES), "full_step")
+def _phases(schemes) -> tuple[tuple[str, str], ...]:
+    """(key, label) of the table's rows, in step order."""
+    return (("move_drag", "move: drag+gravity+walls"), ("move_eddy", "move: + eddy dispersion"),
+            ("move_eddy_psic", "move: + eddy + PSIC"), ("dispersion", "  eddy dispersion alone*"),
+            ("psic_accumulation", "  PSIC accumulation alone*"), ("sort", "sort"),
+            *((f"collide_{s}", f"collide {s}") for s in schemes), ("statistics", "statistics"),
+            ("full_step", "FULL STEP"))
 
 
 def print_table(results: dict) -> None:
     print()
     print(f"foamcouple bench — {results['date']} — {results['cpu_model']}, nproc {results['nproc']}")
+    print("problem: bench/problem.py (seed riser scaled to ~20 parcels per cell, surrogate k-epsilon gas, dt 2 ms);"
+          " timing: bench/measure.py (Tracker.step + PhaseTimers)")
     threads_list = results["threads"]
-    header = f"{'phase [parcel-steps/s]':<26}" + "".join(
-        f"{f'{size:.0e} ×{t}':>12}" for size in results["sizes"] for t in threads_list)
+    header = f"{'phase [parcel-steps/s]':<28}" + "".join(
+        f"{f'{_size_key(size)} ×{t}':>11}" for size in results["sizes"] for t in threads_list)
     print(header)
     print("-" * len(header))
-    for phase in PHASES:
+    for key, label in _phases(results.get("schemes", [])):
         cells = []
         for size in results["sizes"]:
             for t in threads_list:
-                value = _rate(results["kernels"], size, t, phase)
-                cells.append(f"{value:>12.3e}" if value is not None else f"{'—':>12}")
-        print(f"{phase:<26}" + "".join(cells))
+                value = _rate(results["kernels"], size, t, key)
+                cells.append(f"{value:>11.3e}" if value is not None else f"{'—':>11}")
+        print(f"{label:<28}" + "".join(cells))
+    print("* marginal rate: 1 / (extra seconds per parcel-step) between two move measurements (— : within noise)")
+    print("  collide nanbu_babovsky, sort, statistics and move: + eddy + PSIC are the full step's own PhaseTimers;"
+          " the other schemes' collide, the full step with that scheme")
     print()
 
     def show(label: str, key: str, fmt: str = ".3g", unit: str = "") -> None:
         value = results.get(key)
         text = format(value, fmt) + unit if isinstance(value, (int, float)) else "— (" + str(
             results["skipped"].get(key, "not run")) + ")"
-        print(f"  {label:<52}{text}")
+        print(f"  {label:<56}{text}")
 
     print(f"headline size {results['headline_parcels']:.0e} parcels")
     show("full step, 1 thread [parcel-steps/s]", "full_step_1thread", ".3e")
     show("full step, 2 threads [parcel-steps/s]", "full_step_2threads", ".3e")
     show("2-thread speed-up", "speedup_2threads", ".2f", "×")
-    show("O(N): cost per parcel-step 1e7 / 1e5", "cost_ratio_1e7_vs_1e5", ".2f")
+    show("O(N): cost per parcel-step 1e7 / 1e5 (1 thread)", "cost_ratio_1e7_vs_1e5", ".2f")
     show("cost per parcel-step largest / smallest size", "cost_ratio_largest_vs_smallest", ".2f")
     show("bytes of state per parcel", "bytes_per_parcel", "d", " B")
     show("peak RSS of the kernel sections", "peak_rss_mib_kernels", ".0f", " MiB")
+    show("peak RSS of the whole run", "peak_rss_mib", ".0f", " MiB")
+    show("wall time of the bench run", "wall_s", ".0f", " s")
     bw = results.get("bandwidth_GBps")
     if bw:
         print("  bandwidth [GB/s]: " + ", ".join(f"{k} {v:.1f}" for k, v in bw.items()
@@ -470,14 +366,46 @@ def print_table(results: dict) -> None:
                 print(f"  DPMFoam {label:<11} {r['parcels']:>7} parcels {r['cells']:>6} cells dt {r['dt']:.0e} s: "
                       f"{r['parcel_steps_per_s']:.3e} parcel-steps/s"
                       + (f" ({r['dem_subcycles_per_step']:.0f} DEM sub-steps/step)" if r["dem_subcycles_per_step"] else ""))
-    show("ratio vs DPMFoam, drag (ours move+PSIC, 1 thread)", "ratio_vs_dpmfoam", ".1f", "×")
-    show("ratio vs DPMFoam DEM, per parcel-step", "ratio_vs_dpmfoam_collisions", ".0f", "×")
+    ours = results.get("ours_at_peer_sizes") or {}
+    for key, label in (("step_drag_psic", "ours, drag+PSIC step, 1 thread"), ("full_step", "ours, full step, 1 thread")):
+        if key in ours:
+            print(f"  {label:<56}{ours[key]:.3e} parcel-steps/s")
+    show("ratio vs DPMFoam, drag (our whole step, 1 thread)", "ratio_vs_dpmfoam", ".1f", "×")
+    show("  (our move phase alone)", "ratio_vs_dpmfoam_move_only", ".1f", "×")
+    show("ratio vs DPMFoam DEM, per parcel-step (the key)", "ratio_vs_dpmfoam_collisions", ".1f", "×")
     show("ratio vs DPMFoam DEM, per simulated parcel-second", "ratio_vs_dpmfoam_collisions_simulated_time", ".0f", "×")
-    show("ratio vs DPMFoam DEM, per DEM sub-step", "ratio_vs_dpmfoam_collisions_per_dem_substep", ".1f", "×")
+    show("ratio vs DPMFoam DEM, per DEM move-collide sub-step", "ratio_vs_dpmfoam_collisions_per_dem_substep",
+         ".1f", "×")
+    print("  (DPMFoam's DEM must resolve each contact: 2e-5 s steps, each sub-cycled; our DSMC step is 2 ms, so one of"
+          " our parcel-steps covers 100 of its steps of simulated time)")
+    print_targets(results)
     if results["skipped"]:
         print("skipped:")
         for name, why in results["skipped"].items():
             print(f"  {name}: {why}")
+
+
+#: Issue 6's targets: (label, key, bound, True when the figure must be at least the bound).
+TARGETS = (("full step, 1 thread >= 1e7 parcel-steps/s", "full_step_1thread", 1e7, True),
+           ("full step, 2 threads >= 1.7x 1 thread", "speedup_2threads", 1.7, True),
+           (">= 20x DPMFoam, drag", "ratio_vs_dpmfoam", 20.0, True),
+           (">= 20x DPMFoam, collisions (per parcel-step)", "ratio_vs_dpmfoam_collisions", 20.0, True),
+           ("cost per parcel-step 1e7 / 1e5 <= 1.5", "cost_ratio_1e7_vs_1e5", 1.5, False),
+           ("bytes of state per parcel <= 160", "bytes_per_parcel", 160, False))
+
+
+def print_targets(results: dict) -> None:
+    """Each target: met, or missed by what factor (figure over bound, or bound over figure)."""
+    print("targets (issue 6):")
+    for label, key, bound, at_least in TARGETS:
+        value = results.get(key)
+        if not isinstance(value, (int, float)):
+            verdict = "not measured"
+        elif (value >= bound) if at_least else (value <= bound):
+            verdict = f"met ({value:.3g})"
+        else:
+            verdict = f"missed ({value:.3g}: {bound / value if at_least else value / bound:.2f}x short)"
+        print(f"  {label:<56}{verdict}")
 
 
 def _json_safe(value):

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
-from foamcouple.backends.numba.collide import SCHEMES, CollisionCounters, collide
+from foamcouple.backends.numba.collide import SCHEMES, CollideWorkspace, CollisionCounters, collide
 from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import Cloud
 from foamcouple.errors import FoamcoupleError
@@ -135,6 +135,7 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     totals = CollisionCounters()
     timing = dict(move=0.0, sort=0.0, collide=0.0, statistics=0.0)
     real_collisions = 0.0
+    workspace = CollideWorkspace()
     for step in range(1, steps + 1):
         t0 = time.perf_counter()
         free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, box.length, box.cells)
@@ -145,6 +146,7 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
             col.scheme, cloud.velocity, cloud.omega, cloud.diameter, cloud.density, cloud.weight, cloud.cell_start,
             cell_volume, dt, restitution=col.restitution, friction=col.friction, g0=col.g0,
             alpha_max=col.alpha_max, max_probability=col.max_probability, seed=scene.run.seed, step=step, alpha=alpha,
+            workspace=workspace,
         )  # fmt: skip
         t3 = time.perf_counter()
         totals.merge(counters)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from foamcouple.backends.numba.collide import CollisionCounters, collide
+from foamcouple.backends.numba.collide import CollideWorkspace, CollisionCounters, collide
 from foamcouple.cloud import Cloud
 from foamcouple.scene import Scene
 
@@ -21,6 +21,7 @@ class Collider:
         self.seed = scene.run.seed
         self.step = 0
         self.alpha: np.ndarray | None = None  # time-averaged alpha for g0 (None: the instantaneous one)
+        self.workspace = CollideWorkspace()
         self.reset_counters()
 
     def reseed(self, seed: int) -> None:
@@ -36,7 +37,7 @@ class Collider:
             m.scheme, cloud.velocity, cloud.omega, cloud.diameter, cloud.density, cloud.weight, cloud.cell_start,
             self.cell_volumes, dt, restitution=m.restitution, friction=m.friction, g0=m.g0, alpha_max=m.alpha_max,
             max_probability=m.max_probability, seed=self.seed, step=self.step, alpha=self.alpha,
-            cell_collisions=self.collisions_per_cell,
+            cell_collisions=self.collisions_per_cell, workspace=self.workspace,
         )
         self.step += 1
         self.totals.merge(counters)

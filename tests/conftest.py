@@ -8,6 +8,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Fixed seeds everywhere: property-based tests draw the same examples on every run (CI included).
+settings.register_profile("foamcouple", derandomize=True)
+settings.load_profile("foamcouple")
 
 
 def foamcouple_cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:

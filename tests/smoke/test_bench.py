@@ -21,7 +21,7 @@ def test_quick_bench_writes_every_key_finite_or_explained(tmp_path):
     output = tmp_path / "results.json"
     # Act
     proc = subprocess.run([sys.executable, str(BENCH / "run.py"), "--quick", "--no-peer", "--output", str(output)],
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=120, check=False)
     # Assert
     assert proc.returncode == 0, proc.stderr[-2000:]
     results = json.loads(output.read_text())
@@ -39,6 +39,20 @@ def test_quick_bench_writes_every_key_finite_or_explained(tmp_path):
     assert results["full_step_1thread"] is not None, results["skipped"].get("full_step_1thread")
     assert all(v > 0 for v in results["bandwidth_GBps"].values())
     assert "full step" in proc.stdout
+
+
+@pytest.mark.parametrize("script, arguments", [
+    ("bench_step.py", ["--parcels", "4000", "--threads", "1", "--steps", "2", "--repeats", "1"]),
+    ("bench_move.py", ["--parcels", "4000", "--steps", "2"]),
+    ("bench_collide.py", ["4000", "2"]),
+])
+def test_entry_point_prints_its_figures_from_the_shared_problem(script, arguments):
+    # Act
+    proc = subprocess.run([sys.executable, str(BENCH / script), *arguments], capture_output=True, text=True,
+                          timeout=120, check=False)
+    # Assert
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "parcel-steps/s" in proc.stdout
 
 
 def _require_dpmfoam() -> None:

@@ -440,6 +440,27 @@ class CollisionCounters:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
+class CollideWorkspace:
+    """Scratch arrays of the collision step, grown when needed and reused between steps: allocating (and
+    first touching) up to 48 bytes per parcel every step cost a third of the step at 1e7 parcels."""
+
+    def __init__(self) -> None:
+        self.perm = np.empty(1, dtype=np.int64)  # babovsky_pairs: the shuffled order of each cell
+        self.old = np.empty((1, 6))  # nanbu_babovsky: start-of-sub-cycle v and omega
+        self.per_cell = np.empty((0, len(COUNTERS)))
+
+    def arrays(self, scheme: str, kept: int, n_cells: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(perm, old, per_cell) for ``kept`` sorted parcels in ``n_cells`` cells, per_cell zeroed."""
+        if scheme == "babovsky_pairs" and len(self.perm) < kept:
+            self.perm = np.empty(kept + kept // 4, dtype=np.int64)
+        if scheme == "nanbu_babovsky" and len(self.old) < kept:
+            self.old = np.empty((kept + kept // 4, 6))
+        if len(self.per_cell) != n_cells:
+            self.per_cell = np.empty((n_cells, len(COUNTERS)))
+        self.per_cell[:] = 0.0
+        return self.perm, self.old, self.per_cell
+
+
 def cell_volume_fraction(diameter, weight, cell_start, cell_volume) -> np.ndarray:
     """Instantaneous alpha per cell, sum(W pi d^3/6)/V, from the sorted parcels.
 
@@ -472,6 +493,7 @@ def collide(
     alpha: np.ndarray | None = None,
     max_sub_cycles: int = 100_000,
     cell_collisions: np.ndarray | None = None,
+    workspace: "CollideWorkspace | None" = None,
 ) -> CollisionCounters:
     """One DSMC collision step over all cells; updates ``velocity`` and ``omega`` in place.
 
@@ -479,6 +501,7 @@ def collide(
     ``cell_volume`` (n_cells,) is the volume each cell's number density refers to (the ring volume on
     the riser). ``alpha`` (n_cells,) is the volume fraction for g0 (default: the instantaneous one of
     the parcels). ``cell_collisions`` (n_cells,), if given, accumulates real collisions per cell.
+    ``workspace`` keeps the scratch arrays between steps (a fresh one is made when it is None).
     Raises FoamcoupleError for an unknown scheme or g0, or when a cell needs more than
     ``max_sub_cycles`` sub-cycles (that cell is then left uncollided)."""
     from foamcouple.physics.g0 import radial_distribution
@@ -500,9 +523,7 @@ def collide(
             alpha = cell_volume_fraction(diameter, weight, cell_start, cell_volume)
         g0_cell = np.asarray(radial_distribution(g0, alpha, alpha_max), dtype=float) * np.ones(n_cells)
     kept = int(cell_start[n_cells])
-    perm = np.empty(kept if scheme == "babovsky_pairs" else 1, dtype=np.int64)
-    old = np.empty((kept if scheme == "nanbu_babovsky" else 1, 6))  # start-of-sub-cycle v, omega
-    per_cell = np.zeros((n_cells, len(COUNTERS)))
+    perm, old, per_cell = (workspace or CollideWorkspace()).arrays(scheme, kept, n_cells)
     _collide_cells(
         SCHEME_ID[scheme], velocity, omega, diameter, density, weight, cell_start.astype(np.int64, copy=False),
         np.ascontiguousarray(cell_volume, dtype=float), g0_cell, float(dt), float(restitution), float(friction),

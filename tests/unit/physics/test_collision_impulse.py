@@ -19,7 +19,9 @@ component = st.floats(-10.0, 10.0)
 spin_component = st.floats(-2000.0, 2000.0)
 vector = st.tuples(component, component, component).map(np.array)
 spin = st.tuples(spin_component, spin_component, spin_component).map(np.array)
-friction = st.one_of(st.floats(0.0, 2.0, allow_subnormal=False), st.floats(1e3, 1e300), st.just(0.0), st.just(math.inf))
+# mu from 1e-6 up (a smaller mu makes mu |J_n| subnormal, where relative checks lose their digits), 0 exactly,
+# huge and infinite (the rough, beta = 0 limit)
+friction = st.one_of(st.floats(1e-6, 2.0), st.floats(1e3, 1e300), st.just(0.0), st.just(math.inf))
 diameter = st.floats(1e-4, 1e-2)
 density = st.floats(100.0, 2e4)
 

@@ -103,6 +103,13 @@ def _pyplot():
     return plt
 
 
+def _save(plt, fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def _plot_axial(out: Path, summary: dict) -> Path:
     plt = _pyplot()
     z, alpha = np.array(summary["alpha_mean_axial"]).T
@@ -113,11 +120,7 @@ def _plot_axial(out: Path, summary: dict) -> Path:
     ax.set_xlabel("cross-section mean alpha.particles")
     ax.set_ylabel("z [m]")
     ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
-    path = out / "alpha_axial.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, out / "alpha_axial.png")
 
 
 def _plot_radial(out: Path, mesh: AxisymmetricMesh, alpha: np.ndarray) -> Path:
@@ -129,11 +132,7 @@ def _plot_radial(out: Path, mesh: AxisymmetricMesh, alpha: np.ndarray) -> Path:
     ax.set_xlabel("r / R")
     ax.set_ylabel("alpha.particles")
     ax.legend()
-    fig.tight_layout()
-    path = out / "alpha_radial.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, out / "alpha_radial.png")
 
 
 def _plot_history(out: Path) -> Path:
@@ -149,11 +148,7 @@ def _plot_history(out: Path) -> Path:
     ax.set_ylabel("relative L2 change")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    path = out / "convergence.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, out / "convergence.png")
 
 
 def _plot_snapshot(out: Path) -> Path | None:
@@ -198,9 +193,7 @@ def _post_box(out: Path) -> dict:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("temperature [m²/s²]")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "box_temperature.png", dpi=120)
-    plt.close(fig)
+    _save(plt, fig, out / "box_temperature.png")
     summary = json.loads(_load(out, "summary.json").read_text())
     print(f"foamcouple: {out / 'box_temperature.png'}; summary {out / 'summary.json'}")
     return summary

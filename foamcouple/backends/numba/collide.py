@@ -113,6 +113,39 @@ def hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, 
     return j_n * kx, j_n * ky, j_n * kz, f * tx, f * ty, f * tz
 
 
+@numba.njit(**JIT_FLAGS, inline="always")
+def _pair_impulse(gx, gy, gz, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho_j, restitution, friction, u_theta,
+                  u_phi):
+    """Impulse J on i (-J on j) for relative velocity g and spins w_i, w_j, with a sampled normal k;
+    returns (J, k x J, m_i, m_j). Both spins change by a (k x J)/I (same sign for both spheres)."""
+    kx, ky, kz = collision_normal(gx, gy, gz, u_theta, u_phi)
+    m_i = rho_i * math.pi * d_i**3 / 6.0
+    m_j = rho_j * math.pi * d_j**3 / 6.0
+    a_i, a_j = 0.5 * d_i, 0.5 * d_j
+    m_eff = m_i * m_j / (m_i + m_j)
+    sx = a_i * wi0 + a_j * wj0
+    sy = a_i * wi1 + a_j * wj1
+    sz = a_i * wi2 + a_j * wj2
+    nx, ny, nz, tx, ty, tz = hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, friction)
+    qx = ky * tz - kz * ty  # k x J = k x J_t
+    qy = kz * tx - kx * tz
+    qz = kx * ty - ky * tx
+    return nx + tx, ny + ty, nz + tz, qx, qy, qz, m_i, m_j
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _apply(velocity, omega, p, sign, Jx, Jy, Jz, qx, qy, qz, mass, diameter):
+    """v_p += sign J/m, w_p += a (k x J)/I with I = m d^2/10."""
+    a = 0.5 * diameter
+    spin = a / (0.4 * mass * a * a)
+    velocity[p, 0] += sign * Jx / mass
+    velocity[p, 1] += sign * Jy / mass
+    velocity[p, 2] += sign * Jz / mass
+    omega[p, 0] += spin * qx
+    omega[p, 1] += spin * qy
+    omega[p, 2] += spin * qz
+
+
 @numba.njit(**JIT_FLAGS)
 def collide_parcels(velocity, omega, diameter, density, i, j, restitution, friction, u_theta, u_phi, update_i, update_j):
     """Collide parcels i and j with a sampled normal; update i and/or j. Returns False if g = 0."""
@@ -121,36 +154,13 @@ def collide_parcels(velocity, omega, diameter, density, i, j, restitution, frict
     gz = velocity[i, 2] - velocity[j, 2]
     if gx * gx + gy * gy + gz * gz == 0.0:
         return False
-    kx, ky, kz = collision_normal(gx, gy, gz, u_theta, u_phi)
-    d_i, d_j = diameter[i], diameter[j]
-    m_i = density[i] * math.pi * d_i**3 / 6.0
-    m_j = density[j] * math.pi * d_j**3 / 6.0
-    a_i, a_j = 0.5 * d_i, 0.5 * d_j
-    m_eff = m_i * m_j / (m_i + m_j)
-    sx = a_i * omega[i, 0] + a_j * omega[j, 0]
-    sy = a_i * omega[i, 1] + a_j * omega[j, 1]
-    sz = a_i * omega[i, 2] + a_j * omega[j, 2]
-    nx, ny, nz, tx, ty, tz = hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, friction)
-    Jx, Jy, Jz = nx + tx, ny + ty, nz + tz
-    qx = ky * tz - kz * ty  # k x J = k x J_t
-    qy = kz * tx - kx * tz
-    qz = kx * ty - ky * tx
+    Jx, Jy, Jz, qx, qy, qz, m_i, m_j = _pair_impulse(
+        gx, gy, gz, omega[i, 0], omega[i, 1], omega[i, 2], omega[j, 0], omega[j, 1], omega[j, 2], diameter[i],
+        diameter[j], density[i], density[j], restitution, friction, u_theta, u_phi)
     if update_i:
-        inertia_i = 0.4 * m_i * a_i * a_i
-        velocity[i, 0] += Jx / m_i
-        velocity[i, 1] += Jy / m_i
-        velocity[i, 2] += Jz / m_i
-        omega[i, 0] += a_i * qx / inertia_i
-        omega[i, 1] += a_i * qy / inertia_i
-        omega[i, 2] += a_i * qz / inertia_i
+        _apply(velocity, omega, i, 1.0, Jx, Jy, Jz, qx, qy, qz, m_i, diameter[i])
     if update_j:
-        inertia_j = 0.4 * m_j * a_j * a_j
-        velocity[j, 0] -= Jx / m_j
-        velocity[j, 1] -= Jy / m_j
-        velocity[j, 2] -= Jz / m_j
-        omega[j, 0] += a_j * qx / inertia_j
-        omega[j, 1] += a_j * qy / inertia_j
-        omega[j, 2] += a_j * qz / inertia_j
+        _apply(velocity, omega, j, -1.0, Jx, Jy, Jz, qx, qy, qz, m_j, diameter[j])
     return True
 
 
@@ -158,33 +168,20 @@ def collide_parcels(velocity, omega, diameter, density, i, j, restitution, frict
 def collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta, u_phi):
     """Nanbu's one-sided update of i by partner k, both taken at their start-of-(sub-)step state ``old``
     (rows: vx, vy, vz, wx, wy, wz): v_i(t + dt) depends on the velocities at t only (Nanbu 1980), not on
-    updates made earlier in the same (sub-)step. Only velocity[i] and omega[i] change. False if g = 0."""
+    updates made earlier in the same (sub-)step. Only velocity[i] and omega[i] change (each parcel is
+    tested once per sub-cycle, so before its update they equal old[i]). False if g = 0."""
     gx = old[i, 0] - old[k, 0]
     gy = old[i, 1] - old[k, 1]
     gz = old[i, 2] - old[k, 2]
     if gx * gx + gy * gy + gz * gz == 0.0:
         return False
-    kx, ky, kz = collision_normal(gx, gy, gz, u_theta, u_phi)
-    d_i, d_k = diameter[i], diameter[k]
-    m_i = density[i] * math.pi * d_i**3 / 6.0
-    m_k = density[k] * math.pi * d_k**3 / 6.0
-    a_i, a_k = 0.5 * d_i, 0.5 * d_k
-    m_eff = m_i * m_k / (m_i + m_k)
-    sx = a_i * old[i, 3] + a_k * old[k, 3]
-    sy = a_i * old[i, 4] + a_k * old[k, 4]
-    sz = a_i * old[i, 5] + a_k * old[k, 5]
-    nx, ny, nz, tx, ty, tz = hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, friction)
-    Jx, Jy, Jz = nx + tx, ny + ty, nz + tz
-    qx = ky * tz - kz * ty
-    qy = kz * tx - kx * tz
-    qz = kx * ty - ky * tx
-    inertia_i = 0.4 * m_i * a_i * a_i
-    velocity[i, 0] = old[i, 0] + Jx / m_i
-    velocity[i, 1] = old[i, 1] + Jy / m_i
-    velocity[i, 2] = old[i, 2] + Jz / m_i
-    omega[i, 0] = old[i, 3] + a_i * qx / inertia_i
-    omega[i, 1] = old[i, 4] + a_i * qy / inertia_i
-    omega[i, 2] = old[i, 5] + a_i * qz / inertia_i
+    Jx, Jy, Jz, qx, qy, qz, m_i, _ = _pair_impulse(
+        gx, gy, gz, old[i, 3], old[i, 4], old[i, 5], old[k, 3], old[k, 4], old[k, 5], diameter[i], diameter[k],
+        density[i], density[k], restitution, friction, u_theta, u_phi)
+    for d in range(3):
+        velocity[i, d] = old[i, d]
+        omega[i, d] = old[i, 3 + d]
+    _apply(velocity, omega, i, 1.0, Jx, Jy, Jz, qx, qy, qz, m_i, diameter[i])
     return True
 
 

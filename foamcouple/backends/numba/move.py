@@ -166,6 +166,17 @@ def relocate(r, z, ir, radius, length, nr, nz, dr0, growth, log_growth, dz, r_fa
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
+def _count_leaving(counters, through_outlet, real_mass):
+    """A parcel left the domain: through the outlet (top) or back through the inlet (bottom)."""
+    if through_outlet:
+        counters[OUTLET_MASS] += real_mass
+        counters[OUTLET_COUNT] += 1.0
+    else:
+        counters[INLET_MASS] += real_mass
+        counters[INLET_COUNT] += 1.0
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
 def _deposit(beta_time, beta_displacement, c, coefficient, h, x, y, dx, dy, dz):
     """PSIC accumulation of one piece of a sub-step (coefficient = W m_p / tau_p)."""
     mx, my = x + 0.5 * dx, y + 0.5 * dy
@@ -275,12 +286,7 @@ def advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_ag
                     if accumulate:
                         _deposit(beta_time, beta_displacement, c, coefficient, s_end * t_left, x, y,
                                  s_end * (xe - x), s_end * (ye - y), s_end * (ze - z))
-                    if ze >= length:
-                        counters[OUTLET_MASS] += real_mass
-                        counters[OUTLET_COUNT] += 1.0
-                    else:
-                        counters[INLET_MASS] += real_mass
-                        counters[INLET_COUNT] += 1.0
+                    _count_leaving(counters, ze >= length, real_mass)
                     x, y, z = x + s_end * (xe - x), y + s_end * (ye - y), z + s_end * (ze - z)
                     vx, vy, vz = fx + (vx - fx) * decay, fy + (vy - fy) * decay, fz + (vz - fz) * decay
                     left = True
@@ -306,10 +312,7 @@ def advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_ag
                     # curves outward within the piece), or it keeps bouncing: mirror the end state in the
                     # wall surface instead, and count it.
                     counters[RESCUED] += 1.0
-                    if s_end <= 1.0:
-                        continue_to_leave = True
-                    else:
-                        continue_to_leave = False
+                    continue_to_leave = s_end <= 1.0
                     re = math.sqrt(xe * xe + ye * ye)
                     rm = min(max(2.0 * r_wall - re, 0.0), r_wall)
                     xm, ym = xe * (rm / re), ye * (rm / re)
@@ -320,12 +323,7 @@ def advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_ag
                                                           restitution, friction)
                     x, y, z = xm, ym, ze
                     if continue_to_leave:
-                        if ze >= length:
-                            counters[OUTLET_MASS] += real_mass
-                            counters[OUTLET_COUNT] += 1.0
-                        else:
-                            counters[INLET_MASS] += real_mass
-                            counters[INLET_COUNT] += 1.0
+                        _count_leaving(counters, ze >= length, real_mass)
                         left = True
                     break
                 if accumulate:

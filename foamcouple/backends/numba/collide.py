@@ -240,6 +240,41 @@ def _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitut
     return state, min(w_i, w_j)
 
 
+@numba.njit(**JIT_FLAGS, inline="always")
+def _tally_probability(row, q):
+    """Count a candidate's acceptance probability q in the cell's counter row (largest, above 1); False,
+    counted as invalid, when q is negative or not finite."""
+    if not (q >= 0.0 and q < 1e300):
+        row[_INVALID] += 1.0
+        return False
+    if q > row[_PMAX]:
+        row[_PMAX] = q
+    if q > 1.0 + 1e-12:  # beyond round-off
+        row[_ABOVE] += 1.0
+    return True
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _count_collision(row, collisions, real):
+    row[_ACC] += 1.0
+    row[_COLL] += collisions
+    row[_REAL] += real
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction, state, row):
+    """SPARTA's test and perform stages for a symmetric candidate pair: accept with probability P."""
+    row[_CAND] += 1.0
+    if not _tally_probability(row, P):
+        return state
+    state, R = next_uniform(state)
+    if R < P:
+        state, w_min = _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitution, friction,
+                                         state)
+        _count_collision(row, 1.0, w_min)
+    return state
+
+
 @numba.njit(**JIT_FLAGS)
 def _collide_cell(
     scheme, c, start, end, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
@@ -257,13 +292,7 @@ def _collide_cell(
     if sub_cycles > max_sub_cycles:
         return
     coefficient = (dt / sub_cycles) * g0 / volume  # P per unit W sigma g
-    candidates = 0.0
-    accepted = 0.0
-    collisions = 0.0
-    real = 0.0
-    p_max = 0.0
-    above = 0.0
-    invalid = 0.0
+    row = counters[c]
     for cycle in range(sub_cycles):
         if scheme == 0:  # nanbu_babovsky: partners at their start-of-sub-cycle state (Nanbu 1980)
             for p in range(start, end):
@@ -275,28 +304,20 @@ def _collide_cell(
                 lk = int(R * count)
                 if lk >= count:
                     lk = count - 1
-                candidates += 1.0
+                row[_CAND] += 1.0
                 if lk == li:
                     continue
                 i = start + li
                 k = start + lk
                 sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
                 P = weight[k] * sigma * _relative_speed(old, i, k) * coefficient
-                if not (P >= 0.0 and P < 1e300):
-                    invalid += 1.0
+                if not _tally_probability(row, count * P):  # the bound of Babovsky's selection is N P <= 1
                     continue
-                q = count * P
-                if q > p_max:
-                    p_max = q
-                if q > 1.0 + 1e-12:  # beyond round-off
-                    above += 1.0
                 if R >= (lk + 1) / count - P:
                     state, u_theta = next_uniform(state)
                     state, u_phi = next_uniform(state)
                     collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta, u_phi)
-                    accepted += 1.0
-                    collisions += 0.5
-                    real += 0.5 * weight[i]
+                    _count_collision(row, 0.5, 0.5 * weight[i])  # a one-sided update is half a collision
         elif scheme == 1:  # babovsky_pairs
             for a in range(count):
                 perm[start + a] = a
@@ -316,22 +337,8 @@ def _collide_cell(
                 sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
                 w_pair = max(weight[i], weight[j])
                 P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
-                candidates += 1.0
-                if not (P >= 0.0 and P < 1e300):
-                    invalid += 1.0
-                    continue
-                if P > p_max:
-                    p_max = P
-                if P > 1.0 + 1e-12:
-                    above += 1.0
-                state, R = next_uniform(state)
-                if R < P:
-                    state, w_min = _collide_weighted(
-                        velocity, omega, diameter, density, weight, i, j, restitution, friction, state
-                    )
-                    accepted += 1.0
-                    collisions += 1.0
-                    real += w_min
+                state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction,
+                                          state, row)
         else:  # ntc: (sigma g)_max refreshed each sub-cycle (speeds spread as collisions proceed)
             if cycle > 0:
                 g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
@@ -353,30 +360,9 @@ def _collide_cell(
                 j = start + lj
                 sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
                 ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
-                candidates += 1.0
-                if not (ratio >= 0.0 and ratio < 1e300):
-                    invalid += 1.0
-                    continue
-                if ratio > p_max:
-                    p_max = ratio
-                if ratio > 1.0 + 1e-12:
-                    above += 1.0
-                state, R = next_uniform(state)
-                if R < ratio:
-                    state, w_min = _collide_weighted(
-                        velocity, omega, diameter, density, weight, i, j, restitution, friction, state
-                    )
-                    accepted += 1.0
-                    collisions += 1.0
-                    real += w_min
-    counters[c, _CAND] = candidates
-    counters[c, _ACC] = accepted
-    counters[c, _COLL] = collisions
-    counters[c, _REAL] = real
-    counters[c, _SUB] = sub_cycles
-    counters[c, _PMAX] = p_max
-    counters[c, _ABOVE] = above
-    counters[c, _INVALID] += invalid
+                state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
+                                          friction, state, row)
+    row[_SUB] = sub_cycles
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)

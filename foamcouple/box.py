@@ -29,6 +29,7 @@ from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
 from foamcouple.physics.g0 import check_closure, radial_distribution
 from foamcouple.scene import Scene
+from foamcouple.timers import PhaseTimers
 
 COLUMNS = ("t", "T", "Txx", "Tyy", "Tzz", "Trot", "collisions", "a2")
 
@@ -133,31 +134,26 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
 
     record(0.0, 0.0)
     totals = CollisionCounters()
-    timing = dict(move=0.0, sort=0.0, collide=0.0, statistics=0.0)
+    timers = PhaseTimers()  # the same per-phase timers as ``foamcouple run`` and bench/
     real_collisions = 0.0
     workspace = CollideWorkspace()
     for step in range(1, steps + 1):
-        t0 = time.perf_counter()
-        free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, box.length, box.cells)
-        t1 = time.perf_counter()
-        cloud.sort()
-        t2 = time.perf_counter()
-        counters = collide(
-            col.scheme, cloud.velocity, cloud.omega, cloud.diameter, cloud.density, cloud.weight, cloud.cell_start,
-            cell_volume, dt, restitution=col.restitution, friction=col.friction, g0=col.g0,
-            alpha_max=col.alpha_max, max_probability=col.max_probability, seed=scene.run.seed, step=step, alpha=alpha,
-            workspace=workspace,
-        )  # fmt: skip
-        t3 = time.perf_counter()
-        totals.merge(counters)
-        real_collisions += counters.real_collisions
-        if step % box.output_interval == 0 or step == steps:
-            record(step * dt, real_collisions / box_volume)
-        t4 = time.perf_counter()
-        timing["move"] += t1 - t0
-        timing["sort"] += t2 - t1
-        timing["collide"] += t3 - t2
-        timing["statistics"] += t4 - t3
+        with timers("move"):
+            free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, box.length, box.cells)
+        with timers("sort"):
+            cloud.sort()
+        with timers("collide"):
+            counters = collide(
+                col.scheme, cloud.velocity, cloud.omega, cloud.diameter, cloud.density, cloud.weight,
+                cloud.cell_start, cell_volume, dt, restitution=col.restitution, friction=col.friction, g0=col.g0,
+                alpha_max=col.alpha_max, max_probability=col.max_probability, seed=scene.run.seed, step=step,
+                alpha=alpha, workspace=workspace,
+            )  # fmt: skip
+        with timers("statistics"):
+            totals.merge(counters)
+            real_collisions += counters.real_collisions
+            if step % box.output_interval == 0 or step == steps:
+                record(step * dt, real_collisions / box_volume)
         if progress is not None:
             progress(step, steps)
 
@@ -188,8 +184,9 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
         counters=totals.as_dict(),
         mean_sub_cycles=totals.sub_cycles / max(1, steps * int(np.count_nonzero(np.diff(cloud.cell_start) >= 2))),
         wall_time=time.perf_counter() - wall_start,
-        wall_time_phases=timing,
-        parcel_steps_per_second_collide=cloud.n * steps / timing["collide"] if timing["collide"] > 0 else math.inf,
+        wall_time_phases=timers.as_dict(),
+        parcel_steps_per_second_collide=(cloud.n * steps / timers.seconds["collide"] if timers.seconds["collide"] > 0
+                                         else math.inf),
     )
     if col.restitution < 1.0 and col.scheme != "off":
         tau_theory = kinetic.haff_time(number_density, particles.diameter, first["T"], col.restitution, g0)

@@ -17,6 +17,7 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
+from foamcouple.foam.quoting import foam_comment, foam_number, foam_string, foam_word, shell_comment, shell_quote
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.scene import Scene
 
@@ -45,7 +46,7 @@ def inlet_turbulence(scene: Scene) -> tuple[float, float]:
 
 def _residual_control(scene: Scene) -> str:
     fields = ["p", "k", "epsilon"] if scene.gas.model == "kEpsilon" else ["p"]
-    return "\n".join(f"        {name:<15} {scene.gas.tolerance:g};" for name in fields)
+    return "\n".join(f"        {foam_word(name):<15} {foam_number(scene.gas.tolerance, 'g')};" for name in fields)
 
 
 def solve_commands(np_ranks: int) -> str:
@@ -54,44 +55,69 @@ def solve_commands(np_ranks: int) -> str:
         return "simpleFoam > log.simpleFoam 2>&1"
     return (
         "decomposePar -force > log.decomposePar 2>&1\n"
-        f"mpirun -np {np_ranks} simpleFoam -parallel > log.simpleFoam 2>&1\n"
+        f"mpirun -np {shell_quote(str(int(np_ranks)))} simpleFoam -parallel > log.simpleFoam 2>&1\n"
         "reconstructPar -latestTime > log.reconstructPar 2>&1"
     )
 
 
+#: Allrun's lines that put the fvOption library's directory on LD_LIBRARY_PATH, found at run time (the
+#: case holds no path into a checkout, so a copied case or a moved checkout still runs): $FOAMCOUPLE_LIBDIR,
+#: else 'foamcouple libdir', else 'python3 -m foamcouple.foam.library path'.
+LIBRARY_ENV = """\
+# The particleSources fvOption is loaded by name (controlDict: libs); find its directory at run time.
+if [ -z "${FOAMCOUPLE_LIBDIR:-}" ]; then
+    FOAMCOUPLE_LIBDIR="$(foamcouple libdir 2>/dev/null || python3 -m foamcouple.foam.library path 2>/dev/null)" || true
+fi
+if [ -z "$FOAMCOUPLE_LIBDIR" ]; then
+    echo "Allrun: cannot find the particleSources library: put foamcouple on PATH or set FOAMCOUPLE_LIBDIR" >&2
+    exit 1
+fi
+export LD_LIBRARY_PATH="$FOAMCOUPLE_LIBDIR${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+"""
+
+
 def _values(scene: Scene) -> dict[str, str]:
     g, gas = scene.geometry, scene.gas
-    k, epsilon = inlet_turbulence(scene)
+    try:
+        k, epsilon = inlet_turbulence(scene)
+    except OverflowError:
+        k = epsilon = math.inf
+    if not (math.isfinite(k) and math.isfinite(epsilon) and math.isfinite(gas.kinematic_viscosity)):
+        raise FoamcoupleError(
+            "gas.velocity, gas.turbulence_intensity, gas.turbulence_length_scale, gas.viscosity and gas.density "
+            f"give a non-finite inlet k, epsilon or nu (k = {k:g}, epsilon = {epsilon:g}): use physical values"
+        )
     half = math.radians(g.wedge_angle) / 2
     radius = g.diameter / 2
     libs = ""
     if scene.has_particle_sources:
         from foamcouple.foam.library import library_path
 
-        libs = f'libs ("{library_path()}");'
+        # by file name only: the runner and Allrun put its directory on LD_LIBRARY_PATH
+        libs = f"libs ({foam_string(library_path().name)});"
     inlet_patch, outlet_patch = _AXIAL_PATCH_ENTRIES[scene.scene.kind]
     return {
-        "scene_name": scene.scene.name,
-        "end_time": str(gas.max_iterations),
+        "scene_name": foam_comment(scene.scene.name),
+        "end_time": foam_number(gas.max_iterations),
         "libs": libs,
         "residual_control": _residual_control(scene),
-        "np": str(scene.run.np),
-        "nu": f"{gas.kinematic_viscosity:.12g}",
-        "viscosity": f"{gas.viscosity:g}",
-        "density": f"{gas.density:g}",
-        "simulation_type": "RAS" if gas.model == "kEpsilon" else "laminar",
-        "velocity": f"{gas.velocity:.12g}",
-        "k": f"{k:.12g}",
-        "epsilon": f"{epsilon:.12g}",
-        "turbulence_intensity": f"{gas.turbulence_intensity:g}",
-        "turbulence_length_scale": f"{gas.turbulence_length_scale:g}",
-        "wedge_angle": f"{g.wedge_angle:g}",
-        "x_wall": f"{radius * math.cos(half):.17g}",
-        "y_wall": f"{radius * math.sin(half):.17g}",
-        "length": f"{g.length:.17g}",
-        "cells_radial": str(g.cells_radial),
-        "cells_axial": str(g.cells_axial),
-        "radial_grading": f"{g.radial_grading:.17g}",
+        "np": foam_number(scene.run.np),
+        "nu": foam_number(gas.kinematic_viscosity, ".12g"),
+        "viscosity": foam_number(gas.viscosity, "g"),
+        "density": foam_number(gas.density, "g"),
+        "simulation_type": foam_word("RAS" if gas.model == "kEpsilon" else "laminar"),
+        "velocity": foam_number(gas.velocity, ".12g"),
+        "k": foam_number(k, ".12g"),
+        "epsilon": foam_number(epsilon, ".12g"),
+        "turbulence_intensity": foam_number(gas.turbulence_intensity, "g"),
+        "turbulence_length_scale": foam_number(gas.turbulence_length_scale, "g"),
+        "wedge_angle": foam_number(g.wedge_angle, "g"),
+        "x_wall": foam_number(radius * math.cos(half)),
+        "y_wall": foam_number(radius * math.sin(half)),
+        "length": foam_number(g.length),
+        "cells_radial": foam_number(g.cells_radial),
+        "cells_axial": foam_number(g.cells_axial),
+        "radial_grading": foam_number(g.radial_grading),
         "inlet_patch": inlet_patch,
         "outlet_patch": outlet_patch,
         "solve": solve_commands(scene.run.np),
@@ -117,7 +143,7 @@ def _template_files(scene: Scene) -> dict[str, Path]:
 def write_decompose_par_dict(scene: Scene, case_dir: str | Path, np_ranks: int) -> None:
     """(Re)write system/decomposeParDict for ``np_ranks`` axial slices."""
     text = (TEMPLATES / "common" / "system" / "decomposeParDict").read_text()
-    values = {"scene_name": scene.scene.name, "np": str(np_ranks)}
+    values = {"scene_name": foam_comment(scene.scene.name), "np": foam_number(int(np_ranks))}
     atomic.write_text(Path(case_dir) / "system" / "decomposeParDict", Template(text).substitute(values))
 
 
@@ -137,13 +163,16 @@ def write_foam_case(scene: Scene, case_dir: str | Path) -> None:
         raise FoamcoupleError(f"scene.kind = {scene.scene.kind!r} has no OpenFOAM case (valid: riser, pipe)")
     case_dir = Path(case_dir)
     values = _values(scene)
+    # Allrun is a shell script: its values go through the shell quoting functions, not the OpenFOAM ones
+    shell_values = {**values, "scene_name": shell_comment(scene.scene.name), "solve": solve_commands(scene.run.np),
+                    "library_env": LIBRARY_ENV if scene.has_particle_sources else ""}
     for relative, template in _template_files(scene).items():
         try:
-            text = Template(template.read_text()).substitute(values)
+            text = Template(template.read_text()).substitute(shell_values if relative == "Allrun" else values)
         except (KeyError, ValueError) as exc:
             raise FoamcoupleError(f"template {template}: bad placeholder {exc}") from None
         atomic.write_text(case_dir / relative, text)
-    os.chmod(case_dir / "Allrun", 0o755)
+    os.chmod(case_dir / "Allrun", 0o777 & ~atomic.current_umask())
     if scene.has_particle_sources:
         write_zero_sources(scene, case_dir / "0")
     atomic.write_text(case_dir / "case.foam", "")

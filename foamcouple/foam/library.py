@@ -8,6 +8,11 @@ in ``Make.toml``. A stamp records the hash of the C++ source and the installed o
 second ``build`` with both unchanged only checks.
 
     python -m foamcouple.foam.library build     # what ``make library`` runs
+    python -m foamcouple.foam.library path      # the library's directory (Allrun puts it on LD_LIBRARY_PATH)
+
+A case names the library by file name only (``libs ("libparticleSources.so")``): the runner and the
+case's ``Allrun`` put :func:`library_dir` on ``LD_LIBRARY_PATH``, so a case holds no path into the
+checkout and still runs when copied elsewhere or when the checkout moves.
 """
 
 from __future__ import annotations
@@ -91,6 +96,11 @@ def library_path() -> Path:
     return library_file().resolve()
 
 
+def library_dir() -> Path:
+    """Directory of the current built library (for ``LD_LIBRARY_PATH``); raises with the fix."""
+    return library_path().parent
+
+
 def _run(cmd: list[str], cwd: Path, what: str) -> None:
     proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
     if proc.returncode != 0:
@@ -159,11 +169,15 @@ def build(force: bool = False) -> Path:
 
 
 def main(argv: list[str]) -> int:
-    if argv[:1] != ["build"] or len(argv) > 2 or (len(argv) == 2 and argv[1] != "--force"):
-        print("usage: python -m foamcouple.foam.library build [--force]", file=sys.stderr)
+    usage = argv not in (["build"], ["build", "--force"], ["path"])
+    if usage:
+        print("usage: python -m foamcouple.foam.library build [--force] | path", file=sys.stderr)
         return 2
     try:
-        build(force="--force" in argv)
+        if argv == ["path"]:
+            print(library_dir())
+        else:
+            build(force="--force" in argv)
     except FoamcoupleError as exc:
         print(f"foamcouple: {exc}", file=sys.stderr)
         return exc.exit_code

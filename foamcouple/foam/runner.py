@@ -59,10 +59,16 @@ def openfoam_bin_dir() -> Path:
 
 
 def openfoam_env() -> dict[str, str]:
-    """Environment for OpenFOAM apps: WM_PROJECT_DIR, the apps first on PATH, mpirun allowed as root."""
+    """Environment for OpenFOAM apps: WM_PROJECT_DIR, the apps first on PATH, the fvOption library's
+    directory first on LD_LIBRARY_PATH (controlDict names it without a path), mpirun allowed as root."""
+    from foamcouple.foam.library import library_file
+
     env = dict(os.environ)
     env.setdefault("WM_PROJECT_DIR", WM_PROJECT_DIR)
     env["PATH"] = f"{openfoam_bin_dir()}{os.pathsep}{env.get('PATH', '')}"
+    libdir = library_file().parent
+    if libdir.is_dir():
+        env["LD_LIBRARY_PATH"] = os.pathsep.join(x for x in (str(libdir), env.get("LD_LIBRARY_PATH")) if x)
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
     env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")

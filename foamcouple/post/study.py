@@ -3,8 +3,9 @@
 Per run it records the wall time, the key outputs of ``summary.json`` with their Monte Carlo standard
 errors (batch means), and the error against the finest run of its group (most parcels, smallest Δt,
 same physics keys). Writes ``study.csv``, ``error_vs_time.png`` (log–log) and one
-``sweep_<key>.png`` per swept physics key. Runs whose ``summary.json`` exists are not run again, so
-an interrupted study resumes.
+``sweep_<key>.png`` per swept physics key. Runs whose ``summary.json`` exists and whose case was set up
+from the same fully resolved scene are not run again, so an interrupted study resumes, and a study rerun
+with other base overrides reruns every run whose scene changed.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
-from foamcouple.scene import load_scene, parse_override
+from foamcouple.scene import load_scene, parse_override, read_case_scene
 
 NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
 OUTPUTS = ("alpha_bottom_over_top", "alpha_wall_over_core_2.5", "alpha_wall_over_core_4",
@@ -61,6 +62,7 @@ def _finest(runs: list[dict], run: dict) -> dict:
 
 
 def run_study(args: argparse.Namespace) -> list[dict]:
+    from foamcouple.cli import NOT_CONVERGED
     from foamcouple.cli import main as cli_main
 
     base = [str(o) for o in args.overrides]
@@ -73,10 +75,13 @@ def run_study(args: argparse.Namespace) -> list[dict]:
     for run in runs:
         case = out / run["name"]
         summary = case / "postProcessing" / "foamcouple" / "summary.json"
-        if not summary.is_file():
+        if not (summary.is_file() and _same_scene(case, run["scene"])):
             for argv in (["setup", args.scene, "-o", str(case), "--force", *run["texts"]], ["run", str(case)],
                          ["post", str(case)]):
-                if cli_main(argv) != 0:
+                code = cli_main(argv)
+                if code == NOT_CONVERGED and argv[0] == "run":
+                    print(f"foamcouple: study run {run['name']} did NOT converge; its row says so (converged = 0)")
+                elif code != 0:
                     raise FoamcoupleError(f"study run {run['name']} failed at '{argv[0]}' (see its case directory)")
         run["summary"] = json.loads(summary.read_text())
     rows = _table(runs)
@@ -85,6 +90,15 @@ def run_study(args: argparse.Namespace) -> list[dict]:
     print(f"foamcouple: study of {len(runs)} runs in {out}: " + ", ".join(p.name for p in sorted(out.glob("*.csv")) +
                                                                    sorted(out.glob("*.png"))))
     return rows
+
+
+def _same_scene(case: Path, scene) -> bool:
+    """Whether ``case`` was set up from exactly ``scene`` (every resolved key, not just the run's label):
+    a study rerun with other base overrides, another scene file or changed defaults reruns the run."""
+    try:
+        return read_case_scene(case).to_dict() == scene.to_dict()
+    except FoamcoupleError:
+        return False
 
 
 def _flat(summary: dict) -> dict[str, float]:

@@ -33,7 +33,9 @@ def test_two_way_riser_loads_the_library_and_zero_sources(tmp_path):
     _, files = _written(tmp_path, "riser")
     assert {"system/fvOptions", "0/particleForce", "0/particleSp"} <= files
     assert "type            particleSources;" in (tmp_path / "system/fvOptions").read_text()
-    assert f'libs ("{library.library_path()}");' in (tmp_path / "system/controlDict").read_text()
+    # by file name: the runner and Allrun put the library's directory on LD_LIBRARY_PATH (issue 11)
+    assert f'libs ("{library.library_path().name}");' in (tmp_path / "system/controlDict").read_text()
+    assert str(library.ROOT) not in "".join(p.read_text() for p in tmp_path.rglob("*") if p.is_file())
 
 
 def test_residual_control_on_p_k_epsilon_not_u(tmp_path):

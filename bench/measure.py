@@ -27,7 +27,7 @@ from foamcouple.backends.numba import move as _move
 from foamcouple.timers import PhaseTimers
 
 TARGET_PARCEL_STEPS = 10_000_000  # per measurement: steps = clamp(target / parcels, min_steps, max_steps)
-PHASES = ("move", "sort", "collide", "statistics")
+PHASES = ("move", "sort", "collide")  # the cell statistics are integrated in the move
 RESTORE_BELOW = 0.9  # restore the kept state once fewer than this fraction of the parcels is resident
 
 

@@ -7,8 +7,8 @@ asserts on speed. Sections (each skipped with its reason when a piece is missing
    of ``bench/problem.py`` (the seed riser made taller with the parcel count, ~20 parcels per 25 mm cell, the
    surrogate of its converged k-epsilon field, Δt = 2 ms), timed by ``bench/measure.py`` (``Tracker.step`` and
    its PhaseTimers — the timers ``foamcouple run`` prints). Phases, in parcel-steps/s: ``full_step`` (move +
-   eddy + PSIC + sort + ``nanbu_babovsky`` + statistics) with its own split (``move_eddy_psic``, ``sort``,
-   ``collide_nanbu_babovsky``, ``statistics``); ``collide_<scheme>`` of the full step with each other scheme;
+   eddy + PSIC + path-integrated statistics + sort + ``nanbu_babovsky``) with its own split (``move_eddy_psic``,
+   ``sort``, ``collide_nanbu_babovsky``); ``collide_<scheme>`` of the full step with each other scheme;
    ``move_drag`` (drag + gravity + walls) and ``move_eddy`` (+ eddy dispersion) of the step without
    collisions; ``dispersion`` and ``psic_accumulation``, the marginal rates between two move figures.
 2. **O(N)** — cost per parcel-step of the full step at 1e7 parcels over that at 1e5 (1 thread).
@@ -80,7 +80,7 @@ def kernel_section(sizes, threads_list, quick: bool) -> dict:
             label = f"{parcels:.0e} parcels, {threads} thread(s)"
             # the full step's own PhaseTimers split, under the table's names (its move is move + eddy + PSIC)
             full_step_names = {"full_step": "full_step", "move": "move_eddy_psic", "sort": "sort",
-                               "collide": f"collide_{FULL_STEP_SCHEME}", "statistics": "statistics",
+                               "collide": f"collide_{FULL_STEP_SCHEME}",
                                "substeps_per_parcel_step": "eddy_substeps_per_parcel",
                                "eddies_per_parcel_step": "eddies_per_parcel",
                                "accepted_per_parcel_step": "accepted_per_parcel"}
@@ -309,7 +309,7 @@ def _phases(schemes) -> tuple[tuple[str, str], ...]:
     return (("move_drag", "move: drag+gravity+walls"), ("move_eddy", "move: + eddy dispersion"),
             ("move_eddy_psic", "move: + eddy + PSIC"), ("dispersion", "  eddy dispersion alone*"),
             ("psic_accumulation", "  PSIC accumulation alone*"), ("sort", "sort"),
-            *((f"collide_{s}", f"collide {s}") for s in schemes), ("statistics", "statistics"),
+            *((f"collide_{s}", f"collide {s}") for s in schemes),
             ("full_step", "FULL STEP"))
 
 
@@ -331,7 +331,8 @@ def print_table(results: dict) -> None:
                 cells.append(f"{value:>11.3e}" if value is not None else f"{'—':>11}")
         print(f"{label:<28}" + "".join(cells))
     print("* marginal rate: 1 / (extra seconds per parcel-step) between two move measurements (— : within noise)")
-    print("  collide nanbu_babovsky, sort, statistics and move: + eddy + PSIC are the full step's own PhaseTimers;"
+    print("  collide nanbu_babovsky, sort and move: + eddy + PSIC are the full step's own PhaseTimers (the cell"
+          " statistics are integrated in the move);"
           " the other schemes' collide, the full step with that scheme")
     print()
 

@@ -6,16 +6,16 @@ collisions when the scene has them → PSIC sources in semi-implicit form, under
 ``S ← (1 − ω) S_old + ω S_new`` → write ``particleForce``/``particleSp`` (two-way only) and the particle
 fields into the latest time directory → convergence test → checkpoint.
 
-PSIC (Crowe's particle-source-in-cell): per cell β = Σ W m_p/τ_p · h / (T_avg V_ring) [kg/m³s] and
-β v̄_p = Σ W m_p/τ_p · Δx / (T_avg V_ring) (exact time integral of v_p, so the source is exactly the drag
-momentum the parcels exchanged). The gas (kinematic) sees S = particleForce − particleSp·U with
-particleForce = β v̄_p / ρ_g and particleSp = β / ρ_g; the implicit part keeps it stable for any Φ.
+PSIC (Crowe's particle-source-in-cell): per cell β = Σ W m_p/τ_p · h / (T_avg V_ring) [kg/m³s] and the force
+density on the gas F = −Σ (W m_p Δv − W m_p a h) / (T_avg V_ring), exactly the momentum the gas gave the parcels
+along their paths (fluctuation seen included). The gas (kinematic) sees S = particleForce − particleSp·U with
+particleForce = (F + β_t U_seen)/ρ_g and particleSp = β_t/ρ_g, β_t the residence-limited drag coefficient
+(:mod:`foamcouple.psic`); the implicit part keeps it stable for any Φ.
 
-Convergence: relative L2 changes of gas U (ring-volume weighted, per cell) and of the axial profiles
-(cross-section means per row) of alpha.particles between outer iterations, and the source residual: the
-axial profile of the new window's drag source against the (relaxed) one the gas was just solved with.
-Profiles, not cells, because a cell's Monte Carlo noise would hide a systematic change. Alpha and the source carry Monte Carlo noise: two estimates of the same steady state
-differ by about √2 × their standard error, so a change within 2√2 SE (batch means) counts as settled.
+Convergence (:mod:`foamcouple.convergence`): the changes of gas U, of the axial alpha profile and of the
+drag source between outer iterations, the source's Monte Carlo noise and the pressure and drag budgets
+(:mod:`foamcouple.budget`); a run that ends without meeting them says which test failed and what to do, and
+``foamcouple run`` exits with 3.
 
 Resume: after each outer iteration the tracker state, the sources and the history are checkpointed
 atomically; a restart removes time directories newer than the checkpoint and repeats only the interrupted
@@ -31,33 +31,38 @@ import math
 import shutil
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from foamcouple import atomic
+from foamcouple.budget import pressure_budget
 from foamcouple.collider import Collider
+from foamcouple.convergence import Verdict, judge, relative_change, relative_noise
+from foamcouple.errors import FoamcoupleError
 from foamcouple.foam import fields as foam_fields
 from foamcouple.foam.runner import GasRunResult, mesh_case, run_simplefoam
 from foamcouple.foam.summary import kinematic_pressure_drop
 from foamcouple.mesh import AxisymmetricMesh
-from foamcouple.physics.drag import STANDARD_GRAVITY
 from foamcouple.post.profiles import batch_standard_error
 from foamcouple.post.vtk import write_snapshot
 from foamcouple.progress import progress_bar
-from foamcouple.psic import relax, semi_implicit_sources
+from foamcouple.psic import relax, residence_limited_coefficient, semi_implicit_sources
 from foamcouple.scene import Scene
 from foamcouple.timers import PhaseTimers
 from foamcouple.tracker import Tracker
 
 BATCHES = 8  # batch means over the averaging window
-NOISE_FACTOR = 2.0 * math.sqrt(2.0)  # a change within this many SE of the window mean is noise
+YPLUS_RANGE = (30, 300)  # where standard wall functions hold
+DILUTE_LIMIT = 0.05  # alpha above which a gas without (1 - alpha) and g0 = none are out of their range
 HISTORY_COLUMNS = (
     "iteration", "gas_iterations", "gas_converged", "res_p", "res_k", "res_epsilon", "dU", "dalpha",
     "dalpha_noise", "dsource", "dsource_noise", "parcels", "collisions", "collision_subcycles",
     "max_probability", "probabilities_above_1", "t_gas", "t_read", "t_move", "t_sort", "t_collide",
-    "t_inject", "t_statistics", "t_write", "wall_time_s",
+    "t_inject", "t_statistics", "t_write", "wall_time_s", "dp_total_Pa", "dp_budget_residual_Pa",
+    "drag_budget_residual_Pa", "converged",
 )
 
 
@@ -77,23 +82,10 @@ class WindowResult:
     mass_flux: np.ndarray
     collision_rate: np.ndarray  # real binary collisions per unit volume and time
     beta: np.ndarray
-    beta_velocity: np.ndarray  # (n, 2) radial, axial
+    gas_force: np.ndarray  # (n, 2) radial, axial force density of the particles on the gas [N/m^3]
+    gas_velocity: np.ndarray  # (n, 2) radial, axial gas velocity the parcels were tracked in [m/s]
     source_batches: np.ndarray  # (B, n) axial drag force density on the gas, per batch
     counters: dict[str, float] = field(default_factory=dict)
-
-
-def _relative_change(new: np.ndarray, old: np.ndarray | None) -> float:
-    """||new - old|| / ||new|| (L2); nan without an old value."""
-    if old is None:
-        return math.nan
-    norm = float(np.linalg.norm(new))
-    return float(np.linalg.norm(new - old)) / norm if norm > 0 else 0.0
-
-
-def _relative_noise(se: np.ndarray, values: np.ndarray) -> float:
-    """The relative change two independent estimates with standard error ``se`` typically differ by."""
-    norm = float(np.linalg.norm(values))
-    return NOISE_FACTOR * float(np.linalg.norm(se)) / norm if norm > 0 else 0.0
 
 
 class CoupledRun:
@@ -115,7 +107,9 @@ class CoupledRun:
         self.gas_only_dp: float | None = None
         self.wall_time = 0.0
         self.converged = False
-        self._warned = False
+        self.verdict = Verdict({"alpha": "no outer iteration yet"})
+        self.budget: dict | None = None
+        self._warned = self._warned_dense = self._warned_dt = False
 
     # --- checkpoint --------------------------------------------------------------------------
     @property
@@ -126,7 +120,8 @@ class CoupledRun:
         arrays = self.tracker.state() | {f"previous_{k}": v for k, v in self.previous.items()}
         arrays |= {"force": self.force, "sp": self.sp}
         meta = {"iteration": self.iteration, "gas_time": gas_time, "gas_only_dp": self.gas_only_dp,
-                "wall_time": self.wall_time, "converged": self.converged, "history": self.history}
+                "wall_time": self.wall_time, "converged": self.converged, "history": self.history,
+                "failed": self.verdict.failed, "budget": self.budget}
         buffer = io.BytesIO()
         np.savez(buffer, meta=np.array(json.dumps(meta)), **arrays)
         atomic.write_bytes(self.checkpoint_path, buffer.getvalue())
@@ -138,6 +133,7 @@ class CoupledRun:
         meta = json.loads(str(data["meta"]))
         self.iteration, self.gas_only_dp = meta["iteration"], meta["gas_only_dp"]
         self.wall_time, self.converged, self.history = meta["wall_time"], meta["converged"], meta["history"]
+        self.verdict, self.budget = Verdict(meta["failed"]), meta["budget"]
         self.force, self.sp = data["force"], data["sp"]
         self.previous = {k[len("previous_"):]: data[k] for k in data.files if k.startswith("previous_")}
         if self.collider is not None and self.scene.collisions.g0 != "none":
@@ -166,8 +162,24 @@ class CoupledRun:
             self.gas_only_dp = self.scene.gas.density * kinematic_pressure_drop(self.case_dir)
         return result
 
+    def _check_wall_cells(self, gas) -> None:
+        """Warn when the wall cells' y+ (from the wall functions' u_tau = C_mu^{1/4} k^{1/2}) leaves 30-300
+        over more than the first and last tenth of the riser (the log law the wall functions assume)."""
+        if self.scene.gas.model != "kEpsilon":
+            return
+        mesh = self.mesh
+        nr = mesh.cells_radial
+        y = mesh.radius - 0.5 * (mesh.r_faces[-1] + mesh.r_faces[-2])
+        u_tau = self.scene.dispersion.C_mu**0.25 * np.sqrt(np.maximum(gas.k[nr - 1::nr], 0.0))
+        low, high = np.percentile(y * u_tau / self.scene.gas.kinematic_viscosity, [10, 90])
+        if low < YPLUS_RANGE[0] or high > YPLUS_RANGE[1]:
+            warnings.warn(f"wall-cell y+ spans {low:.3g}-{high:.3g} (10-90 % of the rows), outside the "
+                          f"{YPLUS_RANGE[0]}-{YPLUS_RANGE[1]} the wall functions assume: change "
+                          "geometry.cells_radial or geometry.radial_grading", stacklevel=2)
+
     def _tracker(self, gas, restored: dict | None) -> Tracker:
         if self.tracker is None:
+            self._check_wall_cells(gas)
             self.tracker = Tracker(self.scene, gas)
             if restored is not None:
                 self.tracker.restore(restored)
@@ -202,12 +214,12 @@ class CoupledRun:
                     tracker.step(dt, psic=batch_psic, statistics=batch_stats, collide=collide, timers=timers)
                     bar.advance(task)
                 alpha_batches.append(batch_stats.result()["volume_fraction"])
-                beta, beta_v = batch_psic.beta(self.volumes)
-                source_batches.append(beta_v[:, 1] - beta * self._gas_uz)
+                _, drag = batch_psic.sources(self.volumes)
+                source_batches.append(-drag[:, 1])
                 statistics.merge(batch_stats)
                 psic.merge(batch_psic)
         result = statistics.result()
-        beta, beta_v = psic.beta(self.volumes)
+        beta, drag = psic.sources(self.volumes)
         window_time = psic.elapsed
         counters = self.collider.counters() if self.collider is not None else {}
         rate = (self.collider.collisions_per_cell / (window_time * self.volumes) if self.collider is not None
@@ -216,7 +228,8 @@ class CoupledRun:
             alpha=result["volume_fraction"], alpha_batches=np.array(alpha_batches),
             number_density=result["number_density"], velocity=result["velocity"],
             granular_temperature=result["granular_temperature"], mass_flux=result["mass_flux"],
-            collision_rate=rate, beta=beta, beta_velocity=beta_v, source_batches=np.array(source_batches),
+            collision_rate=rate, beta=beta, gas_force=-drag,
+            gas_velocity=np.column_stack((tracker.gas.u_r, tracker.gas.u_z)), source_batches=np.array(source_batches),
             counters=counters,
         )
 
@@ -229,8 +242,32 @@ class CoupledRun:
                   "use collisions.scheme=babovsky_pairs or a smaller particles.dt to check", file=sys.stderr)
             self._warned = True
 
+    def _check_range(self, window: WindowResult) -> None:
+        """Guards (issue 9): alpha beyond the model's range warns, beyond collisions.alpha_max stops the run;
+        a time step longer than a cell crossing warns (statistics and sources are path integrals, but the gas
+        and the collisions are sampled once per step)."""
+        scene = self.scene
+        alpha_max = float(np.max(window.alpha))
+        if alpha_max > scene.collisions.alpha_max:
+            raise FoamcoupleError(f"cells reached alpha = {alpha_max:.3g} > collisions.alpha_max = "
+                                  f"{scene.collisions.alpha_max:g}: lower particles.mass_flux")
+        inlet = scene.particles.mass_flux / (scene.particles.density * max(scene.particles.velocity, 1e-300))
+        if max(alpha_max, inlet) > DILUTE_LIMIT and not self._warned_dense:
+            warnings.warn(f"alpha reaches {max(alpha_max, inlet):.3g} (inlet {inlet:.3g}), above {DILUTE_LIMIT:g}: "
+                          "the gas does not see (1 - alpha) and collisions.g0 = "
+                          f"'{scene.collisions.g0}'; lower particles.mass_flux or set collisions.g0", stacklevel=2)
+            self._warned_dense = True
+        dz = self.mesh.length / self.mesh.cells_axial
+        crossing = dz / max(float(np.max(np.abs(window.velocity[:, 2]))), 1e-300)
+        if scene.particles.dt > crossing and not self._warned_dt:
+            warnings.warn(f"particles.dt = {scene.particles.dt:g} s exceeds the shortest cell crossing time "
+                          f"dz/|v_p| = {crossing:.3g} s: lower particles.dt", stacklevel=2)
+            self._warned_dt = True
+
     def _relax_sources(self, window: WindowResult) -> None:
-        force, sp = semi_implicit_sources(window.beta, window.beta_velocity, self.scene.gas.density)
+        coefficient = residence_limited_coefficient(window.beta, window.alpha, self.scene.particles.density,
+                                                    window.velocity[:, 2], self.mesh.length / self.mesh.cells_axial)
+        force, sp = semi_implicit_sources(coefficient, window.gas_force, window.gas_velocity, self.scene.gas.density)
         self.force = relax(self.force, force, self.scene.coupling.relaxation)
         self.sp = relax(self.sp, sp, self.scene.coupling.relaxation)
 
@@ -262,7 +299,8 @@ class CoupledRun:
         np.savez(buffer, alpha=window.alpha, alpha_batches=window.alpha_batches,
                  number_density=window.number_density, velocity=window.velocity,
                  granular_temperature=window.granular_temperature, mass_flux=window.mass_flux,
-                 collision_rate=window.collision_rate, beta=window.beta, beta_velocity=window.beta_velocity,
+                 collision_rate=window.collision_rate, beta=window.beta, gas_force=window.gas_force,
+                 gas_velocity=window.gas_velocity,
                  source_batches=window.source_batches)
         atomic.write_bytes(self.out / "statistics.npz", buffer.getvalue())
 
@@ -288,10 +326,10 @@ class CoupledRun:
         gas_result = self._gas(timers)
         with timers("read"):
             gas = foam_fields.read_gas_field(self.case_dir, self.scene)
-        self._gas_uz = gas.u_z
         self._tracker(gas, restored)
         window = self._track(timers)
         self._warn_one_sided(window)
+        self._check_range(window)
         rho = self.scene.gas.density
         applied = rho * (self.force[:, 2] - self.sp * gas.u_z)  # the axial source the gas just saw [N/m^3]
         if self.two_way:
@@ -303,7 +341,7 @@ class CoupledRun:
             self._statistics_file(window)
             self._snapshot(self.iteration)
         gas_u = np.column_stack((gas.u_r, gas.u_z)) * np.sqrt(self.volumes)[:, None]
-        alpha, source = self._rows(window.alpha, mean=True), self._rows(window.beta_velocity[:, 1] - window.beta * gas.u_z)
+        alpha, source = self._rows(window.alpha, mean=True), self._rows(window.gas_force[:, 1])
         alpha_se = batch_standard_error(np.array([self._rows(a, mean=True) for a in window.alpha_batches]))
         source_se = batch_standard_error(np.array([self._rows(b) for b in window.source_batches]))
         row = {
@@ -312,11 +350,11 @@ class CoupledRun:
             "gas_converged": gas_result.converged if gas_result else "",
             **{f"res_{k}": (gas_result.residuals.get(k, math.nan) if gas_result else math.nan)
                for k in ("p", "k", "epsilon")},
-            "dU": _relative_change(gas_u, self.previous.get("U")),
-            "dalpha": _relative_change(alpha, self.previous.get("alpha_rows")),
-            "dalpha_noise": _relative_noise(alpha_se, alpha),
-            "dsource": _relative_change(source, self._rows(applied)) if self.two_way else math.nan,
-            "dsource_noise": _relative_noise(source_se, source),
+            "dU": relative_change(gas_u, self.previous.get("U")),
+            "dalpha": relative_change(alpha, self.previous.get("alpha_rows")),
+            "dalpha_noise": relative_noise(alpha_se, alpha),
+            "dsource": relative_change(source, self._rows(applied)) if self.two_way else math.nan,
+            "dsource_noise": relative_noise(source_se, source),
             "parcels": int(self.tracker.cloud.n),
             "collisions": window.counters.get("collisions", 0.0),
             "collision_subcycles": window.counters.get("sub_cycles", 0),
@@ -328,11 +366,16 @@ class CoupledRun:
         self.previous = {"U": gas_u, "alpha": window.alpha, "alpha_rows": alpha}
         self.wall_time += time.perf_counter() - began
         row["wall_time_s"] = self.wall_time
+        self.budget = self._budget(window)
+        row |= {key: self.budget.get(key, math.nan) for key in ("dp_total_Pa", "dp_budget_residual_Pa",
+                                                                  "drag_budget_residual_Pa")}
+        self.verdict = judge(row, iteration=self.iteration, two_way=self.two_way,
+                             tolerance=self.scene.coupling.tolerance, budget=self.budget if self.two_way else None)
+        self.converged = self.verdict.converged
+        row["converged"] = self.converged
         self.history.append(row)
         self.iteration += 1
-        self.converged = self._converged(row)
         self._write_history()
-        self._window = window
         self._save_checkpoint(time_dir.name)
         self._print_row(row)
 
@@ -343,20 +386,19 @@ class CoupledRun:
         rows = (values.reshape(nz, nr) * volumes).sum(axis=1)
         return rows / volumes.sum(axis=1) if mean else rows
 
-    def _converged(self, row: dict) -> bool:
-        tol = self.scene.coupling.tolerance
-        if self.iteration < 2:
-            return False
-
-        def settled(change: float, noise: float) -> bool:
-            return change < tol or change < noise
-
-        gas_settled = (not self.two_way) or row["dU"] < tol
-        return gas_settled and settled(row["dalpha"], row["dalpha_noise"]) and (
-            (not self.two_way) or settled(row["dsource"], row["dsource_noise"]))
+    def _budget(self, window: WindowResult) -> dict:
+        """The momentum budgets of the window against the gas solved at this outer iteration [Pa]."""
+        dp_total = self.scene.gas.density * kinematic_pressure_drop(self.case_dir)
+        budget = pressure_budget(self.mesh, self.scene, window.alpha, window.mass_flux, window.velocity[:, 2],
+                                 window.gas_force[:, 1], dp_total, self.gas_only_dp if self.two_way else None)
+        if not self.two_way:
+            budget.pop("drag_budget_residual_Pa")
+        return budget
 
     # --- the run -----------------------------------------------------------------------------
     def run(self) -> dict:
+        """Iterate to convergence or ``coupling.max_iterations``; the summary's ``converged`` says which,
+        ``convergence_failures`` what failed."""
         mesh_case(self.case_dir)
         restored = self._load_checkpoint()
         if restored is not None:
@@ -365,49 +407,35 @@ class CoupledRun:
             self._iterate(restored)
             restored = None
         if restored is not None:  # nothing was left to do: rebuild the state for the summary
-            gas = foam_fields.read_gas_field(self.case_dir, self.scene)
-            self._gas_uz = gas.u_z
-            self._tracker(gas, restored)
+            self._tracker(foam_fields.read_gas_field(self.case_dir, self.scene), restored)
         summary = self._summary()
         atomic.write_json(self.out / "coupling.json", summary)
-        state = "converged" if self.converged else "NOT converged (coupling.max_iterations reached)"
-        print(f"foamcouple: {state} after {self.iteration} outer iterations, {self.wall_time:.0f} s; "
-              f"'foamcouple post {self.case_dir}' makes the plots")
+        if self.converged:
+            print(f"foamcouple: converged after {self.iteration} outer iterations, {self.wall_time:.0f} s; "
+                  f"'foamcouple post {self.case_dir}' makes the plots")
+        else:
+            print(f"foamcouple: NOT converged after {self.iteration} outer iterations (coupling.max_iterations = "
+                  f"{self.scene.coupling.max_iterations}), {self.wall_time:.0f} s: {self.verdict.advice()}",
+                  file=sys.stderr)
         return summary
 
     def _summary(self) -> dict:
-        """The run's counters and the pressure-drop budget (two-way: gas-only drop + solids weight + the
-        momentum flux to accelerate them, against the coupled drop)."""
+        """The run's counters, its convergence verdict and the momentum budgets (:mod:`foamcouple.budget`)."""
         scene, tracker = self.scene, self.tracker
         balance = tracker.balance
-        area = math.pi * self.mesh.radius**2
         holdup = tracker.resident_mass
         injected = balance.injected_mass
-        window = self._load_window()
         mass_defect = abs(injected - balance.left_mass - holdup)
-        dp_total = scene.gas.density * kinematic_pressure_drop(self.case_dir)
-        weight = float(np.sum(window["alpha"] * self.volumes)) * (scene.particles.density - scene.gas.density) \
-            * STANDARD_GRAVITY / area
-        # solids momentum flux out at the top minus in at the bottom [Pa]
-        top = slice((self.mesh.cells_axial - 1) * self.mesh.cells_radial, None)
-        vz = window["velocity"][:, 2]
-        flux_out = float(np.sum(window["mass_flux"][top] * vz[top] * self.volumes[top]) / np.sum(self.volumes[top]))
-        flux_in = scene.particles.mass_flux * scene.particles.velocity
-        # drag the particles exert on the gas, per unit riser area [Pa] (positive: it holds the gas back)
-        drag_total = float(-np.sum((window["beta_velocity"][:, 1] - window["beta"] * self._gas_uz) * self.volumes)
-                           / area)
-        counters = balance.as_dict()
         summary = {
             "scene": scene.scene.name,
             "converged": bool(self.converged),
+            "convergence_failures": dict(self.verdict.failed),
             "outer_iterations": int(self.iteration),
             "coupling_mode": scene.coupling.mode,
             "collisions": scene.collisions.scheme,
-            "dp_total_Pa": dp_total,
+            "dispersion": scene.dispersion.model,
+            **(self.budget or {}),
             "dp_gas_only_Pa": self.gas_only_dp,
-            "dp_solids_weight_Pa": weight,
-            "dp_solids_acceleration_Pa": flux_out - flux_in,
-            "dp_drag_on_gas_Pa": drag_total,
             "solids_holdup_kg": holdup,
             "mass_injected_kg": injected,
             "mass_left_kg": balance.left_mass,
@@ -417,16 +445,9 @@ class CoupledRun:
             "parcels_resident": int(tracker.cloud.n),
             "particle_time_s": tracker.time,
             "wall_time_s": self.wall_time,
-            "tracker_counters": counters,
+            "tracker_counters": balance.as_dict(),
         }
-        if self.gas_only_dp is not None and self.two_way:
-            summary["dp_budget_residual_Pa"] = dp_total - self.gas_only_dp - weight - (flux_out - flux_in)
-        if self.two_way:
-            summary["drag_budget_residual_Pa"] = drag_total - weight - (flux_out - flux_in)
         return summary
-
-    def _load_window(self):
-        return np.load(self.out / "statistics.npz")
 
 
 def run_coupled(scene: Scene, case_dir: Path) -> dict:

@@ -1,8 +1,8 @@
 """The gas field the particle tracker reads: per-cell values on the structured (r, z) index.
 
-Arrays are indexed by OpenFOAM cell id (``iz * nr + ir``, see :mod:`foamcouple.mesh`). The gas seen by a
-parcel is the value of its cell (piecewise constant; DESIGN §4 "gas at the parcel"). The velocity is
-axisymmetric without swirl: at a parcel at (x, y, z) it is (u_r x/r, u_r y/r, u_z).
+Arrays are indexed by OpenFOAM cell id (``iz * nr + ir``, see :mod:`foamcouple.mesh`). The move kernel
+interpolates them to the parcel (``particles.gas_interpolation``, :mod:`foamcouple.backends.numba.move`). The
+velocity is axisymmetric without swirl: at a parcel at (x, y, z) it is (u_r x/r, u_r y/r, u_z).
 """
 
 from __future__ import annotations

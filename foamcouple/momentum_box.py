@@ -6,7 +6,7 @@ answer. For Stokes drag the slip s = v − u obeys ds/dt = −(1 + Φ) s / τ_p 
 ratio), and the total momentum ρ_g u + Φ ρ_g v̄ is constant.
 
 One step is an inner (outer-loop-like) iteration on the gas velocity u′ at the end of the step: move the
-parcels for Δt in gas u′, accumulate β and β v̄_p, solve the gas cell with the semi-implicit source,
+parcels for Δt in gas u′, accumulate β and the momentum the gas gave them, solve the gas cell with the semi-implicit source (the exact momentum the parcels took, split about u′),
 ``u′ ← (u + Δt particleForce) / (1 + Δt particleSp)``, repeat until u′ is fixed. At the fixed point the gas
 gains exactly the momentum the parcels lost (to round-off), and the slip decays per step by
 
@@ -111,8 +111,8 @@ def run_momentum_box(phi: float, *, parcels: int = 64, slip: float = 1.0, tau_st
             tracker.set_gas(GasField.uniform(mesh, u_z=guess, density=gas_density, viscosity=viscosity))
             psic = tracker.psic_accumulator()
             tracker.move(dt, psic)
-            beta, beta_velocity = psic.beta(mesh.ring_volumes())
-            force, sp = semi_implicit_sources(beta, beta_velocity, gas_density)
+            beta, drag = psic.sources(mesh.ring_volumes())
+            force, sp = semi_implicit_sources(beta, -drag, np.array([[0.0, guess]]), gas_density)
             new = (gas_u + dt * force[0, 2]) / (1.0 + dt * sp[0])
             previous, change = change, abs(new - guess)
             guess = new

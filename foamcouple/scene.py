@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -31,7 +32,7 @@ def _key(default, *, choices=None, low=None, high=None, low_open=False, high_ope
 
 @dataclass(frozen=True)
 class SceneInfo:
-    name: str = _key("riser", doc="scene name (free text)")
+    name: str = _key("riser", doc="scene name: 1–64 of A-Z a-z 0-9 . _ + - and space")
     kind: str = _key("riser", choices=("riser", "pipe", "box"), doc="what is simulated")
 
 
@@ -75,19 +76,25 @@ class Particles:
     wall_restitution: float = _key(0.9, low=0, high=1, doc="normal restitution at the wall")
     wall_friction: float = _key(0.3, low=0, doc="Coulomb friction coefficient at the wall")
     sort_interval: int = _key(1, low=1, doc="steps between counting sorts by cell")
+    gas_interpolation: str = _key("conservative", choices=("conservative", "cell"),
+                                  doc="gas at the parcel: divergence-free velocity, bilinear k (conservative) or the cell value")
 
 
 @dataclass(frozen=True)
 class Dispersion:
-    model: str = _key("eddy", choices=("eddy", "off"), doc="turbulent dispersion model")
-    lifetime: str = _key("fixed", choices=("fixed", "exponential"), doc="eddy lifetime rule")
-    C_mu: float = _key(0.09, low=0, low_open=True, doc="C_mu in the eddy length C_mu^(3/4) k^(3/2)/eps")
+    model: str = _key("langevin", choices=("langevin", "eddy", "off"),
+                      doc="turbulent dispersion model (langevin: well-mixed continuous random walk)")
+    lifetime: str = _key("fixed", choices=("fixed", "exponential"), doc="eddy lifetime rule (eddy)")
+    C_mu: float = _key(0.09, low=0, low_open=True, doc="C_mu in the eddy length C_mu^(3/4) k^(3/2)/eps and in nu_t")
+    Sc_t: float = _key(0.9, low=0, low_open=True,
+                       doc="turbulent Schmidt number: langevin T_L = (3/2)(C_mu/Sc_t) k/eps, D = nu_t/Sc_t")
+    crossing_beta: float = _key(1.0, low=0, doc="Csanady's T_L/T_E in the crossing-trajectory time scales (langevin)")
 
 
 @dataclass(frozen=True)
 class Collisions:
     scheme: str = _key(
-        "nanbu_babovsky", choices=("nanbu_babovsky", "babovsky_pairs", "ntc", "off"), doc="DSMC collision scheme"
+        "babovsky_pairs", choices=("babovsky_pairs", "nanbu_babovsky", "ntc", "off"), doc="DSMC collision scheme"
     )
     restitution: float = _key(0.94, low=0, high=1, doc="normal restitution e between particles")
     friction: float = _key(0.3, low=0, doc="Coulomb friction coefficient between particles")
@@ -233,6 +240,7 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
 
 def _check_consistency(scene: Scene) -> None:
     """Cross-key checks that a single key's bounds cannot express."""
+    _check_input_limits(scene)
     if scene.scene.kind == "riser" and scene.has_particles:
         dr_min = _smallest_radial_cell(scene.geometry)
         if scene.particles.diameter >= dr_min:
@@ -260,7 +268,7 @@ def parse_override(text: str) -> tuple[str, Any]:
     _split_dotted(dotted)
     try:
         value = tomllib.loads(f"v = {raw.strip()}")["v"]
-    except tomllib.TOMLDecodeError:
+    except (tomllib.TOMLDecodeError, ValueError, RecursionError):
         value = raw.strip()
     return dotted, value
 
@@ -271,19 +279,40 @@ def builtin_scenes() -> list[str]:
 
 def _read_toml(path: Path) -> dict[str, Any]:
     try:
-        return tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise FoamcoupleError(f"{path}: not valid TOML ({exc})") from None
+        raw = path.read_bytes()
     except OSError as exc:
         raise FoamcoupleError(f"{path}: cannot read ({exc.strerror})") from None
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raise FoamcoupleError(f"{path}: starts with a UTF-8 byte-order mark (BOM): save it as UTF-8 without BOM")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FoamcoupleError(f"{path}: not UTF-8 (byte {raw[exc.start]:#04x} at offset {exc.start}): "
+                              "save it as UTF-8") from None
+    return _parse_toml(text, str(path))
+
+
+def _parse_toml(text: str, what: str) -> dict[str, Any]:
+    """tomllib.loads with every failure as one line (syntax, ints over 4300 digits, deep nesting)."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise FoamcoupleError(f"{what}: not valid TOML ({exc})") from None
+    except (ValueError, RecursionError) as exc:  # int() digit limit, nesting too deep for the parser
+        raise FoamcoupleError(f"{what}: not valid TOML ({type(exc).__name__}: {str(exc)[:80]})") from None
 
 
 def load_scene(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scene:
     """A built-in scene by name, or a user's TOML file, with ``section.key=value`` overrides applied."""
     path = Path(name_or_path)
-    if not path.suffix and (CASES_DIR / f"{path}.toml").is_file():
+    try:
+        builtin = not path.suffix and (CASES_DIR / f"{path}.toml").is_file()
+        is_file = builtin or path.is_file()
+    except (OSError, ValueError):  # a name too long for the file system, a NUL byte
+        builtin = is_file = False
+    if builtin:
         path = CASES_DIR / f"{path}.toml"
-    elif not path.is_file():
+    elif not is_file:
         raise FoamcoupleError(
             f"scene '{name_or_path}' is neither a built-in scene ({', '.join(builtin_scenes())}) nor a TOML file"
         )
@@ -319,3 +348,45 @@ def reference_markdown() -> str:
                 valid = ", ".join(x for x in (low, high) if x)
             lines.append(f"| `{section}.{f.name}` | `{f.default!r}` | {valid} | {meta.get('doc', '')} |")
     return "\n".join(lines)
+
+
+# --- input limits (issue 11): free text and sizes, checked before anything is allocated or written ---
+
+#: Free-text keys may hold only these characters (they reach dictionary comments and Allrun).
+FREE_TEXT_CHARS = "A-Z a-z 0-9 . _ + - and space"
+FREE_TEXT_MAX = 64
+_FREE_TEXT = re.compile(r"[A-Za-z0-9._+ -]+")
+#: Upper bounds the kernels and the mesh need: int64 arguments, memory for the cells and parcels.
+INT_MAX = 2**63 - 1
+MAX_CELLS = 1_000_000
+MAX_PARCELS = 100_000_000
+MAX_THREADS = 1024
+
+
+def _check_input_limits(scene: Scene) -> None:
+    """Free-text keys in a safe character set; every int fits int64; cells, parcels, threads and ranks
+    below what a machine can hold (checked before the validator builds the radial grid)."""
+    name = scene.scene.name
+    if len(name) > FREE_TEXT_MAX or not _FREE_TEXT.fullmatch(name) or not name.strip():
+        raise FoamcoupleError(
+            f"scene.name = {name!r}: use 1 to {FREE_TEXT_MAX} characters of {FREE_TEXT_CHARS}"
+        )
+    for section, cls in SECTIONS.items():
+        values = getattr(scene, section)
+        for f in fields(cls):
+            value = getattr(values, f.name)
+            if isinstance(value, int) and not isinstance(value, bool) and value > INT_MAX:
+                raise FoamcoupleError(f"{section}.{f.name} = {value}: must be < 2**63")
+    g = scene.geometry
+    if scene.scene.kind == "box":
+        cells, what = scene.box.cells**3, f"box.cells = {scene.box.cells} gives {scene.box.cells**3} cells"
+    else:
+        cells = g.cells_radial * g.cells_axial
+        what = f"geometry.cells_radial x geometry.cells_axial = {g.cells_radial} x {g.cells_axial} = {cells} cells"
+    if cells > MAX_CELLS:
+        raise FoamcoupleError(f"{what}: at most {MAX_CELLS}")
+    if scene.particles.parcels > MAX_PARCELS:
+        raise FoamcoupleError(f"particles.parcels = {scene.particles.parcels}: must be <= {MAX_PARCELS:g}")
+    for key, value in (("run.threads", scene.run.threads), ("run.np", scene.run.np)):
+        if value > MAX_THREADS:
+            raise FoamcoupleError(f"{key} = {value}: must be <= {MAX_THREADS}")

@@ -1,6 +1,6 @@
 """The particle tracker: inject at the inlet, move (drag, gravity, eddy dispersion, walls), remove at the
 outlet, sort by cell, and keep the mass balance — orchestration only; the kernels are in
-:mod:`foamcouple.backends.numba.move` and :mod:`foamcouple.backends.numba.stats`.
+:mod:`foamcouple.backends.numba.move` (which also integrates the PSIC sums and cell statistics along the paths).
 
 Injection (DESIGN §3): the inlet z = 0 takes a solids mass flux G_s [kg/m^2 s] over the whole pipe
 area pi R^2 at the inlet particle velocity v_in along z. Each step brings in ``G_s pi R^2 dt`` of real
@@ -28,24 +28,68 @@ import numpy as np
 
 from foamcouple.backends.numba import move as _move
 from foamcouple.backends.numba import set_threads
-from foamcouple.backends.numba import stats as _stats
 from foamcouple.cloud import INTEGERS, SCALARS, VECTORS, Cloud
 from foamcouple.errors import FoamcoupleError
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
-from foamcouple.physics.dispersion import dispersion_code
+from foamcouple.physics.dispersion import dispersion_code, lagrangian_time
 from foamcouple.physics.drag import STANDARD_GRAVITY, drag_model, terminal_velocity
 from foamcouple.timers import PhaseTimers
 
 GRAVITY = (0.0, 0.0, -STANDARD_GRAVITY)  # z is the riser axis, up
 
 
+INTERPOLATION_CODES = {"cell": _move.INTERPOLATION_CELL, "conservative": _move.INTERPOLATION_CONSERVATIVE}
+
+
 def mesh_arguments(mesh: AxisymmetricMesh) -> tuple:
-    """(radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces): the mesh as the kernels take it."""
+    """(radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces, r_centres): the mesh as the kernels
+    take it."""
     growth = mesh.growth
+    r_faces = np.ascontiguousarray(mesh.r_faces, dtype=np.float64)
     return (float(mesh.radius), float(mesh.length), int(mesh.cells_radial), int(mesh.cells_axial),
             float(mesh.first_radial_size), float(growth), float(math.log(growth)) if growth != 1.0 else 0.0,
-            float(mesh.length / mesh.cells_axial), np.ascontiguousarray(mesh.r_faces, dtype=np.float64))
+            float(mesh.length / mesh.cells_axial), r_faces, 0.5 * (r_faces[1:] + r_faces[:-1]))
+
+
+def conservative_velocity(gas: GasField) -> tuple[np.ndarray, np.ndarray]:
+    """The divergence-free reconstruction of the mean gas velocity the move kernel interpolates (its
+    ``conservative`` mode): axial-face velocities w (nz + 1, nr) — the mean of the cells on either side,
+    the end rows' own values on the inlet and outlet, every level rescaled to the inlet's flow rate — and
+    the radial face fluxes per radian and unit height, q = r u_r (nz, nr + 1), from continuity summed
+    outward from the axis, q = 0 on the axis and at the wall."""
+    mesh = gas.mesh
+    nr, nz = mesh.cells_radial, mesh.cells_axial
+    u_z = np.asarray(gas.u_z, dtype=float).reshape(nz, nr)
+    faces = np.empty((nz + 1, nr))
+    faces[0], faces[-1] = u_z[0], u_z[-1]
+    faces[1:-1] = 0.5 * (u_z[1:] + u_z[:-1])
+    half_area = 0.5 * np.diff(mesh.r_faces**2)  # ring area per radian
+    flow = faces @ half_area
+    scale = np.divide(flow[0], flow, out=np.ones_like(flow), where=np.abs(flow) > 1e-12 * max(abs(flow[0]), 1e-300))
+    faces *= scale[:, None] if abs(flow[0]) > 0.0 else 1.0
+    dw_dz = np.diff(faces, axis=0) / (mesh.length / nz)
+    flux = np.zeros((nz, nr + 1))
+    flux[:, 1:] = -np.cumsum(dw_dz * half_area, axis=1)
+    flux[:, -1] = 0.0  # the wall (round-off of the rescaled sum)
+    return faces, flux
+
+
+def gas_arguments(gas: GasField, c_mu: float, sc_t: float) -> tuple:
+    """(u_r, u_z, scales, lagrangian_time, axial_face_velocity, radial_face_flux): the gas as the move kernel
+    takes it: cell values, the cells' eddy scales (sigma, l_e, t_e) (:func:`move.eddy_scales`), the Langevin
+    T_L per cell (0 without turbulence) and :func:`conservative_velocity`."""
+    mesh = gas.mesh
+    k = np.ascontiguousarray(gas.k, dtype=float)
+    epsilon = np.ascontiguousarray(gas.epsilon, dtype=float)
+    scales = np.empty((mesh.n_cells, 3))
+    _move.eddy_scales(k, epsilon, float(c_mu), scales)
+    turbulent = (k > 0.0) & (epsilon > 0.0)
+    t_l = np.where(turbulent, lagrangian_time(np.where(turbulent, k, 1.0), np.where(turbulent, epsilon, 1.0),
+                                              c_mu, sc_t), 0.0)
+    faces, flux = conservative_velocity(gas)
+    return (np.ascontiguousarray(gas.u_r, dtype=float), np.ascontiguousarray(gas.u_z, dtype=float), scales, t_l,
+            faces, flux)
 
 
 def residence_velocity(scene) -> float:
@@ -74,65 +118,65 @@ def default_parcel_weight(scene, mesh: AxisymmetricMesh) -> float:
 class PsicAccumulator:
     """Per-cell drag sums for the PSIC two-way coupling (DESIGN §6), filled by :meth:`Tracker.step`.
 
-    ``beta_time[c] = sum W m_p/tau_p h`` [kg] and ``beta_displacement[c] = sum W m_p/tau_p (dx_r, dx_z)``
-    [kg m] over the parcels' (sub-)steps in cell c, and ``elapsed`` the time summed [s]. Then
-    ``beta = beta_time / (T V_ring)`` [kg/m^3 s] and ``beta v_p = beta_displacement / (T V_ring)``.
+    ``beta_time[c] = sum W m_p/tau_p h`` [kg] (the implicit coefficient) and ``momentum[c] = sum W m_p dv -
+    W m_p a h`` [kg m/s] (radial, axial): the momentum the gas gave the parcels in cell c, the fluctuating
+    gas velocity seen included, exactly (per piece of path in the cell, :mod:`foamcouple.backends.numba.move`);
+    ``elapsed`` the time summed [s]. Then ``beta = beta_time / (T V_ring)`` [kg/m^3 s] and the drag force
+    density on the parcels ``momentum / (T V_ring)`` [N/m^3]; the gas feels minus that.
     """
 
     n_cells: int
     chunks: int = 1
     beta_time: np.ndarray = field(init=False)
-    beta_displacement: np.ndarray = field(init=False)
+    momentum: np.ndarray = field(init=False)
     elapsed: float = 0.0
 
     def __post_init__(self) -> None:
         self.beta_time = np.zeros((self.chunks, self.n_cells))
-        self.beta_displacement = np.zeros((self.chunks, self.n_cells, 2))
-
-    def reset(self) -> None:
-        self.beta_time[:] = 0.0
-        self.beta_displacement[:] = 0.0
-        self.elapsed = 0.0
+        self.momentum = np.zeros((self.chunks, self.n_cells, 2))
 
     def merge(self, other: "PsicAccumulator") -> None:
         """Add another window's sums (e.g. a batch of the averaging window) to these."""
         self.beta_time += other.beta_time
-        self.beta_displacement += other.beta_displacement
+        self.momentum += other.momentum
         self.elapsed += other.elapsed
 
-    def beta(self, ring_volumes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(beta [kg/m^3 s], beta v_p (n_cells, 2) radial/axial [kg/m^2 s^2]) averaged over ``elapsed``."""
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(beta_time, momentum) as the serial (one chunk: its row) or threaded kernel takes them."""
+        if self.chunks == 1:
+            return self.beta_time[0], self.momentum[0]
+        return self.beta_time, self.momentum
+
+    def sources(self, ring_volumes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(beta [kg/m^3 s], drag force density on the parcels (n_cells, 2) radial/axial [N/m^3]) averaged
+        over ``elapsed``."""
         if self.elapsed <= 0.0:
             raise FoamcoupleError("PSIC accumulator holds no time yet")
         scale = 1.0 / (self.elapsed * ring_volumes)
-        return self.beta_time.sum(axis=0) * scale, self.beta_displacement.sum(axis=0) * scale[:, None]
+        return self.beta_time.sum(axis=0) * scale, self.momentum.sum(axis=0) * scale[:, None]
 
 
 @dataclass
 class CellStatistics:
-    """Time averages per cell over a window of samples (number density, volume fraction, mean velocity,
-    granular temperature, solids mass flux); :meth:`Tracker.step` samples it after each move."""
+    """Time averages per cell over a window (number density, volume fraction, mean velocity, granular
+    temperature, solids mass flux), integrated along the parcels' paths by the move kernel
+    (:meth:`Tracker.step`), not sampled at the end of steps."""
 
     ring_volumes: np.ndarray
+    chunks: int = 1
     sums: np.ndarray = field(init=False)
     elapsed: float = 0.0
 
     def __post_init__(self) -> None:
-        self.sums = np.zeros((len(self.ring_volumes), _stats.N_COLUMNS))
-
-    def reset(self) -> None:
-        self.sums[:] = 0.0
-        self.elapsed = 0.0
+        self.sums = np.zeros((self.chunks, len(self.ring_volumes), _move.N_STATISTICS))
 
     def merge(self, other: "CellStatistics") -> None:
         """Add another window's sums (e.g. a batch of the averaging window) to these."""
         self.sums += other.sums
         self.elapsed += other.elapsed
 
-    def sample(self, cloud: Cloud, dt: float) -> None:
-        _stats.accumulate(cloud.n, cloud.position, cloud.velocity, cloud.weight, cloud.diameter, cloud.density,
-                          cloud.cell, dt, self.sums)
-        self.elapsed += dt
+    def kernel_array(self) -> np.ndarray:
+        return self.sums[0] if self.chunks == 1 else self.sums
 
     def result(self) -> dict[str, np.ndarray]:
         """Per cell: ``number_density`` [1/m^3], ``volume_fraction`` [-], ``velocity`` (n_cells, 3) mass-weighted
@@ -140,17 +184,17 @@ class CellStatistics:
         axial solids mass flux [kg/m^2 s]. Cells never visited have zero density, velocity and temperature."""
         if self.elapsed <= 0.0:
             raise FoamcoupleError("cell statistics hold no samples yet")
-        s, scale = self.sums, 1.0 / (self.elapsed * self.ring_volumes)
-        mass = s[:, _stats.MASS]
+        s, scale = self.sums.sum(axis=0), 1.0 / (self.elapsed * self.ring_volumes)
+        mass = s[:, _move.MASS]
         safe = np.where(mass > 0.0, mass, 1.0)
-        velocity = s[:, _stats.MOMENTUM_R:_stats.MOMENTUM_Z + 1] / safe[:, None]
-        temperature = np.maximum(s[:, _stats.ENERGY] / safe - np.sum(velocity**2, axis=1), 0.0) / 3.0
+        velocity = s[:, _move.MOMENTUM_R:_move.MOMENTUM_Z + 1] / safe[:, None]
+        temperature = np.maximum(s[:, _move.ENERGY] / safe - np.sum(velocity**2, axis=1), 0.0) / 3.0
         return {
-            "number_density": s[:, _stats.NUMBER] * scale,
-            "volume_fraction": s[:, _stats.VOLUME] * scale,
+            "number_density": s[:, _move.NUMBER] * scale,
+            "volume_fraction": s[:, _move.VOLUME] * scale,
             "velocity": np.where(mass[:, None] > 0.0, velocity, 0.0),
             "granular_temperature": np.where(mass > 0.0, temperature, 0.0),
-            "mass_flux": s[:, _stats.MOMENTUM_Z] * scale,
+            "mass_flux": s[:, _move.MOMENTUM_Z] * scale,
         }
 
 
@@ -196,7 +240,6 @@ class Tracker:
         self.gas = gas
         self.drag = drag_model(self.particles.drag)
         self.dispersion = dispersion_code(scene.dispersion.model, scene.dispersion.lifetime)
-        self.c_mu = scene.dispersion.C_mu
         self.gravity = tuple(float(g) for g in gravity)
         self.inject_enabled = inject
         self.parcel_weight = (parcel_weight if parcel_weight is not None
@@ -207,12 +250,22 @@ class Tracker:
         self.steps = 0
         self.time = 0.0
         self._mesh_args = mesh_arguments(self.mesh)
+        self._gas_args = self._gas_arguments(gas)
+        self._physics_args = (*self.gravity, float(gas.density), float(gas.viscosity), self.drag.code,
+                              self.dispersion, INTERPOLATION_CODES[self.particles.gas_interpolation],
+                              float(self.particles.wall_restitution), float(self.particles.wall_friction),
+                              float(scene.dispersion.crossing_beta))
         self._timers = PhaseTimers()
         self._carry = 0.0
         self._counters = np.zeros((self.threads, _move.N_COUNTERS))
-        self._dummy = _move.dummy_accumulators(self.threads if self.threads > 1 else 0)
-        self._eddy_scales = self._cell_eddy_scales(gas)
+        self._dummy = _move.dummy_accumulators(self.chunks if self.chunks > 1 else 0)
+        self._first_new, self._entry_delay = None, np.zeros(0)  # parcels injected for the coming move
         self.reseed(scene.run.seed)
+
+    @property
+    def chunks(self) -> int:
+        """Rows of the per-thread accumulators: 1 for the serial kernel, else one per thread."""
+        return self.threads if self.threads > 1 else 1
 
     def reseed(self, seed: int) -> None:
         """Restart the kernel and injection random streams (each outer iteration, so a resume repeats it).
@@ -227,14 +280,11 @@ class Tracker:
         if gas.mesh != self.mesh:
             raise FoamcoupleError("Tracker.set_gas: the new gas field is on another mesh")
         self.gas = gas
-        self._eddy_scales = self._cell_eddy_scales(gas)
+        self._gas_args = self._gas_arguments(gas)
 
-    def _cell_eddy_scales(self, gas: GasField) -> np.ndarray:
-        """(sigma, l_e, t_e) per cell for the move kernel (:func:`move.eddy_scales`)."""
-        scales = np.empty((self.mesh.n_cells, 3))
-        _move.eddy_scales(np.ascontiguousarray(gas.k, dtype=float), np.ascontiguousarray(gas.epsilon, dtype=float),
-                          float(self.c_mu), scales)
-        return scales
+    def _gas_arguments(self, gas: GasField) -> tuple:
+        d = self.scene.dispersion
+        return gas_arguments(gas, d.C_mu, d.Sc_t)
 
     # --- injection -----------------------------------------------------------------------------
     def add_parcels(self, position: np.ndarray, velocity: np.ndarray, *, weight: float | None = None,
@@ -260,7 +310,9 @@ class Tracker:
         return slots
 
     def inject(self, dt: float) -> int:
-        """Bring in one step's inlet mass ``G_s pi R^2 dt`` as parcels; returns how many."""
+        """Bring in one step's inlet mass ``G_s pi R^2 dt`` as parcels at the inlet plane z = 0, each entering at
+        a uniform random moment of the coming step (the move starts it after its ``entry delay``); returns
+        how many."""
         p = self.particles
         particle_mass = p.density * math.pi * p.diameter**3 / 6.0
         self._carry += p.mass_flux * math.pi * self.mesh.radius**2 * dt / (self.parcel_weight * particle_mass)
@@ -271,57 +323,64 @@ class Tracker:
         rng = self._rng
         r = (self.mesh.radius - 0.5 * p.diameter) * np.sqrt(rng.random(count))
         phi = 2.0 * np.pi * rng.random(count)
-        z = np.minimum(p.velocity * dt * rng.random(count), np.nextafter(self.mesh.length, 0.0))
-        position = np.column_stack((r * np.cos(phi), r * np.sin(phi), z))
+        position = np.column_stack((r * np.cos(phi), r * np.sin(phi), np.zeros(count)))
         velocity = np.zeros((count, 3))
         velocity[:, 2] = p.velocity
-        self.add_parcels(position, velocity)
+        slots = self.add_parcels(position, velocity)
+        self._first_new, self._entry_delay = slots.start, dt * rng.random(count)
         return count
 
     # --- one step ------------------------------------------------------------------------------
-    def move(self, dt: float, psic: PsicAccumulator | None = None) -> np.ndarray:
-        """Advance every resident parcel by dt; returns this move's counters (``move.COUNTER_NAMES``)."""
-        c, g, p = self.cloud, self.gas, self.particles
+    def move(self, dt: float, psic: PsicAccumulator | None = None,
+             statistics: CellStatistics | None = None) -> np.ndarray:
+        """Advance every resident parcel by dt (those injected for this step after their entry delay),
+        accumulating the PSIC sums and the cell statistics along the paths when given; returns this move's
+        counters (``move.COUNTER_NAMES``)."""
+        c = self.cloud
         counters = self._counters
         counters[:] = 0.0
-        if psic is not None:
-            if psic.chunks != (self.threads if self.threads > 1 else 1) or psic.n_cells != self.mesh.n_cells:
-                raise FoamcoupleError("PsicAccumulator: build it with Tracker.psic_accumulator()")
-            beta_time, beta_displacement = ((psic.beta_time, psic.beta_displacement) if self.threads > 1
-                                            else (psic.beta_time[0], psic.beta_displacement[0]))
-        else:
-            beta_time, beta_displacement = self._dummy
-        args = (c.n, c.position, c.velocity, c.omega, c.eddy_velocity, c.eddy_age, c.eddy_lifetime, c.weight,
-                c.diameter, c.density, c.cell, c.ident, g.u_r, g.u_z, self._eddy_scales, *self._mesh_args,
-                float(dt), *self.gravity, float(g.density), float(g.viscosity), self.drag.code, self.dispersion,
-                self._seed, self._moves, float(p.wall_restitution), float(p.wall_friction))
-        if self.threads > 1:
-            _move.move_threaded(*args, counters, psic is not None, beta_time, beta_displacement)
-        else:
-            _move.move(*args, counters[0], psic is not None, beta_time, beta_displacement)
+        for accumulator in (psic, statistics):
+            if accumulator is not None and accumulator.chunks != self.chunks:
+                raise FoamcoupleError("accumulators: build them with Tracker.psic_accumulator() / cell_statistics()")
+        dummy_time, dummy_momentum, dummy_stats = self._dummy
+        psic_arrays = psic.kernel_arrays() if psic is not None else (dummy_time, dummy_momentum)
+        stats_array = statistics.kernel_array() if statistics is not None else dummy_stats
+        first_new = c.n if self._first_new is None else self._first_new
+        parcels = (c.position, c.velocity, c.omega, c.eddy_velocity, c.eddy_age, c.eddy_lifetime, c.weight,
+                   c.diameter, c.density, c.cell, c.ident)
+        kernel = _move.move_threaded if self.threads > 1 else _move.move
+        kernel(c.n, parcels, self._mesh_args, self._gas_args, self._physics_args, float(dt), self._seed,
+               self._moves, first_new, self._entry_delay, counters if self.threads > 1 else counters[0],
+               psic_arrays, psic is not None, stats_array, statistics is not None)
+        self._first_new, self._entry_delay = None, self._entry_delay[:0]
         self._moves += 1
-        if psic is not None:
-            psic.elapsed += dt
+        for accumulator in (psic, statistics):
+            if accumulator is not None:
+                accumulator.elapsed += dt
         step_counters = counters.sum(axis=0)
         self.balance.counters += step_counters
         return step_counters
 
     def psic_accumulator(self) -> PsicAccumulator:
         """An accumulator shaped for this tracker's kernel (one row per thread)."""
-        return PsicAccumulator(self.mesh.n_cells, chunks=self.threads if self.threads > 1 else 1)
+        return PsicAccumulator(self.mesh.n_cells, chunks=self.chunks)
 
     def cell_statistics(self) -> CellStatistics:
-        return CellStatistics(self.mesh.ring_volumes())
+        return CellStatistics(self.mesh.ring_volumes(), chunks=self.chunks)
 
     def step(self, dt: float | None = None, *, psic: PsicAccumulator | None = None,
              statistics: CellStatistics | None = None, collide=None,
              timers: PhaseTimers | None = None) -> np.ndarray:
-        """move → sort (every ``particles.sort_interval`` steps; every step when there is a ``collide``) →
-        ``collide(cloud, dt)`` → inject → sample statistics. ``timers`` collects wall time per phase."""
+        """inject → move (with the PSIC sums and statistics along the paths) → sort (every
+        ``particles.sort_interval`` steps; every step when there is a ``collide``) → ``collide(cloud, dt)``.
+        ``timers`` collects wall time per phase."""
         timers = timers if timers is not None else self._timers
         dt = self.particles.dt if dt is None else float(dt)
+        with timers("inject"):
+            if self.inject_enabled:
+                self.inject(dt)
         with timers("move"):
-            counters = self.move(dt, psic)
+            counters = self.move(dt, psic, statistics)
         self.steps += 1
         self.time += dt
         if collide is not None or self.steps % self.particles.sort_interval == 0:
@@ -330,12 +389,6 @@ class Tracker:
         if collide is not None:
             with timers("collide"):
                 collide(self.cloud, dt)
-        with timers("inject"):
-            if self.inject_enabled:
-                self.inject(dt)
-        if statistics is not None:
-            with timers("statistics"):
-                statistics.sample(self.cloud, dt)
         return counters
 
     def run(self, steps: int, dt: float | None = None, **kwargs) -> None:
@@ -366,6 +419,7 @@ class Tracker:
         injected_mass, injected_parcels, steps, time_, carry, next_ident = state["scalars"]
         self.balance.injected_mass, self.balance.injected_parcels = float(injected_mass), int(injected_parcels)
         self.steps, self.time, self._carry, c.next_ident = int(steps), float(time_), float(carry), int(next_ident)
+        self._first_new = None
 
     # --- checks --------------------------------------------------------------------------------
     @property

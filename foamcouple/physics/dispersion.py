@@ -1,6 +1,33 @@
-"""Gosman–Ioannides eddy-interaction model of turbulent dispersion, as pure formulas (DESIGN §4).
+"""Turbulent dispersion models, as pure formulas (DESIGN §4): ``langevin`` (default) and ``eddy``.
 
-A parcel meets one eddy at a time. At the eddy's birth (Gosman & Ioannides 1983, AIAA J. 21;
+**Langevin** (continuous random walk of the fluid velocity seen). The fluid velocity a parcel sees is
+``u_s = U(x) + sigma(x) w`` with U the mean gas velocity, ``sigma^2 = 2k/3`` and w the normalised
+fluctuation, one Ornstein–Uhlenbeck process per Cartesian component:
+
+    dw_i = (-w_i / T_i + d sigma / d x_i) dt + sqrt(2 / T_i) dW_i .
+
+For tracers in isotropic Gaussian turbulence this is Thomson's (1987, J. Fluid Mech. 180, eq. 19 with
+tau_ij = sigma^2 delta_ij) unique well-mixed solution written for u/sigma (Legg & Raupach 1982's drift
+d sigma^2/dx for the velocity; Iliopoulos & Hanratty 1999 and Dehbi 2008 in this normalised form):
+the drift ``grad sigma`` keeps tracers uniform where sigma varies, for any divergence-free U and any
+T(x) — the Fokker–Planck equation is solved by c(x) N(w; 0, I). With walls: the normal component of
+w is reflected at a contact (Wilson & Flesch 1993, perfect reflection, exact where d sigma/dn = 0).
+
+* Lagrangian time ``T_L = (3/2)(C_mu / Sc_t) k / epsilon``: the tracer diffusivity sigma^2 T_L then
+  equals nu_t / Sc_t with the gas's own nu_t = C_mu k^2/epsilon (Sc_t = 0.9, the usual turbulent
+  Schmidt number, scene key ``dispersion.Sc_t``), so particles and a transported scalar agree:
+  T_L = 0.15 k/epsilon, D = 0.1 k^2/epsilon.
+* Inertial parcels (fluid seen along the particle path, crossing-trajectory effect; Csanady 1963,
+  as used by Minier & Peirano 2001 and Bocksell & Loth 2006): with the slip s = |v - u_s|,
+  ``T_par = T_L / sqrt(1 + (beta s/sigma)^2)`` along the slip and ``T_perp = T_L/sqrt(1 + 4 (beta s/sigma)^2)``
+  across it, beta = T_L/T_E (scene key ``dispersion.crossing_beta``, 1 after Csanady). The long-time
+  diffusivity of a parcel is that of the fluid it sees: ``D_perp = sigma^2 T_perp`` across a drift s.
+* The kernel integrates w exactly over pieces of length h <= min(0.1 T_L, 0.5 T_perp) with the drag
+  seeing w frozen over the piece; this piecewise-constant velocity has the diffusivity
+  ``sigma^2 (h/2) (1 + a)/(1 - a)``, a = e^{-h/T} (:func:`langevin_discrete_diffusivity`; +2.1 % at
+  h = T/2, -> sigma^2 T as h -> 0).
+
+**Eddy interaction** (Gosman–Ioannides). A parcel meets one eddy at a time. At the eddy's birth (Gosman & Ioannides 1983, AIAA J. 21;
 Shuen, Chen & Faeth 1983, AIChE J. 29, eqs. 9–11):
 
 * eddy velocity, each Cartesian component ``u'_i ~ N(0, sigma^2)``, ``sigma^2 = 2k/3`` (isotropic);
@@ -35,16 +62,21 @@ import math
 from foamcouple.errors import FoamcoupleError
 
 C_MU = 0.09  # Launder & Spalding (1974)
+SC_T = 0.9  # turbulent Schmidt number
 LIFETIME_RULES = {"fixed": 1, "exponential": 2}
-DISPERSION_MODELS = ("eddy", "off")
+LANGEVIN_CODE = 3
+DISPERSION_MODELS = ("langevin", "eddy", "off")
 
 
 def dispersion_code(model: str, lifetime: str) -> int:
-    """The integer the move kernel switches on: 0 off, 1 eddy with fixed, 2 with exponential lifetimes."""
+    """The integer the move kernel switches on: 0 off, 1 eddy with fixed, 2 with exponential lifetimes,
+    3 langevin."""
     if model not in DISPERSION_MODELS:
         raise FoamcoupleError(f"unknown dispersion model '{model}': valid are {', '.join(DISPERSION_MODELS)}")
     if model == "off":
         return 0
+    if model == "langevin":
+        return LANGEVIN_CODE
     try:
         return LIFETIME_RULES[lifetime]
     except KeyError:
@@ -82,3 +114,26 @@ def tracer_diffusivity(k: float, epsilon: float, lifetime: str = "fixed", c_mu: 
     if lifetime == "exponential":
         return variance * t_e
     raise FoamcoupleError(f"unknown eddy lifetime rule '{lifetime}': valid are {', '.join(LIFETIME_RULES)}")
+
+
+def lagrangian_time(k: float, epsilon: float, c_mu: float = C_MU, sc_t: float = SC_T) -> float:
+    """T_L = (3/2)(C_mu/Sc_t) k/epsilon [s], so that sigma^2 T_L = nu_t/Sc_t."""
+    return 1.5 * c_mu / sc_t * k / epsilon
+
+
+def crossing_time_scales(t_l: float, sigma: float, slip: float, beta: float = 1.0) -> tuple[float, float]:
+    """(T_par, T_perp) of the fluid seen by a parcel with slip ``slip`` (Csanady 1963)."""
+    ratio = beta * abs(slip) / sigma
+    return t_l / math.sqrt(1.0 + ratio * ratio), t_l / math.sqrt(1.0 + 4.0 * ratio * ratio)
+
+
+def langevin_diffusivity(k: float, epsilon: float, c_mu: float = C_MU, sc_t: float = SC_T) -> float:
+    """Long-time tracer diffusivity sigma^2 T_L = nu_t/Sc_t [m^2/s] per direction."""
+    return eddy_velocity_variance(k) * lagrangian_time(k, epsilon, c_mu, sc_t)
+
+
+def langevin_discrete_diffusivity(variance: float, t: float, h: float) -> float:
+    """Diffusivity of a velocity held constant over pieces h and following the exact OU update between them:
+    sigma^2 (h/2)(1 + a)/(1 - a), a = e^{-h/T} (-> sigma^2 T for h -> 0)."""
+    a = math.exp(-h / t)
+    return variance * 0.5 * h * (1.0 + a) / (1.0 - a)

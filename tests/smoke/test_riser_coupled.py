@@ -29,9 +29,13 @@ PARTICLE_FIELDS = ("alpha.particles", "U.particles", "n.particles", "Theta.parti
 
 
 def _run(case: Path, *overrides: str) -> Path:
+    """setup, run, post; at this size the run may end NOT converged (exit code 3, said in its summary)."""
     for args in (("setup", "riser", "-o", str(case), *TINY, *overrides), ("run", str(case)), ("post", str(case))):
         proc = foamcouple_cli(*args)
-        assert proc.returncode == 0, proc.stdout + proc.stderr
+        assert proc.returncode in ((0, 3) if args[0] == "run" else (0,)), proc.stdout + proc.stderr
+        if args[0] == "run":
+            converged = json.loads((case / "postProcessing" / "foamcouple" / "coupling.json").read_text())["converged"]
+            assert converged == (proc.returncode == 0)
     return case
 
 
@@ -112,10 +116,12 @@ def test_kill_and_resume_reproduces_the_uninterrupted_run(two_way, tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert checkpoint.exists()
+    reference = read_summary(two_way)
     for args in (("run", str(case)), ("post", str(case))):
         done = foamcouple_cli(*args)
-        assert done.returncode == 0, done.stderr
-    resumed, reference = read_summary(case), read_summary(two_way)
+        expected = 0 if args[0] == "post" or reference["converged"] else 3  # as the uninterrupted run ended
+        assert done.returncode == expected, done.stderr
+    resumed = read_summary(case)
     assert resumed["outer_iterations"] == reference["outer_iterations"]
     np.testing.assert_allclose(np.array(resumed["alpha_mean_axial"]), np.array(reference["alpha_mean_axial"]),
                                rtol=1e-9, atol=0)

@@ -92,6 +92,7 @@ def test_threaded_move_gives_the_serial_parcel_states_to_the_bit():
     for name in ("position", "velocity", "omega", "eddy_velocity", "eddy_age", "eddy_lifetime", "cell", "ident"):
         np.testing.assert_array_equal(threaded.cloud.live(name), serial.cloud.live(name))
     np.testing.assert_allclose(threaded.balance.counters, serial.balance.counters, rtol=1e-12)  # sums by chunk
-    beta_serial, _ = serial_psic.beta(serial.mesh.ring_volumes())
-    beta_threaded, _ = threaded_psic.beta(threaded.mesh.ring_volumes())
+    beta_serial, drag_serial = serial_psic.sources(serial.mesh.ring_volumes())
+    beta_threaded, drag_threaded = threaded_psic.sources(threaded.mesh.ring_volumes())
     np.testing.assert_allclose(beta_threaded, beta_serial, rtol=1e-12)
+    np.testing.assert_allclose(drag_threaded, drag_serial, rtol=1e-9, atol=1e-12 * np.abs(drag_serial).max())

@@ -1,46 +1,66 @@
-"""The move kernel: drag, gravity with buoyancy, eddy-interaction dispersion, walls, inlet and outlet.
+"""The move kernel: drag, gravity with buoyancy, turbulent dispersion, walls, inlet and outlet, and the
+time integrals along each parcel's path (PSIC sources, cell statistics).
 
 One call advances every live parcel (``cell >= 0``) by ``dt`` on the axisymmetric (r, z) mesh, parcels
-moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4).
+moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4). A parcel injected during the step
+(slot ``i >= first_new``) waits ``entry_delay[i - first_new]`` of the step at the inlet before it moves.
 
-* **Gas at the parcel**: the value of its cell, piecewise constant; velocity (u_r x/r, u_r y/r, u_z).
-* **Exponential integrator** (DESIGN §4), coefficients frozen over a (sub-)step h:
-  ``v_inf = u_g + u' + a tau``, ``v <- v_inf + (v - v_inf) e^{-h/tau}``,
-  ``x <- x + v_inf h + (v - v_inf) tau (1 - e^{-h/tau})`` with ``a = g (1 - rho_g/rho_p)`` and
-  tau from the drag law (:mod:`foamcouple.physics.drag`, transcribed in :func:`drag_factor`) at the
-  slip of the sub-step's start. Exact for Stokes drag, stable for any h/tau; ``expm1`` keeps it exact
-  to round-off for h/tau -> 0.
-* **Eddy interaction** (Gosman & Ioannides 1983, :mod:`foamcouple.physics.dispersion`): per parcel the
-  eddy velocity u', its age and its interaction time (``eddy_lifetime``); a new eddy (3 normal draws,
-  plus one exponential draw for the exponential lifetime rule) only when ``age >= lifetime``. A step
-  is cut into sub-steps at every eddy expiry, so dispersion is never dropped however small the
-  interaction time; between expiries the parcel keeps its eddy even when it changes cell. In a cell
-  with k <= 0 or epsilon <= 0 the parcel has u' = 0 until the end of the step.
-* **Walls**: the wall surface for a parcel centre is r = R - d/2. A sub-step whose straight chord
-  crosses it is cut at the crossing (contact time taken as the chord fraction of h, the parcel put on
-  the surface), :func:`wall_rebound` is applied to the velocity at contact, and the rest of the
-  sub-step is integrated from there with the same frozen coefficients (up to ``MAX_BOUNCES`` times).
-  When the chord crosses the surface although the velocity at contact points inward (the path curves
-  outward within the piece: a parcel pressed onto the wall), or after ``MAX_BOUNCES``, the end state is
-  mirrored in the wall surface and rebounded there instead; these are counted in ``RESCUED``.
+* **Pieces.** A step is cut into pieces, each inside one cell with frozen coefficients: at every
+  expiry of an eddy (``eddy``), every ``TRACER_FRACTION`` T_L or ``CROSSING_FRACTION`` T_perp of the
+  fluid seen (``langevin``), every cell face the straight chord of the piece crosses (time cut at the chord
+  fraction; up to ``MAX_FACE_CUTS`` per step, after which a piece stays in its cell), every wall contact
+  and the inlet/outlet. The gas, the drag and the deposits of a piece belong to the cell it is in.
+* **Gas at the parcel** (:func:`gas_at`): ``conservative`` — the mean velocity is the divergence-free field
+  of the finite-volume cells (Pollock 1988's face-flux interpolation in cylindrical form): in ring cell
+  (ir, iz) u_z is linear in z between its axial-face velocities w (the mean of the two cells, rescaled so
+  that every cross-section carries the inlet's flow), and r u_r = q_in - (dw/dz)(r^2 - r_in^2)/2 with q_in
+  from continuity summed from the axis (0 on the axis, 0 at the wall), so (1/r) d(r u_r)/dr + du_z/dz = 0
+  everywhere; sigma = sqrt(2k/3) is bilinear between cell centres, constant beyond the first and last
+  centres (the axis, the wall functions' log layer where k is constant, the ends). ``cell`` — the values of
+  the parcel's cell. Velocity (u_r x/r, u_r y/r, u_z).
+* **Exponential integrator** (DESIGN §4), coefficients frozen over a piece of length h:
+  ``v_inf = u_s + a tau``, ``v <- v_inf + (v - v_inf) e^{-h/tau}``,
+  ``x <- x + v_inf h + (v - v_inf) tau (1 - e^{-h/tau})`` with u_s the fluid velocity seen,
+  ``a = g (1 - rho_g/rho_p)`` and tau from the drag law at the slip of the piece's start.
+* **Eddy interaction** (Gosman & Ioannides 1983, :mod:`foamcouple.physics.dispersion`): u_s = u + u',
+  u' redrawn when it expires (fixed or exponential lifetimes, crossing time).
+* **Langevin** (:mod:`foamcouple.physics.dispersion`): u_s = u + sigma(x) w with w the normalised
+  fluctuation of the fluid seen, dw_i = (-w_i/T_i + d sigma/d x_i) dt + sqrt(2/T_i) dW_i, integrated
+  exactly over each piece with the gradient and time scales frozen (Thomson 1987's well-mixed solution
+  for isotropic Gaussian turbulence; the normalised form of Iliopoulos & Hanratty 1999 and Dehbi 2008).
+  T_i: the Lagrangian time T_L of the cell, shortened along and across the slip v - u_s by Csanady's
+  crossing-trajectory factors (1963): T_par = T_L/sqrt(1 + (beta s/sigma)^2),
+  T_perp = T_L/sqrt(1 + 4 (beta s/sigma)^2). A new parcel starts with w ~ N(0, I).
+* **Walls**: the wall surface for a parcel centre is r = R - d/2. A piece whose chord crosses it ends at
+  the crossing (the parcel put on the surface), :func:`wall_rebound` acts on the velocity there, and the
+  normal component of the fluctuation seen (u' or w) is reflected when it points outward (Wilson & Flesch
+  1993's perfect reflection). When the velocity at contact points inward (the path curved outward within
+  the piece) or after ``MAX_BOUNCES`` contacts in a step, the piece is integrated whole and its end state
+  mirrored in the wall surface instead; these are counted in ``RESCUED``.
 * **Inlet and outlet**: a parcel whose chord reaches z = L (outlet) or z < 0 (back through the inlet)
-  before the wall leaves: ``cell = -1``, its real mass and count go to the counters.
-* **Cell lookup**: :func:`locate_cell`, O(1) arithmetic on the graded radial faces; the same arithmetic
-  as :meth:`foamcouple.mesh.AxisymmetricMesh.locate`. After a sub-step :func:`relocate` first tests the
-  parcel's radial ring (two comparisons) and takes the logarithm only when it has left it.
-* **Per cell, once per gas field**: the eddy scales sigma, l_e, t_e (:func:`eddy_scales`).
+  leaves: ``cell = -1``, its real mass and count go to the counters.
+* **Cell lookup**: :func:`locate_cell`, O(1) arithmetic on the graded radial faces (the reference is
+  :meth:`foamcouple.mesh.AxisymmetricMesh.locate`); at the end of the step the cell is the position's.
 
-**PSIC hook** (DESIGN §6): with ``accumulate=True`` the kernel adds, per cell of the gas the parcel saw,
-``beta_time[c] += W m_p / tau_p * h`` [kg] and ``beta_displacement[c] += W m_p / tau_p * (dx_r, dx_z)``
-[kg m] for each (piece of a) sub-step, with (dx_r, dx_z) the displacement projected on the radial
-direction at the piece's midpoint and on z. Because the exponential integrator's displacement is
-the exact time integral of v over h, ``beta_displacement`` is exactly the time integral of
-``W m_p/tau_p v_p``. Divided by ``T_avg V_ring`` they are β and β v̄_p of DESIGN §6. With
-``accumulate=False`` the arrays are not touched (pass ``dummy_accumulators()``).
+**Deposits** (DESIGN §6), per piece in its cell, when asked for:
+
+* PSIC: ``psic_time[c] += W m_p/tau_p h`` [kg] (the implicit coefficient) and
+  ``psic_momentum[c] += W m_p (v_end - v_start) - W m_p a h`` [kg m/s] (radial at the piece's mid-point,
+  axial): the momentum the gas gave the parcels, the fluctuation seen included, exact to round-off.
+* Statistics ``stats[c, column]``: ``NUMBER`` W h, ``VOLUME`` W V_p h, ``MASS`` W m_p h, ``MOMENTUM_R/T/Z``
+  W m_p (Delta x) projected on (r, theta, z) at the mid-point (the time integral of v), ``ENERGY``
+  W m_p integral |v|^2 dt (exact for the exponential path). Divided by the window length and the ring
+  volume they are time averages, not samples at the end of a step.
 
 Random numbers: each parcel draws from its own stream keyed by (seed, step, parcel id)
-(:mod:`foamcouple.backends.numba.streams`; normal deviates by the ziggurat), so the result is
-reproducible and the same for any number of threads and any order of the parcels.
+(:mod:`foamcouple.backends.numba.streams`), so the result is reproducible and the same for any number of
+threads and any order of the parcels.
+
+Arguments are grouped in tuples, each built once by :mod:`foamcouple.tracker`:
+``parcels`` (position, velocity, omega, fluctuation, eddy_age, eddy_lifetime, weight, diameter, density,
+cell, ident), ``mesh`` (:func:`foamcouple.tracker.mesh_arguments`), ``gas``
+(:func:`foamcouple.tracker.gas_arguments`), ``physics`` (gx, gy, gz, gas_density, viscosity, drag,
+dispersion, interpolation, restitution, friction, crossing_beta).
 """
 
 import math
@@ -52,22 +72,33 @@ from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
 from foamcouple.backends.numba.streams import next_exponential, next_normal, stream
 
 # Layout of the counters array (float64; masses in kg are of real particles).
-OUTLET_MASS, OUTLET_COUNT, INLET_MASS, INLET_COUNT, WALL_HITS, RESCUED, SUBSTEPS, EDDIES = range(8)
-N_COUNTERS = 8
+(OUTLET_MASS, OUTLET_COUNT, INLET_MASS, INLET_COUNT, WALL_HITS, RESCUED, SUBSTEPS, EDDIES,
+ FACE_CROSSINGS) = range(9)
+N_COUNTERS = 9
 COUNTER_NAMES = ("outlet_mass", "outlet_parcels", "inlet_mass", "inlet_parcels", "wall_hits", "rescued",
-                 "substeps", "eddies")
+                 "substeps", "eddies", "face_crossings")
 MAX_BOUNCES = 16
+MAX_FACE_CUTS = 64
+TRACER_FRACTION = 0.1  # langevin: pieces no longer than this fraction of T_L (the frozen-sigma error) ...
+CROSSING_FRACTION = 0.5  # ... nor of T_perp (the piecewise-constant fluid seen: +2 % in D_perp)
+
+# columns of the statistics sums
+NUMBER, VOLUME, MASS, MOMENTUM_R, MOMENTUM_T, MOMENTUM_Z, ENERGY = range(7)
+N_STATISTICS = 7
 
 DRAG_STOKES, DRAG_SCHILLER_NAUMANN = 0, 1
-DISPERSION_OFF, DISPERSION_FIXED, DISPERSION_EXPONENTIAL = 0, 1, 2
+DISPERSION_OFF, DISPERSION_FIXED, DISPERSION_EXPONENTIAL, DISPERSION_LANGEVIN = 0, 1, 2, 3
+INTERPOLATION_CELL, INTERPOLATION_CONSERVATIVE = 0, 1
+PIECE_WHOLE, PIECE_LEAVES, PIECE_WALL, PIECE_MIRRORED, PIECE_FACE = range(5)  # what ends a piece
+
 
 
 def dummy_accumulators(chunks: int = 0):
-    """Arrays to pass as the PSIC accumulators when ``accumulate`` is False: for :func:`move` (``chunks = 0``)
-    or with one row per chunk for :func:`move_threaded`."""
+    """(psic_time, psic_momentum, stats) to pass when nothing is accumulated: for :func:`move`
+    (``chunks = 0``) or with one row per chunk for :func:`move_threaded`."""
     if chunks:
-        return np.zeros((chunks, 1)), np.zeros((chunks, 1, 2))
-    return np.zeros(1), np.zeros((1, 2))
+        return np.zeros((chunks, 1)), np.zeros((chunks, 1, 2)), np.zeros((chunks, 1, N_STATISTICS))
+    return np.zeros(1), np.zeros((1, 2)), np.zeros((1, N_STATISTICS))
 
 
 @numba.njit(**JIT_FLAGS)
@@ -81,8 +112,9 @@ def drag_factor(code, re):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def locate_cell(r, z, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces):
+def locate_cell(r, z, mesh):
     """Cell id ``iz * nr + ir`` of the point (r, z), -1 outside; O(1) (see ``AxisymmetricMesh.locate``)."""
+    radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces, _ = mesh
     if r < 0.0 or r >= radius or z < 0.0 or z >= length:
         return -1
     if abs(growth - 1.0) < 1e-12:
@@ -100,11 +132,21 @@ def locate_cell(r, z, radius, length, nr, nz, dr0, growth, log_growth, dz, r_fac
 
 
 @numba.njit(**JIT_FLAGS)
-def locate_cells(position, n, cell, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces):
+def locate_cells(position, n, cell, mesh):
     """cell[i] for the first n parcels from their positions."""
     for i in range(n):
         r = math.sqrt(position[i, 0] ** 2 + position[i, 1] ** 2)
-        cell[i] = locate_cell(r, position[i, 2], radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces)
+        cell[i] = locate_cell(r, position[i, 2], mesh)
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def relocate(r, z, ir, mesh):
+    """Cell of (r, z) for a parcel last in radial ring ``ir``: while r stays inside that ring's faces only
+    the axial index is computed (no log); the result is :func:`locate_cell`'s."""
+    _, length, nr, nz, _, _, _, dz, r_faces, _ = mesh
+    if r_faces[ir] <= r < r_faces[ir + 1] and 0.0 <= z < length:
+        return min(int(z / dz), nz - 1) * nr + ir
+    return locate_cell(r, z, mesh)
 
 
 @numba.njit(**JIT_FLAGS)
@@ -156,13 +198,45 @@ def eddy_scales(k, epsilon, c_mu, scales):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def relocate(r, z, ir, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces):
-    """(cell, radial index) of (r, z) for a parcel last in radial ring ``ir``: while r stays inside that
-    ring's faces only the axial index is computed (no log); the result is :func:`locate_cell`'s."""
-    if r_faces[ir] <= r < r_faces[ir + 1] and 0.0 <= z < length:
-        return min(int(z / dz), nz - 1) * nr + ir, ir
-    c = locate_cell(r, z, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces)
-    return c, c % nr
+def _row(values, j, i0, i1, tz, nr):
+    """values at radial index j, interpolated between axial rows i0 and i1; and its axial difference."""
+    a, b = values[i0 * nr + j], values[i1 * nr + j]
+    return a + tz * (b - a), b - a
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def gas_at(r, z, c, mesh, gas, interpolation):
+    """(u_r, u_z, sigma, d sigma/dr, d sigma/dz) at (r, z) for a parcel in cell c (module docstring)."""
+    u_r, u_z, scales, _, axial_face_velocity, radial_face_flux = gas
+    sigma = scales[:, 0]
+    if interpolation == INTERPOLATION_CELL:
+        return u_r[c], u_z[c], sigma[c], 0.0, 0.0
+    _, _, nr, nz, _, _, _, dz, r_faces, r_centres = mesh
+    ir, iz = c % nr, c // nr
+    # mean velocity: divergence-free reconstruction from the axial face velocities
+    w_low, w_high = axial_face_velocity[iz, ir], axial_face_velocity[iz + 1, ir]
+    dw_dz = (w_high - w_low) / dz
+    ugz = w_low + min(max(z - iz * dz, 0.0), dz) * dw_dz
+    ugr = (radial_face_flux[iz, ir] - 0.5 * dw_dz * (r * r - r_faces[ir] * r_faces[ir])) / r if r > 0.0 else 0.0
+    # sigma: bilinear between cell centres, constant beyond the first/last centres (axis, wall, ends)
+    i0 = iz if z >= (iz + 0.5) * dz else iz - 1
+    if i0 < 0:
+        i0, i1, tz = 0, 0, 0.0
+    elif i0 >= nz - 1:
+        i0, i1, tz = nz - 1, nz - 1, 0.0
+    else:
+        i1 = i0 + 1
+        tz = min(max((z - (i0 + 0.5) * dz) / dz, 0.0), 1.0)
+    j0 = ir if r >= r_centres[ir] else ir - 1
+    if j0 < 0 or j0 >= nr - 1:
+        j = 0 if j0 < 0 else nr - 1
+        s0, ds0 = _row(sigma, j, i0, i1, tz, nr)
+        return ugr, ugz, s0, 0.0, ds0 / dz
+    j1 = j0 + 1
+    tr = min(max((r - r_centres[j0]) / (r_centres[j1] - r_centres[j0]), 0.0), 1.0)
+    sa, dsa = _row(sigma, j0, i0, i1, tz, nr)
+    sb, dsb = _row(sigma, j1, i0, i1, tz, nr)
+    return ugr, ugz, sa + tr * (sb - sa), (sb - sa) / (r_centres[j1] - r_centres[j0]), (dsa + tr * (dsb - dsa)) / dz
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
@@ -177,215 +251,356 @@ def _count_leaving(counters, through_outlet, real_mass):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _deposit(beta_time, beta_displacement, c, coefficient, h, x, y, dx, dy, dz):
-    """PSIC accumulation of one piece of a sub-step (coefficient = W m_p / tau_p)."""
+def _circle_exit(x, y, dx, dy, radius2):
+    """Chord fraction s in [0, 1] where (x, y) + s (dx, dy) leaves the circle r^2 = radius2 (start inside)."""
+    qa = dx * dx + dy * dy
+    if qa <= 0.0:
+        return 0.0
+    qb = 2.0 * (x * dx + y * dy)
+    qc = x * x + y * y - radius2
+    disc = max(qb * qb - 4.0 * qa * qc, 0.0)
+    return min(max((-qb + math.sqrt(disc)) / (2.0 * qa), 0.0), 1.0)
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _face_crossing(x, y, z, xe, ye, ze, c, mesh):
+    """(chord fraction, neighbour cell) of the first face of cell c that the chord (x, y, z) -> (xe, ye, ze)
+    crosses into another cell; (2, c) when it stays (faces on the wall, inlet or outlet do not count)."""
+    _, _, nr, nz, _, _, _, dz, r_faces, _ = mesh
+    ir, iz = c % nr, c // nr
+    s, neighbour = 2.0, c
+    if ze >= (iz + 1) * dz and iz < nz - 1:
+        s, neighbour = max((iz + 1) * dz - z, 0.0) / (ze - z), c + nr
+    elif ze < iz * dz and iz > 0:
+        s, neighbour = max(z - iz * dz, 0.0) / (z - ze), c - nr
+    dx, dy = xe - x, ye - y
+    if ir < nr - 1:
+        outer2 = r_faces[ir + 1] * r_faces[ir + 1]
+        if xe * xe + ye * ye >= outer2:
+            s_out = _circle_exit(x, y, dx, dy, outer2)
+            if s_out < s:
+                s, neighbour = s_out, c + 1
+    if ir > 0:
+        inner2 = r_faces[ir] * r_faces[ir]
+        qa = dx * dx + dy * dy
+        if qa > 0.0:
+            qb = 2.0 * (x * dx + y * dy)
+            qc = x * x + y * y - inner2
+            disc = qb * qb - 4.0 * qa * qc
+            if disc >= 0.0:
+                s_in = max((-qb - math.sqrt(disc)) / (2.0 * qa), 0.0)
+                if s_in <= 1.0 and (qc <= 0.0 or qb < 0.0) and s_in < s:
+                    s, neighbour = s_in, c - 1
+    return s, neighbour
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _deposit(psic, accumulate_psic, stats, accumulate_stats, c, weight, particle_mass, particle_volume, tau,
+             h, x, y, dx, dy, dz, vx, vy, vz, ex, ey, ez, fx, fy, fz, reach, reach2, ax, ay, az):
+    """The time integrals of one piece (duration h, displacement d, velocity v -> e, v_inf f) in cell c."""
     mx, my = x + 0.5 * dx, y + 0.5 * dy
     mr = math.sqrt(mx * mx + my * my)
-    dr = (mx * dx + my * dy) / mr if mr > 0.0 else 0.0
-    beta_time[c] += coefficient * h
-    beta_displacement[c, 0] += coefficient * dr
-    beta_displacement[c, 1] += coefficient * dz
+    cr, sr = (mx / mr, my / mr) if mr > 0.0 else (1.0, 0.0)
+    real_mass = weight * particle_mass
+    if accumulate_psic:
+        psic_time, psic_momentum = psic
+        psic_time[c] += real_mass / tau * h
+        jx = real_mass * (ex - vx - ax * h)
+        jy = real_mass * (ey - vy - ay * h)
+        jz = real_mass * (ez - vz - az * h)
+        psic_momentum[c, 0] += jx * cr + jy * sr
+        psic_momentum[c, 1] += jz
+    if accumulate_stats:
+        # integral |v|^2 dt of v = f + (v0 - f) e^{-t/tau}: |f|^2 h + 2 f.(v0 - f) reach + |v0 - f|^2 reach2
+        gx, gy, gz = vx - fx, vy - fy, vz - fz
+        energy = ((fx * fx + fy * fy + fz * fz) * h + 2.0 * (fx * gx + fy * gy + fz * gz) * reach
+                  + (gx * gx + gy * gy + gz * gz) * reach2)
+        stats[c, NUMBER] += weight * h
+        stats[c, VOLUME] += weight * particle_volume * h
+        stats[c, MASS] += real_mass * h
+        stats[c, MOMENTUM_R] += real_mass * (dx * cr + dy * sr)
+        stats[c, MOMENTUM_T] += real_mass * (dy * cr - dx * sr)
+        stats[c, MOMENTUM_Z] += real_mass * dz
+        stats[c, ENERGY] += real_mass * energy
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _reflect(qx, qy, qz, nx, ny):
+    """The fluctuation with its outward normal component (along (nx, ny, 0)) reflected."""
+    qn = qx * nx + qy * ny
+    if qn > 0.0:
+        return qx - 2.0 * qn * nx, qy - 2.0 * qn * ny, qz
+    return qx, qy, qz
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _crossing_times(t_l, sigma, sx, sy, sz, beta):
+    """(T_par, T_perp, unit slip) of the fluid seen by a parcel with slip s (Csanady 1963)."""
+    slip = math.sqrt(sx * sx + sy * sy + sz * sz)
+    if slip <= 0.0 or sigma <= 0.0:
+        return t_l, t_l, 0.0, 0.0, 0.0
+    ratio = beta * slip / sigma
+    return (t_l / math.sqrt(1.0 + ratio * ratio), t_l / math.sqrt(1.0 + 4.0 * ratio * ratio),
+            sx / slip, sy / slip, sz / slip)
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, gx, gy, gz):
+    """Exact update over h of dw = (-w/T + grad sigma) dt + sqrt(2/T) dW, T = T_par along the unit
+    vector n and T_perp across it (n = 0: isotropic T_perp)."""
+    a_perp = math.exp(-h / t_perp)
+    a_par = math.exp(-h / t_par)
+    b_perp = math.sqrt(-math.expm1(-2.0 * h / t_perp))
+    b_par = math.sqrt(-math.expm1(-2.0 * h / t_par))
+    d_perp = -t_perp * math.expm1(-h / t_perp)
+    d_par = -t_par * math.expm1(-h / t_par)
+    state, xi_x = next_normal(state)
+    state, xi_y = next_normal(state)
+    state, xi_z = next_normal(state)
+    q_n = qx * nx + qy * ny + qz * nz
+    g_n = gx * nx + gy * ny + gz * nz
+    xi_n = xi_x * nx + xi_y * ny + xi_z * nz
+    along = (a_par - a_perp) * q_n + (d_par - d_perp) * g_n + (b_par - b_perp) * xi_n
+    return (state,
+            a_perp * qx + d_perp * gx + b_perp * xi_x + along * nx,
+            a_perp * qy + d_perp * gy + b_perp * xi_y + along * ny,
+            a_perp * qz + d_perp * gz + b_perp * xi_z + along * nz)
 
 
 @numba.njit(**JIT_FLAGS)
-def advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight, diameter,
-                  density, cell, ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth, log_growth, dz,
-                  r_faces, dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code,
-                  seed, step, restitution, friction, counters, accumulate, beta_time, beta_displacement):
+def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay, counters,
+                  psic, accumulate_psic, stats, accumulate_stats):
     """Advance parcels [start, stop) by dt (see the module docstring); counters and accumulators are added to.
-    ``scales`` are the cells' :func:`eddy_scales`. One call per range, not per parcel: a call passing
-    arrays costs reference counting per array."""
+    One call per range, not per parcel: a call passing arrays costs reference counting per array."""
+    position, velocity, omega, fluctuation, eddy_age, eddy_lifetime, weight, diameter, density, cell, ident = parcels
+    radius, length, nr, _, _, _, _, _, _, _ = mesh
+    _, _, scales, lagrangian_time, _, _ = gas
+    (gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, interpolation, restitution, friction,
+     crossing_beta) = physics
+    eddy = dispersion_code == DISPERSION_FIXED or dispersion_code == DISPERSION_EXPONENTIAL
+    langevin = dispersion_code == DISPERSION_LANGEVIN
     substeps = 0.0
     eddies = 0.0
+    crossings = 0.0
     for i in range(start, stop):
         c = cell[i]
         if c < 0:
             continue
-        ir = c % nr
         d = diameter[i]
         rho_p = density[i]
         x, y, z = position[i, 0], position[i, 1], position[i, 2]
         vx, vy, vz = velocity[i, 0], velocity[i, 1], velocity[i, 2]
         wx, wy, wz = omega[i, 0], omega[i, 1], omega[i, 2]
-        ex, ey, ez = eddy_velocity[i, 0], eddy_velocity[i, 1], eddy_velocity[i, 2]
+        qx, qy, qz = fluctuation[i, 0], fluctuation[i, 1], fluctuation[i, 2]
         age, life = eddy_age[i], eddy_lifetime[i]
         buoyancy = 1.0 - gas_density / rho_p
         ax, ay, az = gx * buoyancy, gy * buoyancy, gz * buoyancy
         tau_stokes = rho_p * d * d / (18.0 * viscosity)
         re_per_slip = gas_density * d / viscosity
-        real_mass = weight[i] * rho_p * math.pi * d * d * d / 6.0
+        particle_volume = math.pi * d * d * d / 6.0
+        particle_mass = rho_p * particle_volume
+        w_i = weight[i]
+        real_mass = w_i * particle_mass
         r_wall = radius - 0.5 * d
         r_wall2 = r_wall * r_wall
-        r = math.sqrt(x * x + y * y)
         state = stream(seed, step, ident[i])
-        remaining = dt
+        if langevin and life == 0.0:  # a new parcel: the fluid it sees is already turbulent
+            state, qx = next_normal(state)
+            state, qy = next_normal(state)
+            state, qz = next_normal(state)
+            life = 1.0
+        remaining = dt - entry_delay[i - first_new] if i >= first_new else dt
         left = False
+        bounces = 0
+        cuts = 0
+        xc, yc = x, y
         while remaining > 0.0:
-            ugz = u_z[c]
-            if r > 0.0:
-                ugx, ugy = u_r[c] * x / r, u_r[c] * y / r
-            else:
-                ugx, ugy = 0.0, 0.0
+            r = math.sqrt(x * x + y * y)
+            ugr, ugz, sig, dsig_dr, dsig_dz = gas_at(r, z, c, mesh, gas, interpolation)
+            cx, cy = (x / r, y / r) if r > 0.0 else (0.0, 0.0)
+            ugx, ugy = ugr * cx, ugr * cy
             new_eddy = False
-            if dispersion_code != DISPERSION_OFF and age >= life:
-                sigma = scales[c, 0]
-                if sigma > 0.0:
-                    state, ex = next_normal(state)
-                    state, ey = next_normal(state)
-                    state, ez = next_normal(state)
-                    ex, ey, ez = sigma * ex, sigma * ey, sigma * ez
-                    if dispersion_code == DISPERSION_EXPONENTIAL:
-                        state, life = next_exponential(state, scales[c, 2])
+            t_par, t_perp, nx, ny, nz = 0.0, 0.0, 0.0, 0.0, 0.0
+            h = remaining
+            if eddy:
+                if age >= life:
+                    sigma_cell = scales[c, 0]
+                    if sigma_cell > 0.0:
+                        state, qx = next_normal(state)
+                        state, qy = next_normal(state)
+                        state, qz = next_normal(state)
+                        qx, qy, qz = sigma_cell * qx, sigma_cell * qy, sigma_cell * qz
+                        if dispersion_code == DISPERSION_EXPONENTIAL:
+                            state, life = next_exponential(state, scales[c, 2])
+                        else:
+                            life = scales[c, 2]
+                        new_eddy = True
+                        eddies += 1.0
                     else:
-                        life = scales[c, 2]
-                    new_eddy = True
-                    eddies += 1.0
-                else:
-                    ex, ey, ez = 0.0, 0.0, 0.0
-                    life = remaining
-                age = 0.0
+                        qx, qy, qz = 0.0, 0.0, 0.0
+                        life = remaining
+                    age = 0.0
+                ex, ey, ez = qx, qy, qz
+            elif langevin:
+                ex, ey, ez = sig * qx, sig * qy, sig * qz
+            else:
+                ex, ey, ez = 0.0, 0.0, 0.0
             substeps += 1.0
-            # frozen coefficients over the sub-step, from the slip at its start (with the eddy just drawn)
+            # frozen coefficients over the piece, from the slip at its start
             sx, sy, sz = ugx + ex - vx, ugy + ey - vy, ugz + ez - vz
             slip = math.sqrt(sx * sx + sy * sy + sz * sz)
             tau = tau_stokes / drag_factor(drag_code, re_per_slip * slip)
-            if new_eddy:
-                # crossing time t_r = -tau ln(1 - l_e/(tau |slip|)) when l_e < tau |slip|; since
-                # t_r >= l_e/|slip|, it can shorten the lifetime only when l_e < |slip| life
-                eddy_size = scales[c, 1]
-                reach = tau * slip
-                if eddy_size < reach and eddy_size < slip * life:
-                    life = min(life, -tau * math.log1p(-eddy_size / reach))
-            h = min(remaining, life - age) if dispersion_code != DISPERSION_OFF else remaining
+            if eddy:
+                if new_eddy:
+                    # crossing time t_r = -tau ln(1 - l_e/(tau |slip|)) when l_e < tau |slip|; since
+                    # t_r >= l_e/|slip|, it can shorten the lifetime only when l_e < |slip| life
+                    eddy_size = scales[c, 1]
+                    reach = tau * slip
+                    if eddy_size < reach and eddy_size < slip * life:
+                        life = min(life, -tau * math.log1p(-eddy_size / reach))
+                h = min(remaining, life - age)
+            elif langevin and lagrangian_time[c] > 0.0 and sig > 0.0:
+                t_par, t_perp, nx, ny, nz = _crossing_times(lagrangian_time[c], sig, -sx, -sy, -sz, crossing_beta)
+                h = min(remaining, TRACER_FRACTION * lagrangian_time[c], CROSSING_FRACTION * t_perp)
             fx, fy, fz = ugx + ex + ax * tau, ugy + ey + ay * tau, ugz + ez + az * tau  # v_inf
-            coefficient = real_mass / tau
-            t_left = h
-            bounces = 0
-            while True:
-                decay_m1 = math.expm1(-t_left / tau)  # e^{-t/tau} - 1
-                decay = 1.0 + decay_m1
+            decay_m1 = math.expm1(-h / tau)  # e^{-h/tau} - 1
+            reach = -decay_m1 * tau
+            xe = x + fx * h + (vx - fx) * reach
+            ye = y + fy * h + (vy - fy) * reach
+            ze = z + fz * h + (vz - fz) * reach
+            s_wall = 2.0
+            if xe * xe + ye * ye >= r_wall2:
+                s_wall = _circle_exit(x, y, xe - x, ye - y, r_wall2)
+            s_end = 2.0
+            if ze >= length:
+                s_end = (length - z) / (ze - z)
+            elif ze < 0.0:
+                s_end = z / (z - ze)
+            s_face, neighbour = 2.0, c
+            if cuts < MAX_FACE_CUTS:
+                s_face, neighbour = _face_crossing(x, y, z, xe, ye, ze, c, mesh)
+            c_piece = c
+            # what ends the piece first: leaving (inlet/outlet), the wall, a cell face, or nothing
+            if s_end <= 1.0 and s_end <= s_wall and s_end <= s_face:
+                kind, s = PIECE_LEAVES, s_end
+            elif s_wall <= 1.0 and s_wall <= s_face:
+                kind, s = PIECE_WALL, s_wall
+                decay_c = math.exp(-s * h / tau)
+                xc, yc = x + s * (xe - x), y + s * (ye - y)
+                vcx, vcy = fx + (vx - fx) * decay_c, fy + (vy - fy) * decay_c
+                if vcx * xc + vcy * yc <= 0.0 or bounces >= MAX_BOUNCES:
+                    kind, s = PIECE_MIRRORED, 1.0
+            elif s_face <= 1.0:
+                kind, s = PIECE_FACE, s_face
+            else:
+                kind, s = PIECE_WHOLE, 1.0
+            elapsed = s * h
+            if s < 1.0:
+                decay_m1 = math.expm1(-elapsed / tau)
                 reach = -decay_m1 * tau
-                xe = x + fx * t_left + (vx - fx) * reach
-                ye = y + fy * t_left + (vy - fy) * reach
-                ze = z + fz * t_left + (vz - fz) * reach
-                s_wall = 2.0
-                if xe * xe + ye * ye >= r_wall2:
-                    dxs, dys = xe - x, ye - y
-                    qa = dxs * dxs + dys * dys
-                    qb = 2.0 * (x * dxs + y * dys)
-                    qc = x * x + y * y - r_wall2
-                    disc = max(qb * qb - 4.0 * qa * qc, 0.0)
-                    s_wall = (-qb + math.sqrt(disc)) / (2.0 * qa) if qa > 0.0 else 0.0
-                    s_wall = min(max(s_wall, 0.0), 1.0)
-                s_end = 2.0
-                if ze >= length:
-                    s_end = (length - z) / (ze - z)
-                elif ze < 0.0:
-                    s_end = z / (z - ze)
-                if s_end <= 1.0 and s_end <= s_wall:  # leaves through the outlet or the inlet
-                    if accumulate:
-                        _deposit(beta_time, beta_displacement, c, coefficient, s_end * t_left, x, y,
-                                 s_end * (xe - x), s_end * (ye - y), s_end * (ze - z))
-                    _count_leaving(counters, ze >= length, real_mass)
-                    x, y, z = x + s_end * (xe - x), y + s_end * (ye - y), z + s_end * (ze - z)
-                    vx, vy, vz = fx + (vx - fx) * decay, fy + (vy - fy) * decay, fz + (vz - fz) * decay
-                    left = True
-                    break
-                if s_wall > 1.0:  # no boundary reached
-                    if accumulate:
-                        _deposit(beta_time, beta_displacement, c, coefficient, t_left, x, y, xe - x, ye - y, ze - z)
-                    x, y, z = xe, ye, ze
-                    vx, vy, vz = fx + (vx - fx) * decay, fy + (vy - fy) * decay, fz + (vz - fz) * decay
-                    break
-                # wall contact: put the parcel on the wall surface, rebound, integrate the rest
-                t_contact = s_wall * t_left
-                xc, yc, zc = x + s_wall * (xe - x), y + s_wall * (ye - y), z + s_wall * (ze - z)
+            decay = 1.0 + decay_m1
+            dxe = fx * elapsed + (vx - fx) * reach
+            dye = fy * elapsed + (vy - fy) * reach
+            dze = fz * elapsed + (vz - fz) * reach
+            nvx, nvy, nvz = fx + (vx - fx) * decay, fy + (vy - fy) * decay, fz + (vz - fz) * decay
+            if accumulate_psic or accumulate_stats:
+                reach2 = -0.5 * tau * math.expm1(-2.0 * elapsed / tau)
+                _deposit(psic, accumulate_psic, stats, accumulate_stats, c, w_i, particle_mass, particle_volume,
+                         tau, elapsed, x, y, dxe, dye, dze, vx, vy, vz, nvx, nvy, nvz, fx, fy, fz, reach, reach2,
+                         ax, ay, az)
+            vx, vy, vz = nvx, nvy, nvz
+            if kind == PIECE_LEAVES:
+                _count_leaving(counters, ze >= length, real_mass)
+                x, y, z = x + dxe, y + dye, z + dze
+                left = True
+                break
+            if kind == PIECE_WALL:
+                # on the wall surface: rebound, reflect the fluctuation seen, go on with a new piece
                 rc = math.sqrt(xc * xc + yc * yc)
                 if rc > r_wall:
                     xc, yc = xc * (r_wall / rc), yc * (r_wall / rc)
                     rc = r_wall
-                decay_c = math.exp(-t_contact / tau)
-                vcx, vcy, vcz = fx + (vx - fx) * decay_c, fy + (vy - fy) * decay_c, fz + (vz - fz) * decay_c
                 counters[WALL_HITS] += 1.0
-                if vcx * xc + vcy * yc <= 0.0 or bounces >= MAX_BOUNCES:
-                    # The chord leaves the surface although the velocity at contact points inward (the path
-                    # curves outward within the piece), or it keeps bouncing: mirror the end state in the
-                    # wall surface instead, and count it.
-                    counters[RESCUED] += 1.0
-                    continue_to_leave = s_end <= 1.0
-                    re = math.sqrt(xe * xe + ye * ye)
-                    rm = min(max(2.0 * r_wall - re, 0.0), r_wall)
-                    xm, ym = xe * (rm / re), ye * (rm / re)
-                    if accumulate:
-                        _deposit(beta_time, beta_displacement, c, coefficient, t_left, x, y, xm - x, ym - y, ze - z)
-                    vx, vy, vz = fx + (vx - fx) * decay, fy + (vy - fy) * decay, fz + (vz - fz) * decay
-                    vx, vy, vz, wx, wy, wz = wall_rebound(vx, vy, vz, wx, wy, wz, xe / re, ye / re, 0.0, d,
-                                                          restitution, friction)
-                    x, y, z = xm, ym, ze
-                    if continue_to_leave:
-                        _count_leaving(counters, ze >= length, real_mass)
-                        left = True
-                    break
-                if accumulate:
-                    _deposit(beta_time, beta_displacement, c, coefficient, t_contact, x, y, xc - x, yc - y, zc - z)
-                vx, vy, vz, wx, wy, wz = wall_rebound(vcx, vcy, vcz, wx, wy, wz, xc / rc, yc / rc, 0.0, d,
+                vx, vy, vz, wx, wy, wz = wall_rebound(vx, vy, vz, wx, wy, wz, xc / rc, yc / rc, 0.0, d,
                                                       restitution, friction)
-                x, y, z = xc, yc, zc
-                t_left -= t_contact
+                qx, qy, qz = _reflect(qx, qy, qz, xc / rc, yc / rc)
+                x, y, z = xc, yc, z + dze
                 bounces += 1
-            age += h
-            remaining -= h
-            if left:
-                break
+            elif kind == PIECE_MIRRORED:
+                # the end state mirrored in the wall surface and rebounded there
+                counters[RESCUED] += 1.0
+                xm, ym, z = x + dxe, y + dye, z + dze
+                re = math.sqrt(xm * xm + ym * ym)
+                if re > r_wall:
+                    nxw, nyw = xm / re, ym / re
+                    rm = max(2.0 * r_wall - re, 0.0)
+                    xm, ym = nxw * rm, nyw * rm
+                    vx, vy, vz, wx, wy, wz = wall_rebound(vx, vy, vz, wx, wy, wz, nxw, nyw, 0.0, d, restitution,
+                                                          friction)
+                    qx, qy, qz = _reflect(qx, qy, qz, nxw, nyw)
+                x, y = xm, ym
+                if s_end <= 1.0:
+                    _count_leaving(counters, z >= length, real_mass)
+                    left = True
+                    break
+            else:
+                x, y, z = x + dxe, y + dye, z + dze
+                if kind == PIECE_FACE:
+                    c = neighbour
+                    cuts += 1
+                    crossings += 1.0
+            if eddy:
+                age += elapsed
+            elif langevin and t_perp > 0.0 and elapsed > 0.0:
+                # the crossing-trajectory time scales from the slip at the piece's end against the fluid it saw
+                # (a tracer has none; the slip at the start would include the jump of the fluid seen)
+                t_par, t_perp, nx, ny, nz = _crossing_times(lagrangian_time[c_piece], sig, vx - ugx - ex,
+                                                            vy - ugy - ey, vz - ugz - ez, crossing_beta)
+                state, qx, qy, qz = _langevin_update(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz,
+                                                     dsig_dr * cx, dsig_dr * cy, dsig_dz)
+            remaining -= elapsed
+        if not left:
             r = math.sqrt(x * x + y * y)
-            c, ir = relocate(r, z, ir, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces)
+            ir = min(max(c % nr, 0), nr - 1)
+            c = relocate(r, z, ir, mesh)
             if c < 0:  # round-off put it outside: bring it back and count it, never delete it
                 counters[RESCUED] += 1.0
                 z = min(max(z, 0.0), length * (1.0 - 1e-15))
                 if r >= r_wall:
                     x, y = x * (r_wall / r) * (1.0 - 1e-15), y * (r_wall / r) * (1.0 - 1e-15)
                 r = math.sqrt(x * x + y * y)
-                c = locate_cell(r, z, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces)
-                ir = c % nr
+                c = locate_cell(r, z, mesh)
         position[i, 0], position[i, 1], position[i, 2] = x, y, z
         velocity[i, 0], velocity[i, 1], velocity[i, 2] = vx, vy, vz
         omega[i, 0], omega[i, 1], omega[i, 2] = wx, wy, wz
-        eddy_velocity[i, 0], eddy_velocity[i, 1], eddy_velocity[i, 2] = ex, ey, ez
+        fluctuation[i, 0], fluctuation[i, 1], fluctuation[i, 2] = qx, qy, qz
         eddy_age[i], eddy_lifetime[i] = age, life
         cell[i] = -1 if left else c
     counters[SUBSTEPS] += substeps
     counters[EDDIES] += eddies
+    counters[FACE_CROSSINGS] += crossings
 
 
 @numba.njit(**JIT_FLAGS)
-def move(n, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight, diameter, density, cell,
-         ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces,
-         dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, seed, step, restitution, friction,
-         counters, accumulate, beta_time, beta_displacement):
-    """Advance parcels [0, n) by dt, serially; random streams keyed by (seed, step, ident). counters:
-    (N_COUNTERS,); beta_time (n_cells,), beta_displacement (n_cells, 2) when accumulate, else
+def move(n, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay, counters, psic, accumulate_psic,
+         stats, accumulate_stats):
+    """Advance parcels [0, n) by dt, serially. counters: (N_COUNTERS,); psic = (psic_time (n_cells,),
+    psic_momentum (n_cells, 2)) and stats (n_cells, N_STATISTICS) when accumulated, else from
     ``dummy_accumulators()``."""
-    advance_range(0, n, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight, diameter,
-                  density, cell, ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth, log_growth, dz,
-                  r_faces, dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code,
-                  seed, step, restitution, friction, counters, accumulate, beta_time, beta_displacement)
+    advance_range(0, n, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay, counters, psic,
+                  accumulate_psic, stats, accumulate_stats)
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)
-def move_threaded(n, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight, diameter, density,
-                  cell, ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces,
-                  dt, gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, seed, step, restitution, friction,
-                  counters, accumulate, beta_time, beta_displacement):
+def move_threaded(n, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay, counters, psic,
+                  accumulate_psic, stats, accumulate_stats):
     """As :func:`move`, parcels split into ``counters.shape[0]`` chunks run in parallel; each chunk adds to
-    its own row of counters (chunks, N_COUNTERS) and, when accumulating, of beta_time (chunks, n_cells)
-    and beta_displacement (chunks, n_cells, 2) (else ``dummy_accumulators(chunks)``). The caller sums the rows.
+    its own row of counters (chunks, N_COUNTERS), psic_time (chunks, n_cells), psic_momentum
+    (chunks, n_cells, 2) and stats (chunks, n_cells, N_STATISTICS). The caller sums the rows.
     The parcels' states are the serial kernel's to the bit; the sums differ from its by round-off only."""
     chunks = counters.shape[0]
+    psic_time, psic_momentum = psic
     for j in numba.prange(chunks):
-        start = j * n // chunks
-        stop = (j + 1) * n // chunks
-        advance_range(start, stop, position, velocity, omega, eddy_velocity, eddy_age, eddy_lifetime, weight,
-                      diameter, density, cell, ident, u_r, u_z, scales, radius, length, nr, nz, dr0, growth,
-                      log_growth, dz, r_faces, dt, gx, gy, gz, gas_density, viscosity, drag_code,
-                      dispersion_code, seed, step, restitution, friction, counters[j], accumulate,
-                      beta_time[j], beta_displacement[j])
+        advance_range(j * n // chunks, (j + 1) * n // chunks, parcels, mesh, gas, physics, dt, seed, step,
+                      first_new, entry_delay, counters[j], (psic_time[j], psic_momentum[j]), accumulate_psic,
+                      stats[j], accumulate_stats)

@@ -23,12 +23,12 @@ def test_locate_matches_the_mesh_reference_including_faces(grading):
     position = np.column_stack((r * np.cos(phi), r * np.sin(phi), z))
     r_exact = np.sqrt(position[:, 0] ** 2 + position[:, 1] ** 2)  # the kernel's own r, to the last bit
     cell = np.zeros(len(r), dtype=np.int32)
-    locate_cells(position, len(r), cell, *mesh_arguments(mesh))
+    locate_cells(position, len(r), cell, mesh_arguments(mesh))
     np.testing.assert_array_equal(cell, mesh.locate(r_exact, z))
 
 
-def test_psic_accumulates_beta_and_beta_velocity_of_a_settled_parcel():
-    # Stokes parcel at its terminal velocity in still gas: beta = W m/tau, beta v = beta v_t (axial)
+def test_psic_accumulates_beta_and_the_drag_of_a_settled_parcel():
+    # Stokes parcel at its terminal velocity in still gas: beta = W m/tau, drag = beta (u - v_t) = -beta v_t
     scene = Scene().replace(**{"dispersion.model": "off", "particles.drag": "Stokes"})
     mesh = AxisymmetricMesh(radius=1.0, length=10.0, cells_radial=1, cells_axial=1, radial_grading=1.0,
                             wedge_angle_deg=5.0)
@@ -40,8 +40,8 @@ def test_psic_accumulates_beta_and_beta_velocity_of_a_settled_parcel():
     tracker.add_parcels(np.array([[0.1, 0.0, 9.0]]), np.array([[0.0, 0.0, v_t]]), diameter=d, density=rho)
     psic = tracker.psic_accumulator()
     tracker.run(10, 0.01, psic=psic)
-    beta, beta_v = psic.beta(mesh.ring_volumes())
+    beta, drag = psic.sources(mesh.ring_volumes())
     coefficient = 3.0 * rho * math.pi * d**3 / 6 / tau
     assert beta[0] == pytest.approx(coefficient / mesh.ring_volumes()[0], rel=1e-12)
-    assert beta_v[0, 1] == pytest.approx(beta[0] * v_t, rel=1e-10)
-    assert abs(beta_v[0, 0]) < 1e-12 * abs(beta_v[0, 1])
+    assert drag[0, 1] == pytest.approx(-beta[0] * v_t, rel=1e-10)
+    assert abs(drag[0, 0]) < 1e-12 * abs(drag[0, 1])

@@ -29,7 +29,8 @@ def test_codes_and_errors():
     assert dispersion.dispersion_code("off", "fixed") == 0
     assert dispersion.dispersion_code("eddy", "fixed") == 1
     assert dispersion.dispersion_code("eddy", "exponential") == 2
+    assert dispersion.dispersion_code("langevin", "fixed") == 3
     with pytest.raises(FoamcoupleError, match="eddy"):
-        dispersion.dispersion_code("langevin", "fixed")
+        dispersion.dispersion_code("brownian", "fixed")
     with pytest.raises(FoamcoupleError, match="exponential"):
         dispersion.dispersion_code("eddy", "gamma")

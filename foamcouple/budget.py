@@ -1,0 +1,43 @@
+"""The axial momentum budgets of a coupled riser (the summary's ``dp_*`` figures, DESIGN §6).
+
+Mixture momentum over the riser, per unit cross-section [Pa]:
+
+    dp_total = dp_gas_only + weight of the suspended solids + solids momentum flux out − in + residual,
+
+weight = Σ α V (ρ_p − ρ_g) g / A (buoyant weight), the solids momentum flux through the outlet row
+Σ G_z v_z V / Σ V and through the inlet G_s v_in. The residual holds the change of the gas wall shear and
+the particle–wall friction; a large one means the gas did not see the solids it carries.
+
+Particle momentum: the drag the parcels exert on the gas, −Σ F_z V / A (F the PSIC force density on the
+gas), equals weight + acceleration; ``drag_budget_residual`` is the difference (wall friction and noise).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from foamcouple.mesh import AxisymmetricMesh
+from foamcouple.physics.drag import STANDARD_GRAVITY
+
+
+def pressure_budget(mesh: AxisymmetricMesh, scene, alpha: np.ndarray, mass_flux: np.ndarray,
+                    axial_velocity: np.ndarray, axial_gas_force: np.ndarray, dp_total: float,
+                    dp_gas_only: float | None) -> dict:
+    """The budget terms [Pa] from a window's per-cell alpha, axial solids mass flux, axial particle velocity
+    and axial force density on the gas, and the coupled and gas-only pressure drops."""
+    volumes = mesh.ring_volumes()
+    area = math.pi * mesh.radius**2
+    particles = scene.particles
+    weight = float(np.sum(alpha * volumes)) * (particles.density - scene.gas.density) * STANDARD_GRAVITY / area
+    top = slice((mesh.cells_axial - 1) * mesh.cells_radial, None)
+    flux_out = float(np.sum(mass_flux[top] * axial_velocity[top] * volumes[top]) / np.sum(volumes[top]))
+    acceleration = flux_out - particles.mass_flux * particles.velocity
+    drag = float(-np.sum(axial_gas_force * volumes) / area)
+    budget = {"dp_total_Pa": dp_total, "dp_gas_only_Pa": dp_gas_only, "dp_solids_weight_Pa": weight,
+              "dp_solids_acceleration_Pa": acceleration, "dp_drag_on_gas_Pa": drag,
+              "drag_budget_residual_Pa": drag - weight - acceleration}
+    if dp_gas_only is not None:
+        budget["dp_budget_residual_Pa"] = dp_total - dp_gas_only - weight - acceleration
+    return budget

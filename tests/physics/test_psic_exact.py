@@ -1,0 +1,60 @@
+"""PSIC is exactly the momentum the gas gave the parcels, the fluctuating gas velocity seen included (DESIGN §6).
+
+Particles settling at their terminal velocity in still, turbulent gas (k = 0.1, epsilon = 0.5, Langevin
+dispersion) in a large domain that none of them leaves and whose walls none reaches. Per piece of path the
+kernel deposits W m (v_end - v_start) - W m a h, so
+
+* the sum over cells equals sum_parcels W m (v(T) - v(0)) - W m a T to round-off (1e-10 relative), and
+* the drag the gas exerts balances the weight: drag/weight = 1 + <v(T) - v(0)>/(a T). The parcels start
+  at their still-air terminal velocity and are given 5 tau_p to reach the turbulent steady state, so the mean velocity change over the
+  window is Monte Carlo noise ~ sigma_v/sqrt(N); at N = 4000, T = 0.5 s it is < 2e-4 of a T: the test asks
+  1.000 +/- 0.002 (wave 1's estimator, (m/tau)(u h - dx), gave 1.014 at 0.406 mm and -39...+13 at 1 um).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from foamcouple.gas_field import GasField
+from foamcouple.mesh import AxisymmetricMesh
+from foamcouple.physics.drag import drag_model, terminal_velocity
+from foamcouple.scene import Scene
+from foamcouple.tracker import GRAVITY, Tracker
+
+PARCELS, DT, STEPS = 4000, 0.002, 250
+
+
+@pytest.mark.parametrize("diameter", [0.406e-3, 10e-6, 1e-6])
+def test_psic_drag_balances_the_weight_exactly(diameter):
+    # Arrange
+    scene = Scene().replace(**{"dispersion.model": "langevin", "collisions.scheme": "off", "run.seed": 5,
+                               "particles.diameter": diameter})
+    mesh = AxisymmetricMesh(radius=1.0, length=10.0, cells_radial=8, cells_axial=20, radial_grading=1.0,
+                            wedge_angle_deg=5.0)
+    gas = GasField.uniform(mesh, u_z=0.0, k=0.1, epsilon=0.5)
+    tracker = Tracker(scene, gas, parcel_weight=2.0, inject=False)
+    p = scene.particles
+    v_t = terminal_velocity(drag_model(p.drag), diameter, p.density, gas.density, gas.viscosity)
+    rng = np.random.default_rng(11)
+    r = 0.3 * np.sqrt(rng.random(PARCELS))
+    phi = rng.uniform(0.0, 2.0 * np.pi, PARCELS)
+    position = np.column_stack((r * np.cos(phi), r * np.sin(phi), rng.uniform(6.0, 8.0, PARCELS)))
+    velocity = np.zeros((PARCELS, 3))
+    velocity[:, 2] = -v_t
+    tracker.add_parcels(position, velocity)
+    tracker.run(300, DT)  # 0.6 s > 5 tau_p at 0.406 mm: the settling velocity and the fluctuations are steady
+    start = tracker.cloud.live("velocity").copy()
+    psic = tracker.psic_accumulator()
+    # Act
+    tracker.run(STEPS, DT, psic=psic)
+    # Assert
+    assert tracker.cloud.resident_count == PARCELS and tracker.balance.counters[4] == 0  # none left, no wall
+    mass = 2.0 * p.density * math.pi * diameter**3 / 6.0
+    buoyant_gravity = GRAVITY[2] * (1.0 - gas.density / p.density)
+    time = STEPS * DT
+    change = mass * float(np.sum(tracker.cloud.live("velocity")[:, 2] - start[:, 2]))
+    deposited = float(psic.momentum.sum(axis=(0, 1))[1])
+    assert deposited == pytest.approx(change - PARCELS * mass * buoyant_gravity * time, rel=1e-10)
+    weight = -PARCELS * mass * buoyant_gravity * time
+    assert deposited / weight == pytest.approx(1.0, abs=0.002)

@@ -1,0 +1,55 @@
+"""Tracers (10 um, one-way, no collisions) in the seed riser's own converged k-epsilon field: a passive scalar
+injected uniformly must stay uniform (Thomson 1987), wall ring included (issue 9; wave 1 gave 2.28 at 4 m).
+
+Acceptance: the radial profile averaged over 3.5-4.5 m flat ring by ring within 5 % or 3 batch SE, and
+alpha_wall/alpha_core at 2.5 and 4 m within 1.00 +/- 0.05. The mean flow alone (dispersion off) already
+meets it with the conservative interpolation; with the Langevin model the wall ring is still too rich
+(measured on this field at 10 000 parcels: wall ring 1.26, next ring 1.08 at 3.5-4.5 m; with k(r) of the
+field but no mean flow 1.06), so the test is a strict expected failure until the near-wall discretisation of
+the fluid seen is fixed (README, known limitations).
+"""
+
+import numpy as np
+import pytest
+
+from foamcouple.foam.fields import read_gas_field
+from foamcouple.post import profiles
+from foamcouple.scene import read_case_scene
+from foamcouple.tracker import Tracker
+
+PARCELS, WARMUP_STEPS, WINDOW_STEPS, BATCHES = 10_000, 1000, 800, 8
+
+
+def _profiles(riser_gas_case, **overrides):
+    scene = read_case_scene(riser_gas_case).replace(**{
+        "coupling.mode": "one-way", "collisions.scheme": "off", "particles.diameter": 1e-5,
+        "particles.parcels": PARCELS, "run.seed": 3, **overrides})
+    tracker = Tracker(scene, read_gas_field(riser_gas_case, scene))
+    tracker.run(WARMUP_STEPS)
+    batches = []
+    for _ in range(BATCHES):
+        statistics = tracker.cell_statistics()
+        tracker.run(WINDOW_STEPS // BATCHES, statistics=statistics)
+        batches.append(statistics.result()["volume_fraction"])
+    return tracker.mesh, np.array(batches)
+
+
+def _check_uniform(mesh, batches):
+    alpha = batches.mean(axis=0)
+    r, ring = profiles.radial_profile(mesh, alpha, 4.0)
+    ring_batches = np.array([profiles.radial_profile(mesh, a, 4.0)[1] for a in batches])
+    se = profiles.batch_standard_error(ring_batches)
+    mean = np.sum(ring * np.diff(mesh.r_faces**2)) / mesh.radius**2
+    allowed = np.maximum(0.05 * mean, 3.0 * se)
+    assert np.all(np.abs(ring - mean) <= allowed), np.round(ring / mean, 3)
+    for height in profiles.WALL_CORE_HEIGHTS:
+        assert profiles.wall_over_core(mesh, alpha, height) == pytest.approx(1.0, abs=0.05)
+
+
+def test_mean_flow_alone_keeps_tracers_uniform(riser_gas_case):
+    _check_uniform(*_profiles(riser_gas_case, **{"dispersion.model": "off"}))
+
+
+@pytest.mark.xfail(strict=True, reason="Langevin near the wall: wall ring 1.26 of the mean (see module docstring)")
+def test_default_dispersion_keeps_tracers_uniform(riser_gas_case):
+    _check_uniform(*_profiles(riser_gas_case))

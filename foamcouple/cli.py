@@ -166,7 +166,7 @@ def _run(args: argparse.Namespace) -> int:
     elif scene.has_particles:
         from foamcouple.coupling import run_coupled
 
-        return 0 if run_coupled(scene, case_dir)["converged"] else NOT_CONVERGED
+        return 0 if run_coupled(scene, case_dir, restart=args.restart)["converged"] else NOT_CONVERGED
     else:
         from foamcouple.foam.runner import run_gas_case
 
@@ -225,6 +225,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("case", help="case directory written by 'foamcouple setup'")
     run.add_argument("--np", type=int, default=0, help="MPI ranks for the gas solver")
     run.add_argument("--dry-run", action="store_true", help="print the resolved scene and stop")
+    run.add_argument("--restart", action="store_true",
+                     help="start a coupled run over: its time directories and state are moved aside, not deleted")
     run.set_defaults(func=_run)
 
     post = verbs.add_parser("post", help="plots and summary.json of a finished run")

@@ -26,9 +26,7 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
-import shutil
 import sys
 import time
 import warnings
@@ -37,13 +35,13 @@ from pathlib import Path
 
 import numpy as np
 
-from foamcouple import atomic
+from foamcouple import atomic, resume
 from foamcouple.budget import pressure_budget
 from foamcouple.collider import Collider
 from foamcouple.convergence import Verdict, judge, relative_change, relative_noise
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam import fields as foam_fields
-from foamcouple.foam.runner import GasRunResult, mesh_case, run_simplefoam
+from foamcouple.foam.runner import GasRunResult, check_mesh_matches, mesh_case, run_simplefoam
 from foamcouple.foam.summary import kinematic_pressure_drop
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.post.profiles import batch_standard_error
@@ -121,33 +119,31 @@ class CoupledRun:
         arrays |= {"force": self.force, "sp": self.sp}
         meta = {"iteration": self.iteration, "gas_time": gas_time, "gas_only_dp": self.gas_only_dp,
                 "wall_time": self.wall_time, "converged": self.converged, "history": self.history,
-                "failed": self.verdict.failed, "budget": self.budget}
-        buffer = io.BytesIO()
-        np.savez(buffer, meta=np.array(json.dumps(meta)), **arrays)
-        atomic.write_bytes(self.checkpoint_path, buffer.getvalue())
+                "failed": self.verdict.failed, "budget": self.budget,
+                "fingerprint": resume.scene_fingerprint(self.scene)}
+        resume.write_checkpoint(self.checkpoint_path, meta, arrays)
+        resume.end_iteration(self.out)
 
     def _load_checkpoint(self) -> dict | None:
-        if not self.checkpoint_path.is_file():
+        """The validated checkpoint's arrays (None without one), after removing what an interrupted
+        iteration left; a case with coupled results but no checkpoint is refused (:mod:`foamcouple.resume`)."""
+        names = set(Tracker.state_names()) | {"force", "sp"}
+        loaded = resume.read_checkpoint(self.checkpoint_path, self.case_dir, fingerprint=resume.scene_fingerprint(
+            self.scene), n_cells=self.mesh.n_cells, array_names=names)
+        if loaded is None:
+            resume.refuse_orphan_results(self.case_dir)
+            resume.clean_interrupted(self.case_dir, self.out, foam_fields.time_dirs(self.case_dir)[0].name)
             return None
-        data = np.load(self.checkpoint_path)
-        meta = json.loads(str(data["meta"]))
+        meta, data = loaded
         self.iteration, self.gas_only_dp = meta["iteration"], meta["gas_only_dp"]
         self.wall_time, self.converged, self.history = meta["wall_time"], meta["converged"], meta["history"]
         self.verdict, self.budget = Verdict(meta["failed"]), meta["budget"]
         self.force, self.sp = data["force"], data["sp"]
-        self.previous = {k[len("previous_"):]: data[k] for k in data.files if k.startswith("previous_")}
+        self.previous = {k[len("previous_"):]: v for k, v in data.items() if k.startswith("previous_")}
         if self.collider is not None and self.scene.collisions.g0 != "none":
             self.collider.alpha = self.previous.get("alpha")
-        self._drop_newer_times(float(meta["gas_time"]))
-        return {k: data[k] for k in data.files}
-
-    def _drop_newer_times(self, gas_time: float) -> None:
-        """Time directories written after the checkpoint belong to an interrupted iteration."""
-        for directory in foam_fields.time_dirs(self.case_dir):
-            if float(directory.name) > gas_time:
-                shutil.rmtree(directory)
-        for processor in self.case_dir.glob("processor*"):
-            shutil.rmtree(processor)
+        resume.clean_interrupted(self.case_dir, self.out, meta["gas_time"])
+        return data
 
     # --- one outer iteration -----------------------------------------------------------------
     def _gas(self, timers: PhaseTimers) -> GasRunResult | None:
@@ -323,6 +319,7 @@ class CoupledRun:
     def _iterate(self, restored: dict | None) -> None:
         timers = PhaseTimers()
         began = time.perf_counter()
+        resume.begin_iteration(self.out, self.iteration, foam_fields.latest_time_dir(self.case_dir).name)
         gas_result = self._gas(timers)
         with timers("read"):
             gas = foam_fields.read_gas_field(self.case_dir, self.scene)
@@ -396,10 +393,17 @@ class CoupledRun:
         return budget
 
     # --- the run -----------------------------------------------------------------------------
-    def run(self) -> dict:
+    def run(self, *, restart: bool = False) -> dict:
         """Iterate to convergence or ``coupling.max_iterations``; the summary's ``converged`` says which,
-        ``convergence_failures`` what failed."""
+        ``convergence_failures`` what failed. ``restart``: move the previous results aside and start over."""
+        with resume.RunLock(self.out, self.case_dir):
+            return self._run(restart)
+
+    def _run(self, restart: bool) -> dict:
         mesh_case(self.case_dir)
+        check_mesh_matches(self.case_dir, self.mesh)
+        if restart:
+            resume.restart(self.case_dir, self.out)
         restored = self._load_checkpoint()
         if restored is not None:
             print(f"foamcouple: resuming {self.case_dir} after outer iteration {self.iteration - 1}")
@@ -450,6 +454,6 @@ class CoupledRun:
         return summary
 
 
-def run_coupled(scene: Scene, case_dir: Path) -> dict:
+def run_coupled(scene: Scene, case_dir: Path, *, restart: bool = False) -> dict:
     """``foamcouple run`` for a riser with particles."""
-    return CoupledRun(scene, case_dir).run()
+    return CoupledRun(scene, case_dir).run(restart=restart)

@@ -396,6 +396,11 @@ class Tracker:
             self.step(dt, **kwargs)
 
     # --- checkpoint --------------------------------------------------------------------------
+    @staticmethod
+    def state_names() -> tuple[str, ...]:
+        """The names of the arrays :meth:`state` returns."""
+        return (*(f"cloud_{name}" for name in (*VECTORS, *SCALARS, *INTEGERS)), "counters", "scalars")
+
     def state(self) -> dict[str, np.ndarray]:
         """Everything needed to continue tracking, as arrays (for ``np.savez``)."""
         c = self.cloud

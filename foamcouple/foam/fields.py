@@ -130,12 +130,15 @@ def write_cell_field(
     return path
 
 
+READ_VTK_DIR = "postProcessing/foamcouple/vtk-read"  # foamToVTK's output for reading (the user's VTK/ is theirs)
+
+
 def _run_foam_to_vtk(case_dir: Path, fields: list[str]) -> Path:
-    out = case_dir / "VTK"
+    out = case_dir / READ_VTK_DIR
     shutil.rmtree(out, ignore_errors=True)
     run_app(case_dir, "foamToVTK",
             ["-latestTime", "-no-point-data", "-no-boundary", "-no-lagrangian", "-with-ids",
-             "-fields", f"({' '.join(fields)})"], log_name="log.foamToVTK", progress=False)
+             "-fields", f"({' '.join(fields)})", "-name", READ_VTK_DIR], log_name="log.foamToVTK", progress=False)
     files = sorted(out.glob("*/internal.vtu"))
     if len(files) != 1:
         raise FoamcoupleError(f"foamToVTK wrote {len(files)} internal-mesh files under {out}, expected one")

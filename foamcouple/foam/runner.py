@@ -21,6 +21,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
 from foamcouple.progress import progress_bar
@@ -202,6 +204,29 @@ def mesh_case(case_dir: str | Path) -> None:
     lines = run_app(case_dir, "checkMesh")
     if not any("Mesh OK." in line for line in lines):
         raise FoamcoupleError(f"checkMesh failed for {case_dir} (see {case_dir / 'log.checkMesh'})")
+
+
+_POINT = re.compile(rb"\(\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s*\)")
+
+
+def check_mesh_matches(case_dir: str | Path, mesh) -> None:
+    """The OpenFOAM mesh (``constant/polyMesh/points``) must be the scene's: the same radial faces and axial
+    levels (a blockMeshDict or scene.toml edited after setup would otherwise track on another mesh)."""
+    path = Path(case_dir) / "constant" / "polyMesh" / "points"
+    try:
+        points = np.array(_POINT.findall(path.read_bytes()), dtype=float)
+    except (OSError, ValueError) as exc:
+        raise FoamcoupleError(f"{path}: cannot read the mesh points ({exc})") from None
+    radii = np.unique(np.round(np.hypot(points[:, 0], points[:, 1]) / mesh.radius, 9)) * mesh.radius if len(points) else []
+    levels = np.unique(np.round(points[:, 2] / mesh.length, 9)) * mesh.length if len(points) else []
+    same = (len(radii) == len(mesh.r_faces) and len(levels) == len(mesh.z_faces)
+            and np.allclose(radii, mesh.r_faces, rtol=1e-6, atol=1e-9 * mesh.radius)
+            and np.allclose(levels, mesh.z_faces, rtol=1e-6, atol=1e-9 * mesh.length))
+    if not same:
+        raise FoamcoupleError(f"{path}: the mesh ({len(radii) - 1} x {len(levels) - 1} cells) is not the one scene.toml "
+                              f"describes ({mesh.cells_radial} x {mesh.cells_axial}, grading {mesh.radial_grading}): "
+                              "set up the case again with 'foamcouple setup' instead of editing blockMeshDict or "
+                              "scene.toml")
 
 
 def _require_case(case_dir: Path) -> None:

@@ -21,15 +21,27 @@ _GRADIENT = re.compile(r"pressure gradient = (\S+)")
 
 
 def patch_average_pressure(case_dir: str | Path, function_name: str) -> float:
-    """Last value written by a ``surfaceFieldValue`` function object (latest restart's file)."""
-    files = sorted(Path(case_dir).glob(f"postProcessing/{function_name}/*/surfaceFieldValue*.dat"),
-                   key=lambda p: float(p.parent.name))
+    """The value of the latest time row written by a ``surfaceFieldValue`` function object, over all its files
+    (after a restart OpenFOAM keeps the old ``surfaceFieldValue.dat`` beside ``surfaceFieldValue_<t>.dat``:
+    the rows' times, not the directory order, say which is newest)."""
+    files = sorted(Path(case_dir).glob(f"postProcessing/{function_name}/*/surfaceFieldValue*.dat"))
     if not files:
         raise FoamcoupleError(f"{case_dir}: no postProcessing/{function_name} output (did simpleFoam run?)")
-    rows = [line.split() for line in files[-1].read_text().splitlines() if line.strip() and not line.startswith("#")]
-    if not rows:
-        raise FoamcoupleError(f"{files[-1]} is empty")
-    return float(rows[-1][1])
+    latest: tuple[float, float] | None = None
+    for path in files:
+        for line in path.read_text(errors="replace").splitlines():
+            fields = line.split()
+            if len(fields) < 2 or line.startswith("#"):
+                continue
+            try:
+                row = (float(fields[0]), float(fields[1]))
+            except ValueError:
+                continue
+            if latest is None or row[0] >= latest[0]:
+                latest = row
+    if latest is None:
+        raise FoamcoupleError(f"{files[-1].parent}: the surfaceFieldValue files hold no rows")
+    return latest[1]
 
 
 def kinematic_pressure_drop(case_dir: str | Path) -> float:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -80,7 +81,19 @@ def riser_summary(scene: Scene, out: Path) -> dict:
     return summary
 
 
+DAMAGED = (ValueError, KeyError, IndexError, EOFError, zipfile.BadZipFile, json.JSONDecodeError, csv.Error)
+
+
 def _post_riser(scene: Scene, case_dir: Path, out: Path) -> dict:
+    """summary.json and the plots; a damaged result file (truncated, garbage) is one line naming the fix."""
+    try:
+        return _report_riser(scene, case_dir, out)
+    except DAMAGED as exc:
+        raise FoamcoupleError(f"{out}: a result file is damaged ({type(exc).__name__}: {exc}): run "
+                              f"'foamcouple run {case_dir}' again (or with --restart)") from None
+
+
+def _report_riser(scene: Scene, case_dir: Path, out: Path) -> dict:
     summary = riser_summary(scene, out)
     atomic.write_json(out / "summary.json", summary)
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)

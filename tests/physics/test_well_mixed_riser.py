@@ -3,10 +3,10 @@ injected uniformly must stay uniform (Thomson 1987), wall ring included (issue 9
 
 Acceptance: the radial profile averaged over 3.5-4.5 m flat ring by ring within 5 % or 3 batch SE, and
 alpha_wall/alpha_core at 2.5 and 4 m within 1.00 +/- 0.05. The mean flow alone (dispersion off) already
-meets it with the conservative interpolation; with the Langevin model the wall ring is still too rich
-(measured on this field at 10 000 parcels: wall ring 1.26, next ring 1.08 at 3.5-4.5 m; with k(r) of the
-field but no mean flow 1.06), so the test is a strict expected failure until the near-wall discretisation of
-the fluid seen is fixed (README, known limitations).
+meets it with the conservative interpolation; with the Langevin model the wall ring is still too rich for
+10 um parcels (measured on this field at 10 000 parcels: wall ring 1.26, next ring 1.08 at 3.5-4.5 m; 1 um
+tracers: 1.06; 10 um with the field's k(r), eps(r) and no mean flow: 1.34 — the model's turbophoresis where
+T_L drops in the wall cell, README "known limitations"), so that test is a strict expected failure.
 """
 
 import numpy as np
@@ -50,6 +50,6 @@ def test_mean_flow_alone_keeps_tracers_uniform(riser_gas_case):
     _check_uniform(*_profiles(riser_gas_case, **{"dispersion.model": "off"}))
 
 
-@pytest.mark.xfail(strict=True, reason="Langevin near the wall: wall ring 1.26 of the mean (see module docstring)")
+@pytest.mark.xfail(strict=True, reason="10 um near the wall: wall ring 1.26 of the mean (module docstring)")
 def test_default_dispersion_keeps_tracers_uniform(riser_gas_case):
     _check_uniform(*_profiles(riser_gas_case))

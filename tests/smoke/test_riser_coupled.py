@@ -13,6 +13,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -103,26 +104,67 @@ def test_paraview_opens_case_and_particle_series(two_way):
     assert len(found["series_times"]) == read_summary(two_way)["outer_iterations"]
 
 
-def test_kill_and_resume_reproduces_the_uninterrupted_run(two_way, tmp_path):
-    case = tmp_path / "resumed"
-    assert foamcouple_cli("setup", "riser", "-o", str(case), *TINY).returncode == 0
-    checkpoint = case / "postProcessing" / "foamcouple" / "checkpoint.npz"
-    proc = subprocess.Popen([sys.executable, "-m", "foamcouple.cli", "run", str(case)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 300
-    while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    time.sleep(1.0)  # now inside outer iteration 1 (gas solve or tracking)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert checkpoint.exists()
-    reference = read_summary(two_way)
-    for args in (("run", str(case)), ("post", str(case))):
-        done = foamcouple_cli(*args)
-        expected = 0 if args[0] == "post" or reference["converged"] else 3  # as the uninterrupted run ended
-        assert done.returncode == expected, done.stderr
-    resumed = read_summary(case)
-    assert resumed["outer_iterations"] == reference["outer_iterations"]
-    np.testing.assert_allclose(np.array(resumed["alpha_mean_axial"]), np.array(reference["alpha_mean_axial"]),
-                               rtol=1e-9, atol=0)
-    assert resumed["mass_balance_error"] < 1e-9 and resumed["parcels_lost"] == 0
+SUMMARY_FIGURES = ("outer_iterations", "converged", "dp_total_Pa", "dp_gas_only_Pa", "dp_budget_residual_Pa",
+                   "solids_holdup_kg", "alpha_bottom_over_top", "alpha_wall_over_core", "alpha_mean_axial")
+
+
+@pytest.mark.parametrize("where, delay", [("disk", 1.0), ("disk", 0.2), ("disk", 4.0), ("tmpfs", 1.0)])
+def test_kill_and_resume_reproduces_the_uninterrupted_run(two_way, tmp_path, where, delay):
+    # killed (SIGKILL) inside outer iteration 1 at several moments (gas solve, tracking, writing), on the disk
+    # and on tmpfs: the resumed run's whole summary equals the uninterrupted one's
+    if where == "tmpfs" and not Path("/dev/shm").is_dir():
+        pytest.skip("no /dev/shm")
+    root = Path(tempfile.mkdtemp(dir="/dev/shm")) if where == "tmpfs" else tmp_path
+    case = root / "resumed"
+    try:
+        assert foamcouple_cli("setup", "riser", "-o", str(case), *TINY).returncode == 0
+        checkpoint = case / "postProcessing" / "foamcouple" / "checkpoint.npz"
+        proc = subprocess.Popen([sys.executable, "-m", "foamcouple.cli", "run", str(case)], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, start_new_session=True)
+        deadline = time.time() + 300
+        while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        time.sleep(delay)  # now inside outer iteration 1 (gas solve, tracking or writing)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        assert checkpoint.exists()
+        reference = read_summary(two_way)
+        for args in (("run", str(case)), ("post", str(case))):
+            done = foamcouple_cli(*args)
+            expected = 0 if args[0] == "post" or reference["converged"] else 3  # as the uninterrupted run ended
+            assert done.returncode == expected, done.stderr
+        resumed = read_summary(case)
+        for key in SUMMARY_FIGURES:
+            np.testing.assert_allclose(np.array(resumed[key] if not isinstance(resumed[key], dict)
+                                                else list(resumed[key].values()), dtype=float),
+                                       np.array(reference[key] if not isinstance(reference[key], dict)
+                                                else list(reference[key].values()), dtype=float),
+                                       rtol=1e-9, atol=0, err_msg=key)
+        assert resumed["mass_balance_error"] < 1e-9 and resumed["parcels_lost"] == 0
+    finally:
+        if where == "tmpfs":
+            shutil.rmtree(root, ignore_errors=True)
+
+
+def test_a_second_run_and_an_edited_mesh_are_refused(two_way, tmp_path):
+    case = tmp_path / "copy"
+    shutil.copytree(two_way, case)
+    scene = (case / "scene.toml").read_text()
+    (case / "scene.toml").write_text(scene.replace("radial_grading = 0.5", "radial_grading = 0.6"))
+    done = foamcouple_cli("run", str(case))
+    assert done.returncode == 2 and "not the one scene.toml describes" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_restart_moves_the_results_aside(two_way, tmp_path):
+    case = tmp_path / "again"
+    shutil.copytree(two_way, case)
+    (case / "postProcessing" / "foamcouple" / "checkpoint.npz").unlink()
+    refused = foamcouple_cli("run", str(case))
+    assert refused.returncode == 2 and "no checkpoint" in refused.stderr and "--restart" in refused.stderr
+    again = foamcouple_cli("run", str(case), "--restart")
+    assert again.returncode in (0, 3), again.stderr
+    aside = list(case.glob("foamcouple-aside-*"))
+    assert len(aside) == 1 and any(p.name != "0" and p.name.replace(".", "").isdigit() for p in aside[0].iterdir())
+    restarted = json.loads((case / "postProcessing" / "foamcouple" / "coupling.json").read_text())
+    assert restarted["dp_gas_only_Pa"] == pytest.approx(read_summary(two_way)["dp_gas_only_Pa"], rel=1e-6)  # not 334

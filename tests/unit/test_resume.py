@@ -1,0 +1,126 @@
+"""Resume is right or refuses (issue 11): checkpoint validation, the journal, the lock, --restart, and the
+pressure read by the rows' times. Every corrupt or foreign state is one FoamcoupleError naming the file."""
+
+import numpy as np
+import pytest
+
+from foamcouple import resume
+from foamcouple.errors import FoamcoupleError
+from foamcouple.foam.summary import patch_average_pressure
+from foamcouple.scene import Scene
+from foamcouple.tracker import Tracker
+
+N_CELLS = 6
+
+
+def _case(tmp_path):
+    case = tmp_path / "case"
+    for name in ("0", "143"):
+        (case / name).mkdir(parents=True)
+    out = case / "postProcessing" / "foamcouple"
+    out.mkdir(parents=True)
+    return case, out
+
+
+def _arrays(parcels=3):
+    arrays = {name: np.zeros((parcels, 3)) for name in Tracker.state_names() if name.startswith("cloud_")}
+    arrays |= {"cloud_cell": np.arange(parcels, dtype=np.int32), "cloud_ident": np.arange(parcels),
+               "cloud_weight": np.ones(parcels), "counters": np.zeros(9), "scalars": np.zeros(6),
+               "force": np.zeros((N_CELLS, 3)), "sp": np.zeros(N_CELLS)}
+    for name in ("cloud_diameter", "cloud_density", "cloud_eddy_age", "cloud_eddy_lifetime"):
+        arrays[name] = np.ones(parcels)
+    return arrays
+
+
+def _meta(**changes):
+    meta = {"iteration": 1, "gas_time": "143", "gas_only_dp": 12.9, "wall_time": 1.0, "converged": False,
+            "history": [], "failed": {}, "budget": None, "fingerprint": resume.scene_fingerprint(Scene())}
+    return meta | changes
+
+
+def _read(case, out):
+    return resume.read_checkpoint(out / "checkpoint.npz", case, fingerprint=resume.scene_fingerprint(Scene()),
+                                  n_cells=N_CELLS, array_names=set(Tracker.state_names()) | {"force", "sp"})
+
+
+def test_a_valid_checkpoint_round_trips(tmp_path):
+    case, out = _case(tmp_path)
+    resume.write_checkpoint(out / "checkpoint.npz", _meta(), _arrays())
+    meta, arrays = _read(case, out)
+    assert meta["gas_time"] == "143" and arrays["cloud_cell"].tolist() == [0, 1, 2]
+
+
+@pytest.mark.parametrize("meta, arrays, says", [
+    (_meta(gas_time="-1"), _arrays(), "gas_time"),
+    (_meta(gas_time="999"), _arrays(), "gas_time"),
+    (_meta(iteration="1"), _arrays(), "iteration"),
+    (_meta(fingerprint="0" * 64), _arrays(), "another scene"),
+    (_meta(), _arrays() | {"cloud_cell": np.array([0, 1, 100_000_000], dtype=np.int32)}, "cell ids"),
+    (_meta(), _arrays() | {"force": np.full((N_CELLS, 3), np.nan)}, "NaN"),
+    (_meta(), _arrays() | {"cloud_weight": np.ones(2)}, "lengths"),
+    (_meta(), _arrays() | {"sp": np.zeros(N_CELLS + 1)}, "source arrays"),
+    (_meta(), _arrays() | {"surprise": np.zeros(1)}, "unknown arrays"),
+])
+def test_a_corrupt_or_foreign_checkpoint_is_one_line_naming_restart(tmp_path, meta, arrays, says):
+    case, out = _case(tmp_path)
+    resume.write_checkpoint(out / "checkpoint.npz", meta, arrays)
+    with pytest.raises(FoamcoupleError, match=says) as error:
+        _read(case, out)
+    assert "\n" not in str(error.value) and "--restart" in str(error.value)
+
+
+@pytest.mark.parametrize("content", [b"", b"garbage", b"PK\x03\x04truncated"])
+def test_a_truncated_or_garbage_checkpoint_is_one_line(tmp_path, content):
+    case, out = _case(tmp_path)
+    (out / "checkpoint.npz").write_bytes(content)
+    with pytest.raises(FoamcoupleError, match="not a readable checkpoint"):
+        _read(case, out)
+
+
+def test_time_directories_of_an_interrupted_iteration_go_others_are_refused(tmp_path):
+    case, out = _case(tmp_path)
+    (case / "200").mkdir()
+    with pytest.raises(FoamcoupleError, match="200"):  # no journal: not ours (e.g. simpleFoam run by hand)
+        resume.clean_interrupted(case, out, "143")
+    assert (case / "200").is_dir()
+    resume.begin_iteration(out, 1, "143")
+    resume.clean_interrupted(case, out, "143")
+    assert not (case / "200").exists() and (case / "143").is_dir() and (case / "0").is_dir()
+    assert not resume.journal_path(out).exists()
+
+
+def test_coupled_results_without_a_checkpoint_are_refused(tmp_path):
+    case, _ = _case(tmp_path)
+    (case / "143" / "alpha.particles").write_text("")
+    with pytest.raises(FoamcoupleError, match="no checkpoint"):
+        resume.refuse_orphan_results(case)
+
+
+def test_restart_moves_results_aside_and_deletes_nothing(tmp_path):
+    case, out = _case(tmp_path)
+    (out / "checkpoint.npz").write_bytes(b"x")
+    (case / "143" / "U").write_text("kept")
+    aside = resume.restart(case, out)
+    assert (aside / "143" / "U").read_text() == "kept"
+    assert (aside / "postProcessing" / "foamcouple" / "checkpoint.npz").is_file()
+    assert (case / "0").is_dir() and not (case / "143").exists()
+
+
+def test_a_second_run_of_a_case_is_refused(tmp_path):
+    case, out = _case(tmp_path)
+    with resume.RunLock(out, case):
+        with pytest.raises(FoamcoupleError, match="another 'foamcouple run'"):
+            with resume.RunLock(out, case):
+                pass
+    with resume.RunLock(out, case):  # released with the first
+        pass
+
+
+def test_pressure_comes_from_the_newest_row_not_the_newest_file(tmp_path):
+    # after a kill inside simpleFoam OpenFOAM keeps the old file beside the new one
+    function = tmp_path / "postProcessing" / "inletPressure"
+    (function / "0").mkdir(parents=True)
+    (function / "143").mkdir()
+    (function / "143" / "surfaceFieldValue.dat").write_text("# Time areaAverage(p)\n150 1.0\n286 2.0\n")
+    (function / "0" / "surfaceFieldValue_0.dat").write_text("# Time areaAverage(p)\n1 9.0\n143 8.0\n")
+    assert patch_average_pressure(tmp_path, "inletPressure") == 2.0

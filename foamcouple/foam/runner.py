@@ -16,6 +16,7 @@ import shutil
 import subprocess
 import sys
 import time
+import warnings
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -195,9 +196,40 @@ def run_simplefoam(case_dir: str | Path, scene: Scene, *, progress: bool = True)
     return result
 
 
-def mesh_case(case_dir: str | Path) -> None:
-    """blockMesh and checkMesh (once: skipped when the mesh exists)."""
+_EXECUTABLE = re.compile(r"\bsystemCall\b|#codeStream\b|#calc\b|\bcode(Include|Options|Libs)?\s*#\{|\blibs\s*\(([^)]*)\)")
+OWN_LIBRARIES = {"libparticleSources.so", "libfieldFunctionObjects.so"}  # what foamcouple's dictionaries load
+
+
+def executable_entries(case_dir: str | Path) -> list[str]:
+    """``file: entry`` for every place in system/ and constant/ that makes OpenFOAM run code: systemCall,
+    #codeStream, #calc, coded entries, and libs other than foamcouple's fvOption."""
+    found = []
     case_dir = Path(case_dir)
+    for path in sorted([*case_dir.glob("system/*"), *case_dir.glob("constant/*")]):
+        if not path.is_file() or path.stat().st_size > 1_000_000:
+            continue
+        text = path.read_text(errors="replace")
+        for match in _EXECUTABLE.finditer(text):
+            libs = match.group(2)
+            if libs is not None and set(re.findall(r'"([^"]*)"', libs)) <= OWN_LIBRARIES:
+                continue
+            found.append(f"{path.relative_to(case_dir)}: {match.group(0).strip()[:60]}")
+    return found
+
+
+def warn_executable_entries(case_dir: str | Path) -> None:
+    """A case is code, like any OpenFOAM case: say so when its dictionaries run more than foamcouple wrote."""
+    found = executable_entries(case_dir)
+    if found:
+        warnings.warn(f"{case_dir}: the dictionaries run code foamcouple did not write ({'; '.join(found[:4])}"
+                      f"{'; ...' if len(found) > 4 else ''}): run only cases you trust", stacklevel=2)
+
+
+def mesh_case(case_dir: str | Path) -> None:
+    """blockMesh and checkMesh (once: skipped when the mesh exists); warns first when the dictionaries run
+    code foamcouple did not write (:func:`warn_executable_entries`)."""
+    case_dir = Path(case_dir)
+    warn_executable_entries(case_dir)
     if (case_dir / "constant" / "polyMesh" / "owner").is_file():
         return
     run_app(case_dir, "blockMesh")

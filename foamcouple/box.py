@@ -7,13 +7,18 @@ I<omega^2>/(3m) = Trot. Each step: free flight with periodic wrap, counting sort
 
 Outputs (``run_box``): ``postProcessing/foamcouple/box.csv`` with ``t,T,Txx,Tyy,Tzz,Trot,collisions,a2``
 (mass-weighted moments of the peculiar velocity, Trot per unit mass, collisions = cumulative real
-binary collisions per unit volume, a2 = (3/5)<c^4>/<c^2>^2 - 1) and ``summary.json``.
+binary collisions per unit volume, a2 = (3/5)<c^4>/<c^2>^2 - 1) and ``summary.json``. A box that cannot collide
+(one parcel, or a cold box: T = 0) reports ``collision_rate_ratio = None`` and "no collisions", not nan.
+``summary["warnings"]`` holds the one-line warnings of the run (printed by ``run_box``): for
+``nanbu_babovsky``, :func:`foamcouple.collider.one_sided_bias_warning` on the box's parcels per cell, cell side,
+nu0 and T0.
 """
 
 from __future__ import annotations
 
 import io
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,9 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
+from foamcouple.backends.numba import set_threads
 from foamcouple.backends.numba.collide import SCHEMES, CollideWorkspace, CollisionCounters, collide
 from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import Cloud
+from foamcouple.collider import one_sided_bias_warning
 from foamcouple.errors import FoamcoupleError
 from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
@@ -107,6 +114,9 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     """Run the box scene in memory; ``progress(step, steps)`` is called after each step if given."""
     _check(scene)
     box, particles, col = scene.box, scene.particles, scene.collisions
+    # run.threads, as the tracker does: the kernels' parallel regions otherwise use every core, and on a
+    # loaded machine their spin-waits cost ~60 ms per step (2 parcels, 3000 steps: 186 s against 2.5 s)
+    threads = set_threads(scene.run.threads)
     wall_start = time.perf_counter()
     mesh = PeriodicBoxMesh(box.length, box.cells)
     box_volume = box.length**3
@@ -123,7 +133,13 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     steps = max(1, int(round(box.end_time / dt)))
     first = moments(cloud)
     theory_rate = kinetic.collision_rate(number_density, particles.diameter, first["T"], g0)
-    nu_dt = kinetic.collision_frequency(number_density, particles.diameter, first["T"], g0) * dt
+    nu0 = kinetic.collision_frequency(number_density, particles.diameter, first["T"], g0)
+    nu_dt = nu0 * dt
+    # one cell: its parcels come back to it, nothing mixes them with others' (a closed cell)
+    cell_side = box.length / box.cells if box.cells > 1 else math.inf
+    warnings = [w for w in [one_sided_bias_warning(
+        col.scheme, cloud.n / mesh.n_cells, cell_side, nu0, first["T"], restitution=col.restitution,
+        alpha=box.volume_fraction)] if w]  # fmt: skip
 
     rows = {name: [] for name in COLUMNS}
 
@@ -162,6 +178,7 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
         raise FoamcoupleError("box: non-finite temperatures (NaN/inf) in the run: lower particles.dt")
     t_end = steps * dt
     measured_rate = real_collisions / (box_volume * t_end)
+    can_collide = theory_rate > 0.0  # two parcels at least, and T > 0
     summary = dict(
         scheme=col.scheme,
         parcels=cloud.n,
@@ -178,17 +195,19 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
         nu_dt=nu_dt,
         collision_rate_measured=measured_rate,
         collision_rate_theory=theory_rate,
-        collision_rate_ratio=measured_rate / theory_rate if theory_rate > 0 else math.nan,
+        collision_rate_ratio=measured_rate / theory_rate if can_collide else None,
         parcel_collisions=totals.collisions,
-        collision_rate_tolerance=(4.0 / math.sqrt(totals.collisions) + 0.005) if totals.collisions > 0 else math.inf,
+        collision_rate_tolerance=(4.0 / math.sqrt(totals.collisions) + 0.005) if totals.collisions > 0 else None,
         counters=totals.as_dict(),
         mean_sub_cycles=totals.sub_cycles / max(1, steps * int(np.count_nonzero(np.diff(cloud.cell_start) >= 2))),
         wall_time=time.perf_counter() - wall_start,
+        threads=threads,
         wall_time_phases=timers.as_dict(),
         parcel_steps_per_second_collide=(cloud.n * steps / timers.seconds["collide"] if timers.seconds["collide"] > 0
                                          else math.inf),
+        warnings=warnings,
     )
-    if col.restitution < 1.0 and col.scheme != "off":
+    if col.restitution < 1.0 and col.scheme != "off" and can_collide:
         tau_theory = kinetic.haff_time(number_density, particles.diameter, first["T"], col.restitution, g0)
         summary["haff_tau_theory"] = tau_theory
         summary["haff_tau_fit"] = haff_fit(arrays["t"], arrays["T"])
@@ -213,14 +232,27 @@ def run_box(scene: Scene, case_dir: Path) -> BoxResult:
     write_csv(out / "box.csv", result.rows)
     atomic.write_json(out / "summary.json", _json_safe(result.summary))
     s = result.summary
-    line = (
-        f"foamcouple: box {s['scheme']}: {s['parcels']} parcels, {s['steps']} steps, "
-        f"Z measured/theory = {s['collision_rate_ratio']:.4f} (tolerance {s['collision_rate_tolerance']:.4f})"
-    )
+    line = f"foamcouple: box {s['scheme']}: {s['parcels']} parcels, {s['steps']} steps, " + _rate_text(s)
     if "haff_tau_ratio" in s:
         line += f", Haff tau fit/theory = {s['haff_tau_ratio']:.4f}"
     print(line + f", wall {s['wall_time']:.1f} s; wrote {out}")
+    for warning in s["warnings"]:
+        print(warning, file=sys.stderr)
     return result
+
+
+def _rate_text(s: dict) -> str:
+    """'Z measured/theory = ...' or, when there was nothing to count, 'no collisions (why)'."""
+    if s["scheme"] == "off":
+        return "collisions off"
+    if s["collision_rate_ratio"] is None:
+        why = "one parcel" if s["parcels"] < 2 else "cold box: T = 0"
+        return f"no collisions ({why})"
+    if s["collision_rate_tolerance"] is None:
+        expected = s["collision_rate_theory"] * s["end_time"] * s["parcels"] / s["number_density"]
+        return f"no collisions ({expected:.3g} parcel collisions expected in {s['end_time']:.3g} s)"
+    return (f"Z measured/theory = {s['collision_rate_ratio']:.4f} "
+            f"(tolerance {s['collision_rate_tolerance']:.4f})")
 
 
 def _json_safe(value):

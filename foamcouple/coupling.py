@@ -37,7 +37,7 @@ import numpy as np
 
 from foamcouple import atomic, resume
 from foamcouple.budget import pressure_budget
-from foamcouple.collider import Collider
+from foamcouple.collider import Collider, ring_one_sided_bias_warning
 from foamcouple.convergence import Verdict, judge, relative_change, relative_noise
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam import fields as foam_fields
@@ -230,12 +230,16 @@ class CoupledRun:
         )
 
     def _warn_one_sided(self, window: WindowResult) -> None:
-        """nanbu_babovsky undercounts collisions by ~1/N in sub-cycled cells (README, limitations): say so."""
-        cycles = window.counters.get("max_sub_cycles", 0)
-        if self.scene.collisions.scheme == "nanbu_babovsky" and cycles > 1 and not self._warned:
-            print(f"foamcouple: warning: cells needed up to {cycles} collision sub-cycles per step; there the "
-                  "one-sided nanbu_babovsky update undercounts collisions by about 1/N (N parcels per cell): "
-                  "use collisions.scheme=babovsky_pairs or a smaller particles.dt to check", file=sys.stderr)
+        """nanbu_babovsky's one-sided updates undercount collisions where parcels stay long in dense cells
+        (:func:`foamcouple.collider.ring_one_sided_bias_warning`): say so once."""
+        if self._warned or self.collider is None:
+            return
+        collisions = self.scene.collisions
+        warning = ring_one_sided_bias_warning(
+            collisions.scheme, self.mesh, self.tracker.parcel_weight, window.number_density, window.collision_rate,
+            window.granular_temperature, window.velocity, alpha=window.alpha, restitution=collisions.restitution)
+        if warning:
+            print(warning, file=sys.stderr)
             self._warned = True
 
     def _check_range(self, window: WindowResult) -> None:

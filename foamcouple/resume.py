@@ -13,8 +13,9 @@ iteration in progress, the lock that keeps a second run out, and ``--restart``.
   ``run`` refuse, naming them.
 * **Lock** (``run.lock``, an ``flock`` the kernel releases when the process dies): a second ``foamcouple run``
   of the case is a one-line error.
-* ``--restart`` moves the run's own time directories and foamcouple's state into ``foamcouple-aside-<stamp>/``
-  in the case (never deletes them) and says so.
+* ``--restart`` moves the time directories after 0, ``processor*``, the function objects' output and
+  foamcouple's state (all of ``postProcessing`` but the lock) into ``foamcouple-aside-<stamp>/`` in the case
+  (never deletes them) and says so.
 """
 
 from __future__ import annotations
@@ -40,8 +41,6 @@ RESTART = "run 'foamcouple run --restart {case}' to start the coupled run over (
 RESUME_FREE_KEYS = {("run", "np"), ("run", "threads"), ("coupling", "max_iterations")}
 META_TYPES = {"iteration": int, "gas_time": str, "wall_time": (int, float), "converged": bool, "history": list,
               "failed": dict, "fingerprint": str}
-STATE_FILES = ("checkpoint.npz", "history.csv", "statistics.npz", "coupling.json", "summary.json", "iteration.json",
-               "particles")
 COUPLED_FIELDS = ("alpha.particles", "particleForce")
 
 
@@ -189,7 +188,11 @@ def restart(case_dir: Path, out_dir: Path) -> Path | None:
     """Move the time directories after 0, the processor directories and foamcouple's state aside; returns
     the folder (None when there was nothing to move)."""
     movable = [d for d in time_dirs(case_dir) if float(d.name) > 0] + sorted(case_dir.glob("processor*"))
-    movable += [out_dir / name for name in STATE_FILES if (out_dir / name).exists()]
+    post = out_dir.parent  # postProcessing/: the function objects' rows (pressure) and foamcouple's state
+    if post.is_dir():
+        movable += sorted(p for p in post.iterdir() if p != out_dir)
+    if out_dir.is_dir():
+        movable += sorted(p for p in out_dir.iterdir() if p.name != "run.lock")
     if not movable:
         return None
     aside = case_dir / f"foamcouple-aside-{time.strftime('%Y%m%d-%H%M%S')}"

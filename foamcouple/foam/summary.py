@@ -10,38 +10,47 @@ simpleFoam solves for the kinematic pressure p/ρ; the figures in Pa multiply by
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
 from foamcouple.errors import FoamcoupleError
-from foamcouple.foam.fields import read_gas_field
+from foamcouple.foam.fields import read_gas_field, time_dirs
 from foamcouple.scene import Scene
 
 _GRADIENT = re.compile(r"pressure gradient = (\S+)")
 
 
 def patch_average_pressure(case_dir: str | Path, function_name: str) -> float:
-    """The value of the latest time row written by a ``surfaceFieldValue`` function object, over all its files
-    (after a restart OpenFOAM keeps the old ``surfaceFieldValue.dat`` beside ``surfaceFieldValue_<t>.dat``:
-    the rows' times, not the directory order, say which is newest)."""
+    """The value a ``surfaceFieldValue`` function object wrote for the case's latest time directory, over all
+    its files: after a restart OpenFOAM keeps the old ``surfaceFieldValue.dat`` beside
+    ``surfaceFieldValue_<t>.dat``, and an interrupted solve leaves rows past the time on disk, so the row is
+    chosen by its time (the latest not after the latest time directory; on a tie, the latest restart's)."""
     files = sorted(Path(case_dir).glob(f"postProcessing/{function_name}/*/surfaceFieldValue*.dat"))
     if not files:
         raise FoamcoupleError(f"{case_dir}: no postProcessing/{function_name} output (did simpleFoam run?)")
-    latest: tuple[float, float] | None = None
+    times = [float(d.name) for d in time_dirs(case_dir)]
+    limit = (max(times) if times else math.inf) * (1.0 + 1e-12) + 1e-12
+    best: tuple[tuple[float, float, int], float] | None = None
     for path in files:
-        for line in path.read_text(errors="replace").splitlines():
+        try:
+            started = float(path.parent.name)
+        except ValueError:
+            started = -math.inf
+        for index, line in enumerate(path.read_text(errors="replace").splitlines()):
             fields = line.split()
             if len(fields) < 2 or line.startswith("#"):
                 continue
             try:
-                row = (float(fields[0]), float(fields[1]))
+                time_, value = float(fields[0]), float(fields[1])
             except ValueError:
                 continue
-            if latest is None or row[0] >= latest[0]:
-                latest = row
-    if latest is None:
-        raise FoamcoupleError(f"{files[-1].parent}: the surfaceFieldValue files hold no rows")
-    return latest[1]
+            key = (time_, started, index)
+            if time_ <= limit and (best is None or key > best[0]):
+                best = (key, value)
+    if best is None:
+        raise FoamcoupleError(f"{files[-1].parent}: the surfaceFieldValue files hold no row up to the latest time")
+    return best[1]
 
 
 def kinematic_pressure_drop(case_dir: str | Path) -> float:

@@ -162,7 +162,10 @@ def test_restart_moves_the_results_aside(two_way, tmp_path):
     (case / "postProcessing" / "foamcouple" / "checkpoint.npz").unlink()
     refused = foamcouple_cli("run", str(case))
     assert refused.returncode == 2 and "no checkpoint" in refused.stderr and "--restart" in refused.stderr
+    (case / "VTK").mkdir(exist_ok=True)
+    (case / "VTK" / "mine.vtk").write_text("the user's own export")
     again = foamcouple_cli("run", str(case), "--restart")
+    assert (case / "VTK" / "mine.vtk").read_text() == "the user's own export"  # foamcouple reads via its own dir
     assert again.returncode in (0, 3), again.stderr
     aside = list(case.glob("foamcouple-aside-*"))
     assert len(aside) == 1 and any(p.name != "0" and p.name.replace(".", "").isdigit() for p in aside[0].iterdir())

@@ -118,9 +118,20 @@ def test_a_second_run_of_a_case_is_refused(tmp_path):
 
 def test_pressure_comes_from_the_newest_row_not_the_newest_file(tmp_path):
     # after a kill inside simpleFoam OpenFOAM keeps the old file beside the new one
+    (tmp_path / "0").mkdir()
+    (tmp_path / "286").mkdir()
     function = tmp_path / "postProcessing" / "inletPressure"
     (function / "0").mkdir(parents=True)
     (function / "143").mkdir()
     (function / "143" / "surfaceFieldValue.dat").write_text("# Time areaAverage(p)\n150 1.0\n286 2.0\n")
     (function / "0" / "surfaceFieldValue_0.dat").write_text("# Time areaAverage(p)\n1 9.0\n143 8.0\n")
     assert patch_average_pressure(tmp_path, "inletPressure") == 2.0
+
+
+def test_rows_past_the_latest_time_directory_are_an_interrupted_solve(tmp_path):
+    (tmp_path / "0").mkdir()
+    (tmp_path / "143").mkdir()
+    function = tmp_path / "postProcessing" / "inletPressure" / "0"
+    function.mkdir(parents=True)
+    (function / "surfaceFieldValue.dat").write_text("1 9.0\n143 8.0\n144 7.0\n400 6.0\n")
+    assert patch_average_pressure(tmp_path, "inletPressure") == 8.0

@@ -10,8 +10,11 @@ Enskog factor g0, the pair probability per unit time is W_k sigma_ik g_ik g0 / V
   scheme, P_ik and the update use the partners' start-of-(sub-)cycle velocities and spins (a snapshot):
   reading partners updated earlier in the same sub-cycle (in place) made them on average half a step
   cooler than i and sped inelastic cooling by (1/6)(1 + e) nu dt (Haff tau -1.8 % at nu0 dt = 0.1).
-  Inherent (not a bug): one-sided updates do not conserve cell momentum, so without streaming between
-  sub-cycles the intra-cell spread shrinks by (4/3) a^2 nu t/N, a = (1 + e)/2 (rate -nu dt/(3N) per step).
+  Inherent (not a bug): one-sided updates do not conserve cell momentum, so the spread inside a cell
+  shrinks, d(T_w/T)/dt = -(4/3) a^2 nu (T_w/T)^(3/2)/(N - 1), a = (1 + e)/2, for as long as parcels stay in
+  the cell, whatever the step; only parcels moving between cells restore it. The rate deficit therefore
+  grows with the cell size in collision lengths over N - 1 (0.98 / 0.90 / 0.63 of theory at alpha = 0.1 /
+  0.3 / 0.55, 20 per cell, 2.5 mm cells); model, fit and warning: foamcouple/collider.py. Not the default.
 - ``babovsky_pairs`` (Babovsky 1989, symmetric form): shuffle, floor(N/2) disjoint pairs, accept with
   p = [N(N-1)/2 / floor(N/2)] W sigma g dt g0 / V (the count of *other* parcels, N - 1, enters through
   the number of pairs; odd N: the left-out parcel is compensated by the factor N(N-1)/2/floor(N/2),

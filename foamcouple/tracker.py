@@ -66,8 +66,8 @@ def conservative_velocity(gas: GasField) -> tuple[np.ndarray, np.ndarray]:
     faces[1:-1] = 0.5 * (u_z[1:] + u_z[:-1])
     half_area = 0.5 * np.diff(mesh.r_faces**2)  # ring area per radian
     flow = faces @ half_area
-    scale = np.divide(flow[0], flow, out=np.ones_like(flow), where=np.abs(flow) > 1e-12 * max(abs(flow[0]), 1e-300))
-    faces *= scale[:, None] if abs(flow[0]) > 0.0 else 1.0
+    if flow[0] != 0.0:  # every level carries the inlet's flow (a gas at rest has nothing to rescale)
+        faces *= np.where(np.abs(flow) > 1e-12 * abs(flow[0]), flow[0] / np.where(flow != 0.0, flow, 1.0), 1.0)[:, None]
     dw_dz = np.diff(faces, axis=0) / (mesh.length / nz)
     flux = np.zeros((nz, nr + 1))
     flux[:, 1:] = -np.cumsum(dw_dz * half_area, axis=1)
@@ -85,8 +85,8 @@ def gas_arguments(gas: GasField, c_mu: float, sc_t: float) -> tuple:
     scales = np.empty((mesh.n_cells, 3))
     _move.eddy_scales(k, epsilon, float(c_mu), scales)
     turbulent = (k > 0.0) & (epsilon > 0.0)
-    t_l = np.where(turbulent, lagrangian_time(np.where(turbulent, k, 1.0), np.where(turbulent, epsilon, 1.0),
-                                              c_mu, sc_t), 0.0)
+    t_l = np.zeros_like(k)
+    t_l[turbulent] = lagrangian_time(k[turbulent], epsilon[turbulent], c_mu, sc_t)
     faces, flux = conservative_velocity(gas)
     return (np.ascontiguousarray(gas.u_r, dtype=float), np.ascontiguousarray(gas.u_z, dtype=float), scales, t_l,
             faces, flux)

@@ -20,7 +20,7 @@ venv: $(STAMP)/venv
 $(STAMP)/venv: pyproject.toml
 	@mkdir -p $(STAMP)
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	@$(PY) -m pip install --quiet --upgrade pip
+	@$(PY) -m pip install --quiet --upgrade pip 'setuptools>=70.1'  # >=70.1 builds wheels offline (test_packaging)
 	@$(PY) -m pip install --quiet -e '.[test]'
 	@touch $@
 

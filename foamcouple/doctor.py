@@ -39,9 +39,23 @@ def _library() -> bool:
     if library.is_current():
         return _line(True, "fvOption library", f"{library.library_file()} (built for openfoam {stamp['openfoam_version']})")
     if stamp is None or not library.library_file().is_file():
-        return _line(False, "fvOption library", "not built: run 'make library'")
+        return _line(False, "fvOption library", f"not built in {library.CACHE_DIR}: {library.FIX}")
     return _line(False, "fvOption library",
-                 f"out of date (built for openfoam {stamp.get('openfoam_version')} from other source): run 'make library'")
+                 f"out of date (built for openfoam {stamp.get('openfoam_version')} from other source): {library.FIX}")
+
+
+def _package_data() -> bool:
+    """The built-in scenes and the templates, shipped as package data (a broken install lacks them)."""
+    from foamcouple import data
+    from foamcouple.scene import builtin_scenes
+
+    scenes = builtin_scenes()
+    templates = data.TEMPLATES_DIR / "openfoam" / "common" / "system" / "controlDict"
+    source = data.TEMPLATES_DIR / "fvoption" / "particleSources" / "Make.toml"
+    ok = bool(scenes) and templates.is_file() and source.is_file()
+    detail = f"scenes {', '.join(scenes)}; templates in {data.TEMPLATES_DIR}" if ok else (
+        f"missing under {data.data_path()}: reinstall foamcouple ('pip install .' ships cases/ and templates/)")
+    return _line(ok, "package data", detail)
 
 
 def _packages() -> bool:
@@ -65,5 +79,5 @@ def _numba_threads() -> bool:
 def doctor() -> bool:
     """Print one line per piece; True when everything a riser run needs is in place."""
     print("foamcouple doctor")
-    results = [_openfoam(), _library(), _packages(), _numba_threads()]
+    results = [_openfoam(), _library(), _package_data(), _packages(), _numba_threads()]
     return all(results)

@@ -1,9 +1,9 @@
 """Write an ordinary OpenFOAM case (simpleFoam, k-epsilon) for a riser or pipe scene.
 
-Every dictionary comes from a readable template under ``templates/openfoam/`` — ``common/`` for all
-kinds, then ``riser/`` or ``pipe/`` — with ``$name`` placeholders (:class:`string.Template`) filled from
-the scene. Inlet turbulence from an intensity I and a mixing length L (Versteeg & Malalasekera 2007,
-eq. 9.3–9.4): ``k = 1.5 (I U)^2``, ``epsilon = C_mu^0.75 k^1.5 / L``.
+Every dictionary comes from a readable template under ``foamcouple/data/templates/openfoam/`` (package
+data) — ``common/`` for all kinds, then ``riser/`` or ``pipe/`` — with ``$name`` placeholders
+(:class:`string.Template`) filled from the scene. Inlet turbulence from an intensity I and a mixing length L
+(Versteeg & Malalasekera 2007, eq. 9.3–9.4): ``k = 1.5 (I U)^2``, ``epsilon = C_mu^0.75 k^1.5 / L``.
 """
 
 from __future__ import annotations
@@ -15,13 +15,13 @@ from string import Template
 
 import numpy as np
 
-from foamcouple import atomic
+from foamcouple import atomic, data
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.quoting import foam_comment, foam_number, foam_string, foam_word, shell_comment, shell_quote
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.scene import Scene
 
-TEMPLATES = Path(__file__).resolve().parents[2] / "templates" / "openfoam"
+TEMPLATES = data.TEMPLATES_DIR / "openfoam"
 C_MU = 0.09
 
 #: Patches of the generated wedge mesh and their types, per scene kind (blockMeshDict template).

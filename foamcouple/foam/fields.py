@@ -8,7 +8,6 @@ an atomic rename, so a solver never reads a half-written source field.
 
 from __future__ import annotations
 
-import re
 import shutil
 from pathlib import Path
 
@@ -17,6 +16,7 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
+from foamcouple.foam.dictionary import boundary_patches
 from foamcouple.foam.runner import run_app
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
@@ -73,12 +73,11 @@ def latest_time_dir(case_dir: str | Path) -> Path:
 
 
 def patch_types(case_dir: str | Path) -> dict[str, str]:
-    """Patch name -> type from ``constant/polyMesh/boundary`` (written by blockMesh)."""
+    """Patch name -> type from ``constant/polyMesh/boundary`` (written by blockMesh; read by PyFoam)."""
     path = Path(case_dir) / "constant" / "polyMesh" / "boundary"
     if not path.is_file():
         raise FoamcoupleError(f"{path} is missing: run blockMesh first")
-    body = re.sub(r"FoamFile\s*\{.*?\}", "", path.read_text(), count=1, flags=re.S)
-    return dict(re.findall(r"(\w+)\s*\{[^{}]*?\btype\s+(\w+)\s*;", body))
+    return boundary_patches(path)
 
 
 def _format_values(values: np.ndarray) -> str:

@@ -1,14 +1,20 @@
-"""Build the ``particleSources`` fvOption library once, into ``.cache/`` inside the checkout.
+"""Build the ``particleSources`` fvOption library once, into foamcouple's cache directory.
 
 Debian's openfoam package ships no headers and no wmake (DESIGN §2), so the build fetches the exact
 matching source with ``apt-get source openfoam`` (needs ``dpkg-dev`` and a bookworm ``deb-src`` entry,
 both set up by ``make system``), makes flat ``lnInclude`` directories of its headers (what
-``wmakeLnInclude`` does) and compiles ``templates/fvoption/particleSources`` with plain g++ and the flags
-in ``Make.toml``. A stamp records the hash of the C++ source and the installed openfoam version; a
-second ``build`` with both unchanged only checks.
+``wmakeLnInclude`` does) and compiles the fvOption's C++ source (package data,
+``foamcouple/data/templates/fvoption/particleSources``) with plain g++ and the flags in ``Make.toml``. A stamp
+records the hash of the C++ source and the installed openfoam version; a second ``build`` with both unchanged
+only checks.
 
     python -m foamcouple.foam.library build     # what ``make library`` runs
     python -m foamcouple.foam.library path      # the library's directory (Allrun puts it on LD_LIBRARY_PATH)
+
+The cache directory (:func:`cache_root`; the library in ``fvoption/``, the openfoam source in
+``openfoam-source/``) is ``$FOAMCOUPLE_CACHE`` when that is set; else ``.cache/`` of the source checkout
+when foamcouple runs from one (``make library``, an editable install); else the user's cache,
+``$XDG_CACHE_HOME/foamcouple`` (``~/.cache/foamcouple``), for a plain ``pip install``.
 
 A case names the library by file name only (``libs ("libparticleSources.so")``): the runner and the
 case's ``Allrun`` put :func:`library_dir` on ``LD_LIBRARY_PATH``, so a case holds no path into the
@@ -26,15 +32,36 @@ import sys
 import tomllib
 from pathlib import Path
 
-from foamcouple import atomic
+from foamcouple import atomic, data
 from foamcouple.errors import FoamcoupleError
 
+#: The directory above the package: the source checkout, or site-packages for a plain install.
 ROOT = Path(__file__).resolve().parents[2]
-SOURCE_DIR = ROOT / "templates" / "fvoption" / "particleSources"
-CACHE_DIR = ROOT / ".cache" / "fvoption"
-OPENFOAM_SOURCE_DIR = ROOT / ".cache" / "openfoam-source"
+CACHE_ENV = "FOAMCOUPLE_CACHE"
+
+
+def in_checkout() -> bool:
+    """True when foamcouple runs from its source checkout (editable install, ``python -m`` in the tree)."""
+    return (ROOT / "pyproject.toml").is_file() and (ROOT / "Makefile").is_file() and (ROOT / "foamcouple").is_dir()
+
+
+def cache_root() -> Path:
+    """``$FOAMCOUPLE_CACHE``, else the checkout's ``.cache/``, else ``$XDG_CACHE_HOME/foamcouple``."""
+    override = os.environ.get(CACHE_ENV)
+    if override:
+        return Path(override).expanduser().resolve()
+    if in_checkout():
+        return ROOT / ".cache"
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    base = Path(xdg) if xdg and Path(xdg).is_absolute() else Path.home() / ".cache"
+    return base / "foamcouple"
+
+
+SOURCE_DIR = data.TEMPLATES_DIR / "fvoption" / "particleSources"
+CACHE_DIR = cache_root() / "fvoption"
+OPENFOAM_SOURCE_DIR = cache_root() / "openfoam-source"
 STAMP = CACHE_DIR / "stamp.json"
-FIX = "run 'make library'"
+FIX = "run 'make library'" if in_checkout() else "run 'python -m foamcouple.foam.library build'"
 
 
 def openfoam_version() -> str | None:

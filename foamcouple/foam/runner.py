@@ -2,21 +2,21 @@
 
 Debian's openfoam 1912 needs only ``WM_PROJECT_DIR`` (DESIGN §2; never source its etc/bashrc). The
 applications are looked up on ``PATH``, or only in ``$FOAMCOUPLE_OPENFOAM_BIN`` when that is set. The
-solver's ``Time = `` lines drive a rich progress bar (as foamlib's ``_cases/_run.py`` does); a non-zero
-exit, a floating point exception, NaN residuals or exploding continuity errors end the run with a
-:class:`FoamcoupleError` that quotes the log's last lines.
+solver's output goes line by line through PyFoam's log analysers (:mod:`foamcouple.foam.solver_log`): its
+``Time = `` lines drive a rich progress bar (as foamlib's ``_cases/_run.py`` does), its residuals and
+convergence make the :class:`GasRunResult`. A non-zero exit, a floating point exception, NaN residuals or
+exploding continuity errors end the run with a :class:`FoamcoupleError` that quotes the log's last lines.
+controlDict's ``endTime`` is moved on with PyFoam's ``ParsedParameterFile`` (:mod:`foamcouple.foam.dictionary`).
 """
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import shutil
 import subprocess
 import sys
 import time
-import warnings
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -25,30 +25,31 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
-from foamcouple.errors import FoamcoupleError
+from foamcouple.errors import FoamcoupleError, warn
+from foamcouple.foam import solver_log
+from foamcouple.foam.dictionary import set_entries
+from foamcouple.foam.solver_log import SolverLogAnalyzer
 from foamcouple.progress import progress_bar
 from foamcouple.scene import Scene
 
 WM_PROJECT_DIR = "/usr/share/openfoam"
 BIN_ENV = "FOAMCOUPLE_OPENFOAM_BIN"
-_TIME = re.compile(r"^Time = (\S+)")
-_RESIDUAL = re.compile(r"Solving for (\w+), Initial residual = (\S+?),")
-_CONTINUITY = re.compile(r"time step continuity errors : sum local = (\S+?),")
-_CONVERGED = "solution converged in"
 _FAILURE_MARKS = ("FOAM FATAL ERROR", "FOAM FATAL IO ERROR")
-#: A continuity error this large means the solution has blown up (a converging run is far below 1).
-CONTINUITY_BLOWUP = 1e3
+#: A continuity error this large means the solution has blown up (the check is in the solver log analyser).
+CONTINUITY_BLOWUP = solver_log.CONTINUITY_BLOWUP
 
 
 @dataclass
 class GasRunResult:
-    """One simpleFoam run: iterations done, last initial residual per solved field, converged flag."""
+    """One simpleFoam run: iterations done, last initial residual per solved field, converged flag; the
+    initial residuals per iteration (``{"time": [...], "Ux": [...], ...}``, PyFoam's timelines)."""
 
     iterations: int
     converged: bool
     residuals: dict[str, float] = field(default_factory=dict)
     wall_time_s: float = 0.0
     end_time: str = "0"
+    residual_history: dict[str, list[float]] = field(default_factory=dict)
 
 
 def openfoam_bin_dir() -> Path:
@@ -92,9 +93,12 @@ def run_app(
     progress: bool = False,
     total: int | None = None,
     np_ranks: int = 1,
+    analyzer: SolverLogAnalyzer | None = None,
 ) -> list[str]:
     """Run ``app`` in ``case_dir`` (``mpirun -np N app -parallel`` when ``np_ranks`` > 1), log to
-    ``case_dir/log.<app>``; returns the log lines. Raises FoamcoupleError on failure or divergence."""
+    ``case_dir/log.<app>``; returns the log lines. With an ``analyzer`` (a solver), every line goes through it
+    as it comes: its iterations advance the progress bar, a diverged solve stops the solver. Raises
+    FoamcoupleError on failure or divergence."""
     case_dir = Path(case_dir)
     env = openfoam_env()
     command = [app, *args]
@@ -116,11 +120,16 @@ def run_app(
             handle.write(line)
             lines.append(line)
             tail.append(line)
-            reason = reason or _diverged(line)
+            if analyzer is not None:
+                before = analyzer.iterations
+                analyzer.analyzeLine(line)
+                if analyzer.iterations > before:
+                    bar.advance(task)
+                reason = reason or analyzer.diverged
+            if "sigFpe::sigHandler" in line:
+                reason = reason or "diverged (floating point exception)"
             if reason:
                 proc.kill()
-            elif _TIME.match(line):
-                bar.advance(task)
         returncode = proc.wait()
     if reason:
         raise _failure(app, log, reason, tail)
@@ -129,46 +138,11 @@ def run_app(
     return lines
 
 
-def _diverged(line: str) -> str | None:
-    """Why this log line shows a diverged solver, or None."""
-    if "sigFpe::sigHandler" in line:
-        return "diverged (floating point exception)"
-    match = _RESIDUAL.search(line)
-    if match and not math.isfinite(_as_float(match.group(2))):
-        return f"diverged (residual of {match.group(1)} is {match.group(2)})"
-    match = _CONTINUITY.search(line)
-    if match and not _as_float(match.group(1)) < CONTINUITY_BLOWUP:
-        return f"diverged (continuity error {match.group(1)})"
-    return None
-
-
-def _as_float(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        return math.nan
-
-
 def _set_end_time(case_dir: Path, end_time: float) -> None:
-    path = case_dir / "system" / "controlDict"
-    text, count = re.subn(r"(?m)^(endTime\s+)\S+;", rf"\g<1>{end_time:g};", path.read_text())
-    if count != 1:
-        raise FoamcoupleError(f"{path}: no endTime entry")
-    text = re.sub(r"(?m)^(writeInterval\s+)\S+;", rf"\g<1>{end_time:g};", text)
-    atomic.write_text(path, text)
-
-
-def _parse_solver_log(lines: list[str]) -> GasRunResult:
-    iterations, converged, residuals, end_time = 0, False, {}, "0"
-    for line in lines:
-        match = _TIME.match(line)
-        if match:
-            iterations += 1
-            end_time = match.group(1)
-        for name, value in _RESIDUAL.findall(line):
-            residuals[name] = _as_float(value)
-        converged = converged or _CONVERGED in line
-    return GasRunResult(iterations=iterations, converged=converged, residuals=residuals, end_time=end_time)
+    """controlDict's endTime (and writeInterval, so the last iteration is written) set to ``end_time``."""
+    value = int(end_time) if float(end_time).is_integer() else float(end_time)
+    set_entries(case_dir / "system" / "controlDict", {"endTime": value, "writeInterval": value},
+                required=("endTime",))
 
 
 def run_simplefoam(case_dir: str | Path, scene: Scene, *, progress: bool = True) -> GasRunResult:
@@ -188,12 +162,17 @@ def run_simplefoam(case_dir: str | Path, scene: Scene, *, progress: bool = True)
     if np_ranks > 1:
         write_decompose_par_dict(scene, case_dir, np_ranks)
         run_app(case_dir, "decomposePar", ["-force", "-latestTime"])
-    lines = run_app(case_dir, "simpleFoam", progress=progress, total=scene.gas.max_iterations, np_ranks=np_ranks)
+    log = SolverLogAnalyzer()
+    try:
+        run_app(case_dir, "simpleFoam", progress=progress, total=scene.gas.max_iterations, np_ranks=np_ranks,
+                analyzer=log)
+    finally:
+        log.close()
     if np_ranks > 1:
         run_app(case_dir, "reconstructPar", ["-latestTime"])
-    result = _parse_solver_log(lines)
-    result.wall_time_s = time.perf_counter() - began
-    return result
+    return GasRunResult(iterations=log.iterations, converged=log.converged, residuals=log.residuals,
+                        wall_time_s=time.perf_counter() - began, end_time=log.end_time,
+                        residual_history=log.residual_history())
 
 
 _EXECUTABLE = re.compile(r"\bsystemCall\b|#codeStream\b|#calc\b|\bcode(Include|Options|Libs)?\s*#\{|\blibs\s*\(([^)]*)\)")
@@ -221,8 +200,8 @@ def warn_executable_entries(case_dir: str | Path) -> None:
     """A case is code, like any OpenFOAM case: say so when its dictionaries run more than foamcouple wrote."""
     found = executable_entries(case_dir)
     if found:
-        warnings.warn(f"{case_dir}: the dictionaries run code foamcouple did not write ({'; '.join(found[:4])}"
-                      f"{'; ...' if len(found) > 4 else ''}): run only cases you trust", stacklevel=2)
+        warn(f"{case_dir}: the dictionaries run code foamcouple did not write ({'; '.join(found[:4])}"
+             f"{'; ...' if len(found) > 4 else ''}): run only cases you trust", stacklevel=2)
 
 
 def mesh_case(case_dir: str | Path) -> None:

@@ -4,21 +4,20 @@ simpleFoam solves for the kinematic pressure p/ρ; the figures in Pa multiply by
 - riser: ``dp_total_Pa`` = ρ (area-averaged p on the inlet − on the outlet), from the
   ``surfaceFieldValue`` function objects of ``system/functions``; ``Uc_over_Ub`` = axial velocity of the
   axis cell in the outlet row over the inlet (= bulk) velocity.
-- pipe: ``dp_dz`` = ρ × meanVelocityForce's pressure gradient (its last ``pressure gradient =`` log line);
+- pipe: ``dp_dz`` = ρ × meanVelocityForce's pressure gradient (its last ``pressure gradient =`` log line,
+  read by PyFoam's log analyser);
   ``dp_total_Pa`` = dp_dz × length; ``Uc_over_Ub`` from the axis cell (every row is the same).
 """
 
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.fields import read_gas_field, time_dirs
+from foamcouple.foam.solver_log import analyze_log_file
 from foamcouple.scene import Scene
-
-_GRADIENT = re.compile(r"pressure gradient = (\S+)")
 
 
 def patch_average_pressure(case_dir: str | Path, function_name: str) -> float:
@@ -59,12 +58,13 @@ def kinematic_pressure_drop(case_dir: str | Path) -> float:
 
 
 def pipe_pressure_gradient(case_dir: str | Path) -> float:
-    """meanVelocityForce's kinematic pressure gradient [m/s^2] from the last simpleFoam log."""
+    """meanVelocityForce's kinematic pressure gradient [m/s^2] from the last simpleFoam log (its last
+    ``pressure gradient =`` line, found by the PyFoam log analyser of :mod:`foamcouple.foam.solver_log`)."""
     log = Path(case_dir) / "log.simpleFoam"
-    found = _GRADIENT.findall(log.read_text()) if log.is_file() else []
-    if not found:
+    found = analyze_log_file(log).pressure_gradient if log.is_file() else None
+    if found is None:
         raise FoamcoupleError(f"{log}: no 'pressure gradient =' line (is meanVelocityForce active?)")
-    return float(found[-1])
+    return found
 
 
 def gas_summary(scene: Scene, case_dir: str | Path, result) -> dict:

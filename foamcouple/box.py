@@ -27,7 +27,7 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.backends.numba import set_threads
-from foamcouple.backends.numba.collide import SCHEMES, CollideWorkspace, CollisionCounters, collide
+from foamcouple.backends.numba.collide import MAX_SUB_CYCLES, SCHEMES, CollideWorkspace, CollisionCounters, collide
 from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import Cloud
 from foamcouple.collider import one_sided_bias_warning
@@ -108,6 +108,39 @@ def _check(scene: Scene) -> None:
         )
     if scene.particles.diameter >= scene.box.length / scene.box.cells:
         raise FoamcoupleError("particles.diameter is not smaller than the box cell: lower box.cells")
+    box, d = scene.box, scene.particles.diameter
+    # n = 6 alpha/(pi d^3) and the parcel weight n L^3/N must be floats (d = 1e-300: d^3 = 0; 1e-100: n^2 = inf)
+    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+        n = np.float64(6.0) * box.volume_fraction / (np.pi * np.float64(d) ** 3)
+        weight = n * np.float64(box.length) ** 3 / scene.particles.parcels
+        pair_rate = n * n * np.pi * np.float64(d) ** 2  # Z / (<g> g0 / 2): finite for the kinetic theory
+    if not (0.0 < n < np.inf and 0.0 < weight < np.inf and np.isfinite(pair_rate)):
+        raise FoamcoupleError(
+            f"particles.diameter = {d:g} m at box.volume_fraction = {box.volume_fraction:g} gives a number density "
+            f"6 alpha/(pi d^3) = {float(n):.3g} /m^3 (parcel weight {float(weight):.3g}) beyond floating point: "
+            "raise particles.diameter")
+
+
+#: a flight of more than 2**52 box lengths per step leaves no bit of the wrapped position (x - L floor(x/L))
+FLIGHT_LIMIT = 2.0**52
+
+
+def _check_flight(cloud: Cloud, dt: float, length: float) -> None:
+    """One step's flight must stay within what a float position resolves (FLIGHT_LIMIT box lengths), else the
+    periodic wrap returns round-off (or NaN, and a cell id out of range). Bound: the speed one parcel would have
+    with all of the box's energy (translational and rotational, about the zero mean velocity; equal parcels):
+    collisions conserve momentum and never add energy, free flight does not change it."""
+    v = cloud.live("velocity")
+    d = cloud.live("diameter")
+    omega = cloud.live("omega")
+    with np.errstate(over="ignore", invalid="ignore"):
+        energy = float(np.sum(v * v) + np.sum(0.1 * (d * d)[:, None] * omega * omega))
+        v_bound = math.sqrt(energy) if energy >= 0.0 else math.nan
+        flight = v_bound * dt
+    if not flight < FLIGHT_LIMIT * length:
+        raise FoamcoupleError(
+            f"particles.dt = {dt:g} s: a parcel may fly up to {flight:.3g} m per step, more than 2**52 box lengths "
+            "(box.length), which a float position cannot resolve: lower particles.dt (or the box temperatures)")
 
 
 def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
@@ -130,11 +163,19 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     g0 = radial_distribution(col.g0, box.volume_fraction, col.alpha_max)
 
     dt = particles.dt
-    steps = max(1, int(round(box.end_time / dt)))
+    steps = max(1, int(round(box.end_time / dt)))  # >= 1 and <= MAX_STEPS: the scene checks dt (scene._check_steps)
+    _check_flight(cloud, dt, box.length)
     first = moments(cloud)
     theory_rate = kinetic.collision_rate(number_density, particles.diameter, first["T"], g0)
     nu0 = kinetic.collision_frequency(number_density, particles.diameter, first["T"], g0)
     nu_dt = nu0 * dt
+    # the collision stage sub-cycles a step so that each cell's acceptance bound (>= its nu dt) stays below
+    # collisions.max_probability, at most MAX_SUB_CYCLES times: beyond that a cell would be refused mid-run
+    if col.scheme != "off" and not nu_dt / col.max_probability <= MAX_SUB_CYCLES:
+        raise FoamcoupleError(
+            f"particles.dt = {dt:g} s is nu0 dt = {nu_dt:.3g} collision times per step, more than the "
+            f"{MAX_SUB_CYCLES} sub-cycles of collisions.max_probability = {col.max_probability:g} a step may take: "
+            f"lower particles.dt (nu0 dt = 0.1 is particles.dt = {0.1 / nu0:.3g} s)")
     # one cell: its parcels come back to it, nothing mixes them with others' (a closed cell)
     cell_side = box.length / box.cells if box.cells > 1 else math.inf
     warnings = [w for w in [one_sided_bias_warning(
@@ -165,6 +206,10 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
                 alpha_max=col.alpha_max, max_probability=col.max_probability, seed=scene.run.seed, step=step,
                 alpha=alpha, workspace=workspace,
             )  # fmt: skip
+        if counters.invalid_probabilities:  # the kernel skipped those cells: no silent run without collisions
+            raise FoamcoupleError(
+                f"particles.dt = {dt:g} s: the collision step's acceptance bound N W sigma g dt g0/V is not finite "
+                f"in {counters.invalid_probabilities} cell(s) (nu0 dt = {nu_dt:.3g}): lower particles.dt")
         with timers("statistics"):
             totals.merge(counters)
             real_collisions += counters.real_collisions
@@ -246,7 +291,12 @@ def _rate_text(s: dict) -> str:
     if s["scheme"] == "off":
         return "collisions off"
     if s["collision_rate_ratio"] is None:
-        why = "one parcel" if s["parcels"] < 2 else "cold box: T = 0"
+        if s["parcels"] < 2:
+            why = "one parcel"
+        elif s["initial_temperature"] == 0.0:
+            why = "cold box: T = 0"
+        else:  # T > 0 and two parcels, but Z = (1/2) n^2 sigma <g> g0 underflows (a tiny box.volume_fraction)
+            why = "the collision rate underflows to 0 in floating point"
         return f"no collisions ({why})"
     if s["collision_rate_tolerance"] is None:
         expected = s["collision_rate_theory"] * s["end_time"] * s["parcels"] / s["number_density"]

@@ -151,7 +151,22 @@ def write_case(scene: Scene, case_dir: Path) -> None:
 NOT_CONVERGED = 3  # exit code of a coupled run that ended without meeting its convergence tests
 
 
+def _file_error(exc: OSError, case_dir: Path) -> FoamcoupleError:
+    """A file of the case that cannot be read or written (a directory where a result file belongs, no
+    permission, a full disk) as one line naming it and the way out."""
+    where = _shown(exc.filename2 or exc.filename or case_dir)  # os.replace(tmp, target): name the target
+    return FoamcoupleError(f"{where}: {exc.strerror or exc}: fix or move it away (or start the run over with "
+                           f"'foamcouple run --restart {_shown(case_dir)}')")
+
+
 def _run(args: argparse.Namespace) -> int:
+    try:
+        return _run_case(args)
+    except OSError as exc:
+        raise _file_error(exc, Path(args.case)) from None
+
+
+def _run_case(args: argparse.Namespace) -> int:
     case_dir = Path(args.case)
     scene = read_case_scene(case_dir)
     if args.np:
@@ -179,7 +194,10 @@ def _post(args: argparse.Namespace) -> None:
     scene = read_case_scene(case_dir)
     from foamcouple.post.report import post_case
 
-    post_case(scene, case_dir)
+    try:
+        post_case(scene, case_dir)
+    except OSError as exc:
+        raise _file_error(exc, case_dir) from None
 
 
 def _study(args: argparse.Namespace) -> None:

@@ -1,6 +1,6 @@
 """The typed scene: TOML in, frozen dataclasses out.
 
-Resolution order (pyro2's runparams): the defaults below, then a built-in scene from ``cases/NAME.toml``
+Resolution order (pyro2's runparams): the defaults below, then a built-in scene from ``foamcouple/data/cases/NAME.toml``
 or a user's TOML file, then ``section.key=value`` overrides from the command line. Unknown sections or
 keys and out-of-range values raise :class:`FoamcoupleError` with a one-line message that names the key
 and the valid choices (or the nearest valid key).
@@ -19,9 +19,10 @@ from typing import Any, get_type_hints
 
 import tomli_w
 
+from foamcouple import data
 from foamcouple.errors import FoamcoupleError
 
-CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
+CASES_DIR = data.CASES_DIR  # package data: foamcouple/data/cases/*.toml
 
 
 def _key(default, *, choices=None, low=None, high=None, low_open=False, high_open=False, doc=""):
@@ -361,6 +362,12 @@ INT_MAX = 2**63 - 1
 MAX_CELLS = 1_000_000
 MAX_PARCELS = 100_000_000
 MAX_THREADS = 1024
+#: Time steps: a box runs round(box.end_time / particles.dt) steps, a riser's outer iteration
+#: (max(coupling.warmup_time, coupling.rewarm_time) + coupling.averaging_time) / particles.dt; at most
+#: MAX_STEPS (a day of the kernels' per-step overhead alone, ~1 ms), and the box keeps at most MAX_BOX_ROWS
+#: rows of box.csv in memory (~300 MB).
+MAX_STEPS = 100_000_000
+MAX_BOX_ROWS = 1_000_000
 
 
 def _check_input_limits(scene: Scene) -> None:
@@ -390,3 +397,33 @@ def _check_input_limits(scene: Scene) -> None:
     for key, value in (("run.threads", scene.run.threads), ("run.np", scene.run.np)):
         if value > MAX_THREADS:
             raise FoamcoupleError(f"{key} = {value}: must be <= {MAX_THREADS}")
+    _check_steps(scene)
+
+
+def _check_steps(scene: Scene) -> None:
+    """particles.dt against the simulated time: a box needs at least one step of at most box.end_time (it would
+    otherwise run one step of particles.dt, e.g. 1e300 s, instead of box.end_time), and no run more than
+    MAX_STEPS steps (particles.dt = 1e-300 would never end; the float step count may even be inf)."""
+    dt = scene.particles.dt
+    if scene.scene.kind == "box":
+        end = scene.box.end_time
+        if dt > end:
+            raise FoamcoupleError(f"particles.dt = {dt:g} s is longer than box.end_time = {end:g} s (the box runs "
+                                  f"whole steps): set particles.dt <= {end:g} or raise box.end_time")
+        steps = end / dt  # float: inf or beyond int64 for tiny dt, compared before any int()
+        if not steps <= MAX_STEPS:
+            raise FoamcoupleError(f"particles.dt = {dt:g} s gives {steps:.3g} steps over box.end_time = {end:g} s: "
+                                  f"at most {MAX_STEPS:g}; raise particles.dt to >= {end / MAX_STEPS:.3g} "
+                                  "or lower box.end_time")
+        rows = round(steps) / scene.box.output_interval
+        if rows > MAX_BOX_ROWS:
+            raise FoamcoupleError(f"box.output_interval = {scene.box.output_interval} writes {rows:.3g} rows of "
+                                  f"box.csv: at most {MAX_BOX_ROWS:g}; raise box.output_interval to "
+                                  f">= {math.ceil(round(steps) / MAX_BOX_ROWS)}")
+    elif scene.has_particles:
+        c = scene.coupling
+        steps = (max(c.warmup_time, c.rewarm_time) + c.averaging_time) / dt
+        if not steps <= MAX_STEPS:
+            raise FoamcoupleError(f"particles.dt = {dt:g} s gives {steps:.3g} particle steps per outer iteration "
+                                  f"(coupling.warmup_time + coupling.averaging_time): at most {MAX_STEPS:g}; "
+                                  "raise particles.dt or shorten the coupling times")

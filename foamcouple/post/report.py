@@ -3,22 +3,20 @@
 For a coupled riser it reads what ``foamcouple run`` left in ``postProcessing/foamcouple/``
 (``statistics.npz``: the last window's per-cell statistics with batch means; ``coupling.json``: the run's
 counters; ``history.csv``: the outer iterations; the particle series) and writes ``summary.json`` and the
-PNG plots beside them. A box plots its ``box.csv``; a gas-only case already has its summary.
+PNG plots beside them. A box plots its ``box.csv``; a gas-only case already has its summary. Every file is
+read and checked before anything is written (:mod:`foamcouple.post.inputs`).
 """
 
 from __future__ import annotations
 
-import csv
-import json
-import zipfile
+import math
 from pathlib import Path
 
 import numpy as np
 
 from foamcouple import atomic
-from foamcouple.errors import FoamcoupleError
 from foamcouple.mesh import AxisymmetricMesh
-from foamcouple.post import profiles
+from foamcouple.post import inputs, profiles
 from foamcouple.scene import Scene
 
 RADIAL_HEIGHTS = (1.0, 2.5, 4.0)
@@ -30,30 +28,25 @@ def output_dir(case_dir: Path) -> Path:
 
 
 def post_case(scene: Scene, case_dir: Path) -> dict:
+    """Every file is read and checked first (:mod:`foamcouple.post.inputs`: a damaged one is one line naming
+    it and the way out), then summary.json and the plots are written: a refused post writes nothing."""
     out = output_dir(case_dir)
     if scene.scene.kind == "box":
-        return _post_box(out)
+        return _post_box(out, Path(case_dir))
     if not scene.has_particles:
-        summary = out / "summary.json"
-        if not summary.is_file():
-            raise FoamcoupleError(f"{summary} is missing: run 'foamcouple run {case_dir}' first")
-        print(f"foamcouple: gas-only case; summary in {summary}")
-        return json.loads(summary.read_text())
+        summary = inputs.read_gas_summary(out, Path(case_dir))
+        print(f"foamcouple: gas-only case; summary in {out / 'summary.json'}")
+        return summary
     return _post_riser(scene, Path(case_dir), out)
 
 
-def _load(out: Path, name: str) -> Path:
-    path = out / name
-    if not path.is_file():
-        raise FoamcoupleError(f"{path} is missing: run 'foamcouple run {out.parent.parent}' first")
-    return path
-
-
-def riser_summary(scene: Scene, out: Path) -> dict:
-    """summary.json of a coupled riser from the run's statistics and counters."""
+def riser_summary(scene: Scene, out: Path, stats: dict | None = None, run: dict | None = None) -> dict:
+    """summary.json of a coupled riser from the run's statistics and counters (read from ``out`` unless given,
+    as :func:`foamcouple.post.inputs.read_statistics` and ``read_coupling`` return them)."""
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    stats = np.load(_load(out, "statistics.npz"))
-    run = json.loads(_load(out, "coupling.json").read_text())
+    case_dir = out.parent.parent
+    stats = stats if stats is not None else inputs.read_statistics(out, case_dir, mesh.n_cells)
+    run = run if run is not None else inputs.read_coupling(out, case_dir)
     alpha, batches = stats["alpha"], stats["alpha_batches"]
 
     def holdup(a: np.ndarray) -> float:
@@ -81,25 +74,18 @@ def riser_summary(scene: Scene, out: Path) -> dict:
     return summary
 
 
-DAMAGED = (ValueError, KeyError, IndexError, EOFError, zipfile.BadZipFile, json.JSONDecodeError, csv.Error)
-
-
 def _post_riser(scene: Scene, case_dir: Path, out: Path) -> dict:
-    """summary.json and the plots; a damaged result file (truncated, garbage) is one line naming the fix."""
-    try:
-        return _report_riser(scene, case_dir, out)
-    except DAMAGED as exc:
-        raise FoamcoupleError(f"{out}: a result file is damaged ({type(exc).__name__}: {exc}): run "
-                              f"'foamcouple run {case_dir}' again (or with --restart)") from None
-
-
-def _report_riser(scene: Scene, case_dir: Path, out: Path) -> dict:
-    summary = riser_summary(scene, out)
-    atomic.write_json(out / "summary.json", summary)
+    """Read and check statistics.npz, coupling.json, history.csv and the particle series, then write
+    summary.json and the plots."""
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    stats = np.load(out / "statistics.npz")
-    plots = [_plot_axial(out, summary), _plot_radial(out, mesh, stats["alpha"]), _plot_history(out)]
-    snapshot = _plot_snapshot(out)
+    stats = inputs.read_statistics(out, case_dir, mesh.n_cells)
+    run = inputs.read_coupling(out, case_dir)
+    history = inputs.read_history(out, case_dir)
+    points = inputs.read_snapshot(out, case_dir)
+    summary = riser_summary(scene, out, stats, run)
+    atomic.write_json(out / "summary.json", summary)
+    plots = [_plot_axial(out, summary), _plot_radial(out, mesh, stats["alpha"]), _plot_history(out, history)]
+    snapshot = _plot_snapshot(out, points)
     plots += [snapshot] if snapshot else []
     print(f"foamcouple: summary {out / 'summary.json'}")
     print(f"foamcouple: plots {', '.join(str(p) for p in plots)}")
@@ -148,15 +134,12 @@ def _plot_radial(out: Path, mesh: AxisymmetricMesh, alpha: np.ndarray) -> Path:
     return _save(plt, fig, out / "alpha_radial.png")
 
 
-def _plot_history(out: Path) -> Path:
+def _plot_history(out: Path, history: tuple[list[int], dict[str, list[float]]]) -> Path:
     plt = _pyplot()
-    with open(_load(out, "history.csv")) as handle:
-        rows = list(csv.DictReader(handle))
+    iterations, changes = history  # inputs.read_history: nan where an iteration has no such figure
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    iterations = [int(r["iteration"]) for r in rows]
-    for key in ("dU", "dalpha", "dsource"):
-        values = [float(r[key]) if r[key] not in ("", "nan") else np.nan for r in rows]
-        ax.semilogy(iterations, values, "-o", label=key)
+    for key, values in changes.items():
+        ax.semilogy(iterations, [v if math.isfinite(v) else np.nan for v in values], "-o", label=key)
     ax.set_xlabel("outer iteration")
     ax.set_ylabel("relative L2 change")
     ax.grid(True, which="both", alpha=0.3)
@@ -164,49 +147,48 @@ def _plot_history(out: Path) -> Path:
     return _save(plt, fig, out / "convergence.png")
 
 
-def _plot_snapshot(out: Path) -> Path | None:
+def _plot_snapshot(out: Path, snapshot: tuple[np.ndarray, np.ndarray] | None) -> Path | None:
     """The last particle snapshot coloured by speed, rendered off-screen with pyvista: a slab
-    |y| < R/8 through the axis seen from the side, z horizontal, r stretched ×SNAPSHOT_STRETCH."""
-    series = out / "particles" / "particles.vtp.series"
-    if not series.is_file():
+    |y| < R/8 through the axis seen from the side, z horizontal, r stretched ×SNAPSHOT_STRETCH.
+    ``snapshot``: its points and speeds (:func:`foamcouple.post.inputs.read_snapshot`; None: no snapshot)."""
+    if snapshot is None:
         return None
     import pyvista
 
-    pyvista.OFF_SCREEN = True
-    last = json.loads(series.read_text())["files"][-1]["name"]
-    cloud = pyvista.read(out / "particles" / last)
-    points = np.asarray(cloud.points)
+    points, speed = snapshot
     radius = float(np.max(np.hypot(points[:, 0], points[:, 1]))) if len(points) else 1.0
     slab = np.abs(points[:, 1]) < radius / 8.0
     side = pyvista.PolyData(np.column_stack((points[slab, 2], SNAPSHOT_STRETCH * points[slab, 0],
                                              np.zeros(int(slab.sum())))))
-    side.point_data["speed [m/s]"] = np.asarray(cloud.point_data["speed"])[slab]
-    plotter = pyvista.Plotter(off_screen=True, window_size=(1600, 420))
-    plotter.set_background("white")
-    plotter.add_mesh(side, scalars="speed [m/s]", point_size=3, cmap="viridis",
-                     scalar_bar_args={"color": "black", "vertical": True, "position_x": 0.92, "width": 0.04})
-    plotter.add_text(f"particles in the slab -R/8 < y < R/8; horizontal z [0, {points[:, 2].max():.1f} m], "
-                     f"vertical r stretched x{SNAPSHOT_STRETCH:g}", font_size=9, color="black")
-    plotter.view_xy()
-    plotter.camera.zoom(2.3)
+    side.point_data["speed [m/s]"] = speed[slab]
     path = out / "particles_snapshot.png"
-    plotter.screenshot(str(path))
-    plotter.close()
+    # off-screen for this rendering only: pyvista.OFF_SCREEN is process-wide, so it is put back afterwards
+    off_screen, pyvista.OFF_SCREEN = pyvista.OFF_SCREEN, True
+    try:
+        plotter = pyvista.Plotter(off_screen=True, window_size=(1600, 420))
+        plotter.set_background("white")
+        plotter.add_mesh(side, scalars="speed [m/s]", point_size=3, cmap="viridis",
+                         scalar_bar_args={"color": "black", "vertical": True, "position_x": 0.92, "width": 0.04})
+        plotter.add_text(f"particles in the slab -R/8 < y < R/8; horizontal z [0, {points[:, 2].max():.1f} m], "
+                         f"vertical r stretched x{SNAPSHOT_STRETCH:g}", font_size=9, color="black")
+        plotter.view_xy()
+        plotter.camera.zoom(2.3)
+        plotter.screenshot(str(path))
+        plotter.close()
+    finally:
+        pyvista.OFF_SCREEN = off_screen
     return path
 
 
-def _post_box(out: Path) -> dict:
+def _post_box(out: Path, case_dir: Path) -> dict:
+    columns, summary = inputs.read_box(out, case_dir)  # both read and checked before the plot is written
     plt = _pyplot()
-    with open(_load(out, "box.csv")) as handle:
-        rows = list(csv.DictReader(handle))
-    t = np.array([float(r["t"]) for r in rows])
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for key in ("T", "Txx", "Tyy", "Tzz", "Trot"):
-        ax.plot(t, [float(r[key]) for r in rows], label=key)
+        ax.plot(columns["t"], columns[key], label=key)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("temperature [m²/s²]")
     ax.legend()
     _save(plt, fig, out / "box_temperature.png")
-    summary = json.loads(_load(out, "summary.json").read_text())
     print(f"foamcouple: {out / 'box_temperature.png'}; summary {out / 'summary.json'}")
     return summary

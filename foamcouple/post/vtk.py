@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
+from foamcouple.errors import FoamcoupleError
 
 
 def write_snapshot(directory: Path, index: int, time: float, points: np.ndarray,
@@ -29,7 +30,20 @@ def write_snapshot(directory: Path, index: int, time: float, points: np.ndarray,
 
 
 def _add_to_series(series: Path, name: str, time: float) -> None:
-    entries = json.loads(series.read_text())["files"] if series.exists() else []
+    entries = _entries(series) if series.exists() else []
     entries = [e for e in entries if e["name"] != name] + [{"name": name, "time": float(time)}]
     entries.sort(key=lambda e: e["time"])
     atomic.write_text(series, json.dumps({"file-series-version": "1.0", "files": entries}, indent=1) + "\n")
+
+
+def _entries(series: Path) -> list[dict]:
+    """The snapshots a series lists; a damaged series (an interrupted run resumed on it) is one line."""
+    try:
+        entries = json.loads(series.read_bytes().decode("utf-8"))["files"]
+        if not all(isinstance(e, dict) and isinstance(e.get("name"), str) and isinstance(e.get("time"), (int, float))
+                   for e in entries):
+            raise ValueError("an entry without a name or time")
+        return entries
+    except (OSError, ValueError, KeyError, TypeError, RecursionError) as exc:
+        raise FoamcoupleError(f"{series}: damaged ({type(exc).__name__}): remove it (the series then lists the "
+                              "snapshots from now on) or start over with 'foamcouple run --restart'") from None

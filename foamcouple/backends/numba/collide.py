@@ -290,10 +290,12 @@ def _collide_cell(
     if not (bound >= 0.0 and bound < 1e300):
         counters[c, _INVALID] += 1.0
         return
-    sub_cycles = 1 if bound <= max_probability else int(math.ceil(bound / max_probability))
-    counters[c, _NEEDED] = sub_cycles
-    if sub_cycles > max_sub_cycles:
+    needed = 1.0 if bound <= max_probability else bound / max_probability
+    if needed > max_sub_cycles:  # compared as a float: int(ceil(6e25)) overflows int64 (and ran no sub-cycle)
+        counters[c, _NEEDED] = needed
         return
+    sub_cycles = int(math.ceil(needed))
+    counters[c, _NEEDED] = sub_cycles
     coefficient = (dt / sub_cycles) * g0 / volume  # P per unit W sigma g
     row = counters[c]
     for cycle in range(sub_cycles):
@@ -458,6 +460,10 @@ def cell_volume_fraction(diameter, weight, cell_start, cell_volume) -> np.ndarra
     return (solid[cell_start[1:]] - solid[cell_start[:-1]]) / cell_volume
 
 
+#: sub-cycles one cell may take in one step (beyond them the step is refused, naming particles.dt)
+MAX_SUB_CYCLES = 100_000
+
+
 def collide(
     scheme: str,
     velocity: np.ndarray,
@@ -477,7 +483,7 @@ def collide(
     seed: int = 0,
     step: int = 0,
     alpha: np.ndarray | None = None,
-    max_sub_cycles: int = 100_000,
+    max_sub_cycles: int = MAX_SUB_CYCLES,
     cell_collisions: np.ndarray | None = None,
     workspace: "CollideWorkspace | None" = None,
 ) -> CollisionCounters:
@@ -530,7 +536,7 @@ def collide(
     if maxima[_NEEDED] > max_sub_cycles:
         too_many = int(np.count_nonzero(per_cell[:, _NEEDED] > max_sub_cycles))
         raise FoamcoupleError(
-            f"collision step: {too_many} cell(s) need up to {int(maxima[_NEEDED])} sub-cycles "
+            f"collision step: {too_many} cell(s) need up to {maxima[_NEEDED]:.3g} sub-cycles "
             f"(limit {max_sub_cycles}) to keep the acceptance probability below {max_probability}: "
             "lower particles.dt or raise collisions.max_probability"
         )

@@ -129,7 +129,7 @@ class CoupledRun:
         iteration left; a case with coupled results but no checkpoint is refused (:mod:`foamcouple.resume`)."""
         names = set(Tracker.state_names()) | {"force", "sp"}
         loaded = resume.read_checkpoint(self.checkpoint_path, self.case_dir, fingerprint=resume.scene_fingerprint(
-            self.scene), n_cells=self.mesh.n_cells, array_names=names)
+            self.scene), n_cells=self.mesh.n_cells, array_names=names, n_rows=self.mesh.cells_axial)
         if loaded is None:
             resume.refuse_orphan_results(self.case_dir)
             resume.clean_interrupted(self.case_dir, self.out, foam_fields.time_dirs(self.case_dir)[0].name)
@@ -215,6 +215,7 @@ class CoupledRun:
                 statistics.merge(batch_stats)
                 psic.merge(batch_psic)
         result = statistics.result()
+        tracker.update_mean_slip(statistics)
         beta, drag = psic.sources(self.volumes)
         window_time = psic.elapsed
         counters = self.collider.counters() if self.collider is not None else {}
@@ -416,6 +417,7 @@ class CoupledRun:
             restored = None
         if restored is not None:  # nothing was left to do: rebuild the state for the summary
             self._tracker(foam_fields.read_gas_field(self.case_dir, self.scene), restored)
+            self._write_history()  # from the checkpoint: a lost or damaged history.csv comes back as it was
         summary = self._summary()
         atomic.write_json(self.out / "coupling.json", summary)
         if self.converged:

@@ -250,6 +250,7 @@ class Tracker:
         self.steps = 0
         self.time = 0.0
         self._mesh_args = mesh_arguments(self.mesh)
+        self.mean_slip = np.zeros((self.mesh.n_cells, 3))  # (radial, axial, measured): see update_mean_slip
         self._gas_args = self._gas_arguments(gas)
         self._physics_args = (*self.gravity, float(gas.density), float(gas.viscosity), self.drag.code,
                               self.dispersion, INTERPOLATION_CODES[self.particles.gas_interpolation],
@@ -284,7 +285,20 @@ class Tracker:
 
     def _gas_arguments(self, gas: GasField) -> tuple:
         d = self.scene.dispersion
-        return gas_arguments(gas, d.C_mu, d.Sc_t)
+        return (*gas_arguments(gas, d.C_mu, d.Sc_t), self.mean_slip)
+
+    # --- the mean slip (crossing trajectories) --------------------------------------------------
+    def update_mean_slip(self, statistics: "CellStatistics") -> None:
+        """The mean slip of the parcels against the mean gas, <v_p> - U per cell (radial, axial; third column
+        1 where measured), from a window's statistics; cells the parcels did not visit keep theirs. The
+        Langevin model's crossing-trajectory time scales see it (:mod:`foamcouple.physics.dispersion`);
+        where nothing was measured yet a parcel sees its own settling slip."""
+        result = statistics.result()
+        visited = result["number_density"] > 0.0
+        velocity = result["velocity"]
+        self.mean_slip[visited, 0] = velocity[visited, 0] - np.asarray(self.gas.u_r)[visited]
+        self.mean_slip[visited, 1] = velocity[visited, 2] - np.asarray(self.gas.u_z)[visited]
+        self.mean_slip[visited, 2] = 1.0
 
     # --- injection -----------------------------------------------------------------------------
     def add_parcels(self, position: np.ndarray, velocity: np.ndarray, *, weight: float | None = None,
@@ -399,7 +413,7 @@ class Tracker:
     @staticmethod
     def state_names() -> tuple[str, ...]:
         """The names of the arrays :meth:`state` returns."""
-        return (*(f"cloud_{name}" for name in (*VECTORS, *SCALARS, *INTEGERS)), "counters", "scalars")
+        return (*(f"cloud_{name}" for name in (*VECTORS, *SCALARS, *INTEGERS)), "counters", "scalars", "mean_slip")
 
     def state(self) -> dict[str, np.ndarray]:
         """Everything needed to continue tracking, as arrays (for ``np.savez``)."""
@@ -407,6 +421,7 @@ class Tracker:
         arrays = {f"cloud_{name}": c.live(name).copy() for name in (*VECTORS, *SCALARS, *INTEGERS)}
         return arrays | {
             "counters": self.balance.counters.copy(),
+            "mean_slip": self.mean_slip.copy(),
             "scalars": np.array([self.balance.injected_mass, self.balance.injected_parcels, self.steps, self.time,
                                  self._carry, c.next_ident], dtype=float),
         }
@@ -421,6 +436,7 @@ class Tracker:
             getattr(c, name)[:count] = state[f"cloud_{name}"]
         c.n = count  # in the saved order (not re-sorted): the random streams then repeat exactly
         self.balance.counters[:] = state["counters"]
+        self.mean_slip[:] = state["mean_slip"]
         injected_mass, injected_parcels, steps, time_, carry, next_ident = state["scalars"]
         self.balance.injected_mass, self.balance.injected_parcels = float(injected_mass), int(injected_parcels)
         self.steps, self.time, self._carry, c.next_ident = int(steps), float(time_), float(carry), int(next_ident)

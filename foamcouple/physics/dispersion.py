@@ -4,26 +4,39 @@
 ``u_s = U(x) + sigma(x) w`` with U the mean gas velocity, ``sigma^2 = 2k/3`` and w the normalised
 fluctuation, one Ornstein–Uhlenbeck process per Cartesian component:
 
-    dw_i = (-w_i / T_i + d sigma / d x_i) dt + sqrt(2 / T_i) dW_i .
+    dw_i = (-w_i / T_i + G_i) dt + sqrt(2 / T_i) dW_i ,   G_i = d (sigma a_i) / d x_i ,  a_i = T_i / (T_i + tau_p).
 
-For tracers in isotropic Gaussian turbulence this is Thomson's (1987, J. Fluid Mech. 180, eq. 19 with
-tau_ij = sigma^2 delta_ij) unique well-mixed solution written for u/sigma (Legg & Raupach 1982's drift
-d sigma^2/dx for the velocity; Iliopoulos & Hanratty 1999 and Dehbi 2008 in this normalised form):
-the drift ``grad sigma`` keeps tracers uniform where sigma varies, for any divergence-free U and any
-T(x) — the Fokker–Planck equation is solved by c(x) N(w; 0, I). With walls: the normal component of
-w is reflected at a contact (Wilson & Flesch 1993, perfect reflection, exact where d sigma/dn = 0).
-
+* **Tracers** (tau_p -> 0, a = 1): G = grad sigma, Thomson's (1987, J. Fluid Mech. 180, eq. 19 with
+  tau_ij = sigma^2 delta_ij) unique well-mixed solution written for u/sigma (Legg & Raupach 1982's drift
+  d sigma^2/dx for the velocity; Iliopoulos & Hanratty 1999 and Dehbi 2008 in this normalised form): the
+  Fokker–Planck equation is solved by c(x) N(w; 0, I) for any divergence-free U and any T(x).
+* **Inertial parcels.** Along a parcel's path d(sigma w) = sigma dw + w (v . grad sigma) dt, with the parcel
+  velocity v, not the fluid's; Thomson's drift then leaves a mean fluid velocity seen <u'_s> != 0 where
+  sigma or T vary, i.e. a spurious drift of order tau_p sigma^2 grad ln(sigma T) (a wall ring 1.26 x the
+  mean for 10 um parcels in the seed riser). G = grad(sigma a) is the drift for which the stationary
+  moments of (x, v, w) at uniform concentration give <u'_s> = 0 to first order in the gradients, with
+  the locally homogeneous <u'_s v'> = sigma^2 a of a first-order particle driven by an OU fluid seen:
+  from d<u'_s v'>/dx = -<u'_s>/T + sigma G + <w v'> d sigma/dx. The parcels' mean flux is then the
+  turbophoresis of their own momentum balance, -tau_p grad <v'^2> with <v'^2> = sigma^2 a (Reeks 1983;
+  Young & Leeming 1997), and nothing else; a -> 0 for heavy parcels, which sample the fluid without bias.
+  With T_i = T_L f_i (Csanady's factor below), grad ln T_i = grad ln T_L + (1 - f_i^2) grad ln sigma.
 * Lagrangian time ``T_L = (3/2)(C_mu / Sc_t) k / epsilon``: the tracer diffusivity sigma^2 T_L then
   equals nu_t / Sc_t with the gas's own nu_t = C_mu k^2/epsilon (Sc_t = 0.9, the usual turbulent
   Schmidt number, scene key ``dispersion.Sc_t``), so particles and a transported scalar agree:
-  T_L = 0.15 k/epsilon, D = 0.1 k^2/epsilon.
-* Inertial parcels (fluid seen along the particle path, crossing-trajectory effect; Csanady 1963,
-  as used by Minier & Peirano 2001 and Bocksell & Loth 2006): with the slip s = |v - u_s|,
-  ``T_par = T_L / sqrt(1 + (beta s/sigma)^2)`` along the slip and ``T_perp = T_L/sqrt(1 + 4 (beta s/sigma)^2)``
-  across it, beta = T_L/T_E (scene key ``dispersion.crossing_beta``, 1 after Csanady). The long-time
+  T_L = 0.15 k/epsilon, D = 0.1 k^2/epsilon. sigma and T_L are bilinear between cell centres.
+* Crossing trajectories (Csanady 1963, as used by Minier & Peirano 2001 and Bocksell & Loth 2006): with
+  the **mean** slip s = |<v_p> - U| of the parcels in the cell (from the last statistics window; before
+  one, the parcel's own settling slip a tau_p, a the body-force acceleration), ``T_par = T_L / sqrt(1 + (beta s/sigma)^2)`` along the slip and
+  ``T_perp = T_L/sqrt(1 + 4 (beta s/sigma)^2)`` across it, beta = T_L/T_E (scene key
+  ``dispersion.crossing_beta``, 1 after Csanady). The mean, not the instantaneous slip v - u_s: the latter
+  holds the parcel's random lag behind the fluid it sees (variance 3 sigma^2 tau_p/(T + tau_p)), which is
+  no drift across eddies and shortened T_L by 25 % for 10 um parcels in the wall cell. The long-time
   diffusivity of a parcel is that of the fluid it sees: ``D_perp = sigma^2 T_perp`` across a drift s.
-* The kernel integrates w exactly over pieces of length h <= min(0.1 T_L, 0.5 T_perp) with the drag
-  seeing w frozen over the piece; this piecewise-constant velocity has the diffusivity
+* The kernel integrates w exactly over pieces of length h <= min(0.02 (T_L + tau_p), 0.5 T_perp) with the
+  drag seeing w frozen over the piece (the drift from the piece's start). Pieces of 0.1 T_L left tracers
+  9 % too rich in the wall ring of the seed riser (the position step's sigma(x_start) w h against the
+  drift, an O(h/T) error in the stationary state); 0.02 T_L holds it to the noise; a parcel's error falls
+  with a, hence T_L + tau_p. This piecewise-constant velocity has the diffusivity
   ``sigma^2 (h/2) (1 + a)/(1 - a)``, a = e^{-h/T} (:func:`langevin_discrete_diffusivity`; +2.1 % at
   h = T/2, -> sigma^2 T as h -> 0).
 

@@ -2,11 +2,11 @@
 injected uniformly must stay uniform (Thomson 1987), wall ring included (issue 9; wave 1 gave 2.28 at 4 m).
 
 Acceptance: the radial profile averaged over 3.5-4.5 m flat ring by ring within 5 % or 3 batch SE, and
-alpha_wall/alpha_core at 2.5 and 4 m within 1.00 +/- 0.05. The mean flow alone (dispersion off) already
-meets it with the conservative interpolation; with the Langevin model the wall ring is still too rich for
-10 um parcels (measured on this field at 10 000 parcels: wall ring 1.26, next ring 1.08 at 3.5-4.5 m; 1 um
-tracers: 1.06; 10 um with the field's k(r), eps(r) and no mean flow: 1.34 — the model's turbophoresis where
-T_L drops in the wall cell, README "known limitations"), so that test is a strict expected failure.
+alpha_wall/alpha_core at 2.5 and 4 m within 1.00 +/- 0.05. The mean flow alone (dispersion off) meets it with
+the conservative interpolation; the Langevin model meets it with its inertial drift grad(sigma a), pieces
+<= 0.02 (T_L + tau_p) and the crossing-trajectory time scales from the cells' mean slip
+(:mod:`foamcouple.physics.dispersion`). Before those three (drift grad sigma, pieces 0.1 T_L, the
+instantaneous slip) the wall ring held 1.26 of the mean for 10 um parcels.
 """
 
 import numpy as np
@@ -17,13 +17,13 @@ from foamcouple.post import profiles
 from foamcouple.scene import read_case_scene
 from foamcouple.tracker import Tracker
 
-PARCELS, WARMUP_STEPS, WINDOW_STEPS, BATCHES = 10_000, 1000, 800, 8
+WARMUP_STEPS, WINDOW_STEPS, BATCHES = 1000, 800, 8
 
 
-def _profiles(riser_gas_case, **overrides):
+def _profiles(riser_gas_case, parcels, **overrides):
     scene = read_case_scene(riser_gas_case).replace(**{
         "coupling.mode": "one-way", "collisions.scheme": "off", "particles.diameter": 1e-5,
-        "particles.parcels": PARCELS, "run.seed": 3, **overrides})
+        "particles.parcels": parcels, "run.seed": 3, **overrides})
     tracker = Tracker(scene, read_gas_field(riser_gas_case, scene))
     tracker.run(WARMUP_STEPS)
     batches = []
@@ -47,9 +47,8 @@ def _check_uniform(mesh, batches):
 
 
 def test_mean_flow_alone_keeps_tracers_uniform(riser_gas_case):
-    _check_uniform(*_profiles(riser_gas_case, **{"dispersion.model": "off"}))
+    _check_uniform(*_profiles(riser_gas_case, 10_000, **{"dispersion.model": "off"}))
 
 
-@pytest.mark.xfail(strict=True, reason="10 um near the wall: wall ring 1.26 of the mean (module docstring)")
 def test_default_dispersion_keeps_tracers_uniform(riser_gas_case):
-    _check_uniform(*_profiles(riser_gas_case))
+    _check_uniform(*_profiles(riser_gas_case, 20_000))  # 10 000: the inner rings scatter +-7 %

@@ -6,8 +6,8 @@ moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4). A parcel injecte
 (slot ``i >= first_new``) waits ``entry_delay[i - first_new]`` of the step at the inlet before it moves.
 
 * **Pieces.** A step is cut into pieces, each inside one cell with frozen coefficients: at every
-  expiry of an eddy (``eddy``), every ``TRACER_FRACTION`` T_L or ``CROSSING_FRACTION`` T_perp of the
-  fluid seen (``langevin``), every cell face the straight chord of the piece crosses (time cut at the chord
+  expiry of an eddy (``eddy``), every ``TRACER_FRACTION`` (T_L + tau_p) or ``CROSSING_FRACTION`` T_perp of
+  the fluid seen (``langevin``), every cell face the straight chord of the piece crosses (time cut at the chord
   fraction; up to ``MAX_FACE_CUTS`` per step, after which a piece stays in its cell), every wall contact
   and the inlet/outlet. The gas, the drag and the deposits of a piece belong to the cell it is in.
 * **Gas at the parcel** (:func:`gas_at`): ``conservative`` — the mean velocity is the divergence-free field
@@ -15,7 +15,7 @@ moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4). A parcel injecte
   (ir, iz) u_z is linear in z between its axial-face velocities w (the mean of the two cells, rescaled so
   that every cross-section carries the inlet's flow), and r u_r = q_in - (dw/dz)(r^2 - r_in^2)/2 with q_in
   from continuity summed from the axis (0 on the axis, 0 at the wall), so (1/r) d(r u_r)/dr + du_z/dz = 0
-  everywhere; sigma = sqrt(2k/3) is bilinear between cell centres, constant beyond the first and last
+  everywhere; sigma = sqrt(2k/3) and T_L are bilinear between cell centres, constant beyond the first and last
   centres (the axis, the wall functions' log layer where k is constant, the ends). ``cell`` — the values of
   the parcel's cell. Velocity (u_r x/r, u_r y/r, u_z).
 * **Exponential integrator** (DESIGN §4), coefficients frozen over a piece of length h:
@@ -25,12 +25,14 @@ moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4). A parcel injecte
 * **Eddy interaction** (Gosman & Ioannides 1983, :mod:`foamcouple.physics.dispersion`): u_s = u + u',
   u' redrawn when it expires (fixed or exponential lifetimes, crossing time).
 * **Langevin** (:mod:`foamcouple.physics.dispersion`): u_s = u + sigma(x) w with w the normalised
-  fluctuation of the fluid seen, dw_i = (-w_i/T_i + d sigma/d x_i) dt + sqrt(2/T_i) dW_i, integrated
-  exactly over each piece with the gradient and time scales frozen (Thomson 1987's well-mixed solution
-  for isotropic Gaussian turbulence; the normalised form of Iliopoulos & Hanratty 1999 and Dehbi 2008).
-  T_i: the Lagrangian time T_L of the cell, shortened along and across the slip v - u_s by Csanady's
-  crossing-trajectory factors (1963): T_par = T_L/sqrt(1 + (beta s/sigma)^2),
-  T_perp = T_L/sqrt(1 + 4 (beta s/sigma)^2). A new parcel starts with w ~ N(0, I).
+  fluctuation of the fluid seen, dw_i = (-w_i/T_i + d(sigma a_i)/d x_i) dt + sqrt(2/T_i) dW_i,
+  a_i = T_i/(T_i + tau), integrated exactly over each piece with the drift and time scales of its start
+  (Thomson 1987's well-mixed solution for tracers, a = 1; the inertial drift keeps the mean fluid seen
+  unbiased). sigma and T_L bilinear (:func:`gas_at`); T_i: T_L shortened along and across the cell's
+  mean slip ``mean_slip[c] = (radial, axial, measured)`` (where not measured, measured = 0: the parcel's
+  settling slip a tau) by Csanady's crossing-trajectory factors (1963):
+  T_par = T_L/sqrt(1 + (beta s/sigma)^2), T_perp = T_L/sqrt(1 + 4 (beta s/sigma)^2). A new parcel starts
+  with w ~ N(0, I).
 * **Walls**: the wall surface for a parcel centre is r = R - d/2. A piece whose chord crosses it ends at
   the crossing (the parcel put on the surface), :func:`wall_rebound` acts on the velocity there, and the
   normal component of the fluctuation seen (u' or w) is reflected when it points outward (Wilson & Flesch
@@ -59,7 +61,7 @@ threads and any order of the parcels.
 Arguments are grouped in tuples, each built once by :mod:`foamcouple.tracker`:
 ``parcels`` (position, velocity, omega, fluctuation, eddy_age, eddy_lifetime, weight, diameter, density,
 cell, ident), ``mesh`` (:func:`foamcouple.tracker.mesh_arguments`), ``gas``
-(:func:`foamcouple.tracker.gas_arguments`), ``physics`` (gx, gy, gz, gas_density, viscosity, drag,
+(:func:`foamcouple.tracker.gas_arguments` and the tracker's ``mean_slip``), ``physics`` (gx, gy, gz, gas_density, viscosity, drag,
 dispersion, interpolation, restitution, friction, crossing_beta).
 """
 
@@ -79,7 +81,7 @@ COUNTER_NAMES = ("outlet_mass", "outlet_parcels", "inlet_mass", "inlet_parcels",
                  "substeps", "eddies", "face_crossings")
 MAX_BOUNCES = 16
 MAX_FACE_CUTS = 64
-TRACER_FRACTION = 0.1  # langevin: pieces no longer than this fraction of T_L (the frozen-sigma error) ...
+TRACER_FRACTION = 0.02  # langevin: pieces no longer than this fraction of T_L + tau_p (the drift's lag) ...
 CROSSING_FRACTION = 0.5  # ... nor of T_perp (the piecewise-constant fluid seen: +2 % in D_perp)
 
 # columns of the statistics sums
@@ -198,19 +200,24 @@ def eddy_scales(k, epsilon, c_mu, scales):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _row(values, j, i0, i1, tz, nr):
-    """values at radial index j, interpolated between axial rows i0 and i1; and its axial difference."""
-    a, b = values[i0 * nr + j], values[i1 * nr + j]
-    return a + tz * (b - a), b - a
+def _bilinear(values, j0, j1, tr, i0, i1, tz, nr, dr, dz):
+    """(value, d/dr, d/dz) of cell-centre ``values`` between radial indices j0, j1 (weight tr, spacing dr;
+    j0 == j1: constant in r) and axial rows i0, i1 (weight tz)."""
+    a0, b0 = values[i0 * nr + j0], values[i1 * nr + j0]
+    a1, b1 = values[i0 * nr + j1], values[i1 * nr + j1]
+    s0, s1 = a0 + tz * (b0 - a0), a1 + tz * (b1 - a1)
+    d_dr = (s1 - s0) / dr if j1 != j0 else 0.0
+    return s0 + tr * (s1 - s0), d_dr, ((b0 - a0) + tr * ((b1 - b0) - (a1 - a0))) / dz
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
 def gas_at(r, z, c, mesh, gas, interpolation):
-    """(u_r, u_z, sigma, d sigma/dr, d sigma/dz) at (r, z) for a parcel in cell c (module docstring)."""
-    u_r, u_z, scales, _, axial_face_velocity, radial_face_flux = gas
+    """(u_r, u_z, sigma, d sigma/dr, d sigma/dz, T_L, d T_L/dr, d T_L/dz) at (r, z) for a parcel in cell c
+    (module docstring)."""
+    u_r, u_z, scales, lagrangian_time, axial_face_velocity, radial_face_flux, _ = gas
     sigma = scales[:, 0]
     if interpolation == INTERPOLATION_CELL:
-        return u_r[c], u_z[c], sigma[c], 0.0, 0.0
+        return u_r[c], u_z[c], sigma[c], 0.0, 0.0, lagrangian_time[c], 0.0, 0.0
     _, _, nr, nz, _, _, _, dz, r_faces, r_centres = mesh
     ir, iz = c % nr, c // nr
     # mean velocity: divergence-free reconstruction from the axial face velocities
@@ -218,7 +225,7 @@ def gas_at(r, z, c, mesh, gas, interpolation):
     dw_dz = (w_high - w_low) / dz
     ugz = w_low + min(max(z - iz * dz, 0.0), dz) * dw_dz
     ugr = (radial_face_flux[iz, ir] - 0.5 * dw_dz * (r * r - r_faces[ir] * r_faces[ir])) / r if r > 0.0 else 0.0
-    # sigma: bilinear between cell centres, constant beyond the first/last centres (axis, wall, ends)
+    # sigma and T_L: bilinear between cell centres, constant beyond the first/last centres (axis, wall, ends)
     i0 = iz if z >= (iz + 0.5) * dz else iz - 1
     if i0 < 0:
         i0, i1, tz = 0, 0, 0.0
@@ -229,14 +236,15 @@ def gas_at(r, z, c, mesh, gas, interpolation):
         tz = min(max((z - (i0 + 0.5) * dz) / dz, 0.0), 1.0)
     j0 = ir if r >= r_centres[ir] else ir - 1
     if j0 < 0 or j0 >= nr - 1:
-        j = 0 if j0 < 0 else nr - 1
-        s0, ds0 = _row(sigma, j, i0, i1, tz, nr)
-        return ugr, ugz, s0, 0.0, ds0 / dz
-    j1 = j0 + 1
-    tr = min(max((r - r_centres[j0]) / (r_centres[j1] - r_centres[j0]), 0.0), 1.0)
-    sa, dsa = _row(sigma, j0, i0, i1, tz, nr)
-    sb, dsb = _row(sigma, j1, i0, i1, tz, nr)
-    return ugr, ugz, sa + tr * (sb - sa), (sb - sa) / (r_centres[j1] - r_centres[j0]), (dsa + tr * (dsb - dsa)) / dz
+        j0 = j1 = 0 if j0 < 0 else nr - 1
+        tr, dr = 0.0, 1.0
+    else:
+        j1 = j0 + 1
+        dr = r_centres[j1] - r_centres[j0]
+        tr = min(max((r - r_centres[j0]) / dr, 0.0), 1.0)
+    sig, dsig_dr, dsig_dz = _bilinear(sigma, j0, j1, tr, i0, i1, tz, nr, dr, dz)
+    t_l, dt_dr, dt_dz = _bilinear(lagrangian_time, j0, j1, tr, i0, i1, tz, nr, dr, dz)
+    return ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dt_dr, dt_dz
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
@@ -345,9 +353,20 @@ def _crossing_times(t_l, sigma, sx, sy, sz, beta):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, gx, gy, gz):
-    """Exact update over h of dw = (-w/T + grad sigma) dt + sqrt(2/T) dW, T = T_par along the unit
-    vector n and T_perp across it (n = 0: isotropic T_perp)."""
+def _seen_drift(a, sig, ds_dx, ds_dy, ds_dz, t_ratio, dlt_dx, dlt_dy, dlt_dz):
+    """grad(sigma a) = a (grad sigma + sigma (1 - a) grad ln T) for a = T/(T + tau), the drift of w for one
+    time scale T = T_L f with Csanady's factor f = t_ratio: grad ln T = grad ln T_L + (1 - f^2) grad ln sigma."""
+    q = 1.0 - t_ratio * t_ratio
+    scale = sig * (1.0 - a)
+    return (a * (ds_dx + scale * dlt_dx + (1.0 - a) * q * ds_dx),
+            a * (ds_dy + scale * dlt_dy + (1.0 - a) * q * ds_dy),
+            a * (ds_dz + scale * dlt_dz + (1.0 - a) * q * ds_dz))
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz):
+    """Exact update over h of dw = (-w/T + G) dt + sqrt(2/T) dW with T = T_par and drift G = g along the
+    unit vector n, T = T_perp and G = p across it (n = 0: isotropic T_perp, drift p)."""
     a_perp = math.exp(-h / t_perp)
     a_par = math.exp(-h / t_par)
     b_perp = math.sqrt(-math.expm1(-2.0 * h / t_perp))
@@ -358,13 +377,13 @@ def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, gx, gy, gz
     state, xi_y = next_normal(state)
     state, xi_z = next_normal(state)
     q_n = qx * nx + qy * ny + qz * nz
-    g_n = gx * nx + gy * ny + gz * nz
     xi_n = xi_x * nx + xi_y * ny + xi_z * nz
-    along = (a_par - a_perp) * q_n + (d_par - d_perp) * g_n + (b_par - b_perp) * xi_n
+    along = ((a_par - a_perp) * q_n + d_par * (gx * nx + gy * ny + gz * nz) - d_perp * (px * nx + py * ny + pz * nz)
+             + (b_par - b_perp) * xi_n)
     return (state,
-            a_perp * qx + d_perp * gx + b_perp * xi_x + along * nx,
-            a_perp * qy + d_perp * gy + b_perp * xi_y + along * ny,
-            a_perp * qz + d_perp * gz + b_perp * xi_z + along * nz)
+            a_perp * qx + d_perp * px + b_perp * xi_x + along * nx,
+            a_perp * qy + d_perp * py + b_perp * xi_y + along * ny,
+            a_perp * qz + d_perp * pz + b_perp * xi_z + along * nz)
 
 
 @numba.njit(**JIT_FLAGS)
@@ -374,7 +393,7 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
     One call per range, not per parcel: a call passing arrays costs reference counting per array."""
     position, velocity, omega, fluctuation, eddy_age, eddy_lifetime, weight, diameter, density, cell, ident = parcels
     radius, length, nr, _, _, _, _, _, _, _ = mesh
-    _, _, scales, lagrangian_time, _, _ = gas
+    _, _, scales, _, _, _, mean_slip = gas
     (gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, interpolation, restitution, friction,
      crossing_beta) = physics
     eddy = dispersion_code == DISPERSION_FIXED or dispersion_code == DISPERSION_EXPONENTIAL
@@ -416,7 +435,7 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
         xc, yc = x, y
         while remaining > 0.0:
             r = math.sqrt(x * x + y * y)
-            ugr, ugz, sig, dsig_dr, dsig_dz = gas_at(r, z, c, mesh, gas, interpolation)
+            ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz = gas_at(r, z, c, mesh, gas, interpolation)
             cx, cy = (x / r, y / r) if r > 0.0 else (0.0, 0.0)
             ugx, ugy = ugr * cx, ugr * cy
             new_eddy = False
@@ -459,9 +478,13 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
                     if eddy_size < reach and eddy_size < slip * life:
                         life = min(life, -tau * math.log1p(-eddy_size / reach))
                 h = min(remaining, life - age)
-            elif langevin and lagrangian_time[c] > 0.0 and sig > 0.0:
-                t_par, t_perp, nx, ny, nz = _crossing_times(lagrangian_time[c], sig, -sx, -sy, -sz, crossing_beta)
-                h = min(remaining, TRACER_FRACTION * lagrangian_time[c], CROSSING_FRACTION * t_perp)
+            elif langevin and t_l > 0.0 and sig > 0.0:
+                if mean_slip[c, 2] > 0.0:  # the parcels' mean slip in the cell, measured
+                    slip_x, slip_y, slip_z = mean_slip[c, 0] * cx, mean_slip[c, 0] * cy, mean_slip[c, 1]
+                else:  # none yet: the parcel's own settling slip
+                    slip_x, slip_y, slip_z = ax * tau, ay * tau, az * tau
+                t_par, t_perp, nx, ny, nz = _crossing_times(t_l, sig, slip_x, slip_y, slip_z, crossing_beta)
+                h = min(remaining, TRACER_FRACTION * (t_l + tau), CROSSING_FRACTION * t_perp)
             fx, fy, fz = ugx + ex + ax * tau, ugy + ey + ay * tau, ugz + ez + az * tau  # v_inf
             decay_m1 = math.expm1(-h / tau)  # e^{-h/tau} - 1
             reach = -decay_m1 * tau
@@ -479,7 +502,6 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             s_face, neighbour = 2.0, c
             if cuts < MAX_FACE_CUTS:
                 s_face, neighbour = _face_crossing(x, y, z, xe, ye, ze, c, mesh)
-            c_piece = c
             # what ends the piece first: leaving (inlet/outlet), the wall, a cell face, or nothing
             if s_end <= 1.0 and s_end <= s_wall and s_end <= s_face:
                 kind, s = PIECE_LEAVES, s_end
@@ -552,12 +574,14 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             if eddy:
                 age += elapsed
             elif langevin and t_perp > 0.0 and elapsed > 0.0:
-                # the crossing-trajectory time scales from the slip at the piece's end against the fluid it saw
-                # (a tracer has none; the slip at the start would include the jump of the fluid seen)
-                t_par, t_perp, nx, ny, nz = _crossing_times(lagrangian_time[c_piece], sig, vx - ugx - ex,
-                                                            vy - ugy - ey, vz - ugz - ez, crossing_beta)
+                # drift grad(sigma a) per time scale, a = T/(T + tau) (module docstring of dispersion)
+                ds_x, ds_y = dsig_dr * cx, dsig_dr * cy
+                dl_r, dl_z = dtl_dr / t_l, dtl_dz / t_l
+                a_perp, a_par = t_perp / (t_perp + tau), t_par / (t_par + tau)
+                px, py, pz = _seen_drift(a_perp, sig, ds_x, ds_y, dsig_dz, t_perp / t_l, dl_r * cx, dl_r * cy, dl_z)
+                gx_, gy_, gz_ = _seen_drift(a_par, sig, ds_x, ds_y, dsig_dz, t_par / t_l, dl_r * cx, dl_r * cy, dl_z)
                 state, qx, qy, qz = _langevin_update(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz,
-                                                     dsig_dr * cx, dsig_dr * cy, dsig_dz)
+                                                     px, py, pz, gx_, gy_, gz_)
             remaining -= elapsed
         if not left:
             r = math.sqrt(x * x + y * y)

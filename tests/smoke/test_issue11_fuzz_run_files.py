@@ -26,10 +26,10 @@ for what the command documents it writes (post: nothing, it checks every file be
 when writing the other one failed). On success: nothing changed but the command's outputs (post: its
 ``summary.json``, a JSON object, and the PNGs; run: ``coupling.json``, ``history.csv`` and the read-back).
 
-Example count: 250 by default (FOAMCOUPLE_FUZZ_EXAMPLES overrides it; CI can raise it). Refused examples cost
-~20 ms, those that get through draw five plots (~0.5 s) or run foamToVTK (~0.4 s): measured on the 2-core
-test machine, 250 examples (312 commands: post 0/2 = 56/145, run 2/3 = 41/70) take 55-63 s, plus 8 s for the
-two cases, about 65-70 s in all, within the 60-90 s a smoke test may take there. Derandomized
+Example count: 500 by default, the issue's CI minimum (FOAMCOUPLE_FUZZ_EXAMPLES overrides it). Refused
+examples cost ~20 ms, those that get through draw five plots (~0.5 s) or run foamToVTK (~0.4 s): measured on
+the 2-core test machine, 250 examples (312 commands: post 0/2 = 56/145, run 2/3 = 41/70) took 55-63 s plus
+8 s for the two cases, so 500 take about 2 minutes. Derandomized
 (tests/conftest.py): the same examples on every run.
 """
 
@@ -57,7 +57,7 @@ from tests.conftest import foamcouple_cli
 
 pytestmark = pytest.mark.openfoam
 
-EXAMPLES = int(os.environ.get("FOAMCOUPLE_FUZZ_EXAMPLES", "250"))
+EXAMPLES = int(os.environ.get("FOAMCOUPLE_FUZZ_EXAMPLES", "500"))
 SHM = Path("/dev/shm")
 SANDBOX_PARENT = SHM if SHM.is_dir() and os.access(SHM, os.W_OK) else Path(tempfile.gettempdir())
 OUT = "postProcessing/foamcouple"

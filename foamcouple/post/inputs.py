@@ -66,11 +66,15 @@ def _text(path: Path) -> str:
         raise _Damaged(f"not UTF-8 text (byte offset {exc.start})") from None
 
 
-def _json(path: Path):
+def _json_object(path: Path) -> dict:
+    """The JSON object in ``path``."""
     try:
-        return json.loads(_text(path))
+        value = json.loads(_text(path))
     except (ValueError, RecursionError) as exc:  # json.JSONDecodeError, int digit limit, deep nesting
         raise _Damaged(f"not valid JSON ({type(exc).__name__}: {str(exc)[:80]})") from None
+    if not isinstance(value, dict):
+        raise _Damaged(f"a JSON {type(value).__name__}, not an object")
+    return value
 
 
 def _array(arrays: dict, name: str, shape: tuple, low: float, high: float) -> np.ndarray:
@@ -111,9 +115,7 @@ def read_coupling(out: Path, case_dir: Path) -> dict:
     """The run's counters and verdict (``coupling.json``): a JSON object; ``standard_errors`` a table."""
     path = out / "coupling.json"
     try:
-        run = _json(path)
-        if not isinstance(run, dict):
-            raise _Damaged(f"a JSON {type(run).__name__}, not an object")
+        run = _json_object(path)
         if not isinstance(run.get("standard_errors", {}), dict):
             raise _Damaged("'standard_errors' is not an object")
     except _Damaged as why:
@@ -173,8 +175,7 @@ def read_snapshot(out: Path, case_dir: Path) -> tuple[np.ndarray, np.ndarray] | 
     if not series.exists() and not series.is_symlink():
         return None
     try:
-        data = _json(series)
-        files = data.get("files") if isinstance(data, dict) else None
+        files = _json_object(series).get("files")
         if not isinstance(files, list) or not files or not isinstance(files[-1], dict):
             raise _Damaged("no 'files' list of snapshots")
         name = files[-1].get("name")
@@ -212,9 +213,7 @@ def read_box(out: Path, case_dir: Path) -> tuple[dict[str, np.ndarray], dict]:
         raise _fail(path, str(why), _fix_box(case_dir)) from None
     path = out / "summary.json"
     try:
-        summary = _json(path)
-        if not isinstance(summary, dict):
-            raise _Damaged(f"a JSON {type(summary).__name__}, not an object")
+        summary = _json_object(path)
     except _Damaged as why:
         raise _fail(path, str(why), _fix_box(case_dir)) from None
     return columns, summary
@@ -224,9 +223,7 @@ def read_gas_summary(out: Path, case_dir: Path) -> dict:
     """A gas-only case's ``summary.json`` (written by ``foamcouple run``)."""
     path = out / "summary.json"
     try:
-        summary = _json(path)
-        if not isinstance(summary, dict):
-            raise _Damaged(f"a JSON {type(summary).__name__}, not an object")
+        summary = _json_object(path)
     except _Damaged as why:
         raise _fail(path, str(why), f"'foamcouple run {case_dir}' writes it") from None
     return summary

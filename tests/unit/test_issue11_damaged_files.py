@@ -17,6 +17,7 @@ from foamcouple.errors import FoamcoupleError
 from foamcouple.post import inputs
 from foamcouple.scene import Scene
 from foamcouple.tracker import Tracker
+from tests.unit.test_resume import _case
 
 N_CELLS = 6
 
@@ -59,15 +60,6 @@ def test_read_npz_refuses_a_bare_npy_and_a_directory(tmp_path):
 
 
 # --- the checkpoint: what coupling.py and Tracker.restore use beyond the first validation ------------------------
-
-def _case(tmp_path):
-    case = tmp_path / "case"
-    for name in ("0", "143"):
-        (case / name).mkdir(parents=True)
-    out = case / "postProcessing" / "foamcouple"
-    out.mkdir(parents=True)
-    return case, out
-
 
 def _arrays(parcels=3):
     arrays = {name: np.zeros((parcels, 3)) for name in Tracker.state_names() if name.startswith("cloud_")}
@@ -171,7 +163,7 @@ def test_statistics_of_the_wrong_shape_or_range_are_one_line(tmp_path, arrays, s
     ({"files": [{"name": "/etc/passwd.vtp", "time": 0}]}, "not a .vtp file of its directory"),
     ({"files": [{"name": "particles_0009.vtp", "time": 0}]}, "missing"),
     ({"files": []}, "no 'files' list"),
-    ([1, 2], "no 'files' list"),
+    ([1, 2], "not an object"),
 ])  # fmt: skip
 def test_a_series_naming_another_file_is_one_line(tmp_path, series, says):
     out = tmp_path / "postProcessing" / "foamcouple"

@@ -211,9 +211,9 @@ def _bilinear(values, j0, j1, tr, i0, i1, tz, nr, dr, dz):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def gas_at(r, z, c, mesh, gas, interpolation):
+def gas_at(r, z, c, mesh, gas, interpolation, with_time_scale):
     """(u_r, u_z, sigma, d sigma/dr, d sigma/dz, T_L, d T_L/dr, d T_L/dz) at (r, z) for a parcel in cell c
-    (module docstring)."""
+    (module docstring); T_L and its gradient only ``with_time_scale`` (langevin), else zero."""
     u_r, u_z, scales, lagrangian_time, axial_face_velocity, radial_face_flux, _ = gas
     sigma = scales[:, 0]
     if interpolation == INTERPOLATION_CELL:
@@ -243,6 +243,8 @@ def gas_at(r, z, c, mesh, gas, interpolation):
         dr = r_centres[j1] - r_centres[j0]
         tr = min(max((r - r_centres[j0]) / dr, 0.0), 1.0)
     sig, dsig_dr, dsig_dz = _bilinear(sigma, j0, j1, tr, i0, i1, tz, nr, dr, dz)
+    if not with_time_scale:
+        return ugr, ugz, sig, dsig_dr, dsig_dz, 0.0, 0.0, 0.0
     t_l, dt_dr, dt_dz = _bilinear(lagrangian_time, j0, j1, tr, i0, i1, tz, nr, dr, dz)
     return ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dt_dr, dt_dz
 
@@ -435,7 +437,7 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
         xc, yc = x, y
         while remaining > 0.0:
             r = math.sqrt(x * x + y * y)
-            ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz = gas_at(r, z, c, mesh, gas, interpolation)
+            ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz = gas_at(r, z, c, mesh, gas, interpolation, langevin)
             cx, cy = (x / r, y / r) if r > 0.0 else (0.0, 0.0)
             ugx, ugy = ugr * cx, ugr * cy
             new_eddy = False

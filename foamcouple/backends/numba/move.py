@@ -388,6 +388,100 @@ def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, px, py, pz
             a_perp * qz + d_perp * pz + b_perp * xi_z + along * nz)
 
 
+@numba.njit(**JIT_FLAGS, inline="always")
+def _draw_eddy(state, scales, c, dispersion_code, remaining):
+    """A new eddy in cell c (Gosman & Ioannides): (state, u', lifetime, drawn); none without turbulence."""
+    sigma_cell = scales[c, 0]
+    if sigma_cell <= 0.0:
+        return state, 0.0, 0.0, 0.0, remaining, False
+    state, qx = next_normal(state)
+    state, qy = next_normal(state)
+    state, qz = next_normal(state)
+    if dispersion_code == DISPERSION_EXPONENTIAL:
+        state, life = next_exponential(state, scales[c, 2])
+    else:
+        life = scales[c, 2]
+    return state, sigma_cell * qx, sigma_cell * qy, sigma_cell * qz, life, True
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _eddy_crossing_life(eddy_size, tau, slip, life):
+    """The lifetime cut to the crossing time t_r = -tau ln(1 - l_e/(tau |slip|)) when l_e < tau |slip|; since
+    t_r >= l_e/|slip|, it can shorten the lifetime only when l_e < |slip| life."""
+    reach = tau * slip
+    if eddy_size < reach and eddy_size < slip * life:
+        return min(life, -tau * math.log1p(-eddy_size / reach))
+    return life
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _langevin_time_scales(mean_slip, c, cx, cy, ax, ay, az, tau, t_l, sig, beta):
+    """(T_par, T_perp, unit slip) from the cell's measured mean slip, or the parcel's settling slip a tau."""
+    if mean_slip[c, 2] > 0.0:
+        slip_x, slip_y, slip_z = mean_slip[c, 0] * cx, mean_slip[c, 0] * cy, mean_slip[c, 1]
+    else:
+        slip_x, slip_y, slip_z = ax * tau, ay * tau, az * tau
+    return _crossing_times(t_l, sig, slip_x, slip_y, slip_z, beta)
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau, sig, dsig_dr, dsig_dz, t_l,
+                      dtl_dr, dtl_dz, cx, cy):
+    """w over a piece of length ``elapsed``, with the drift grad(sigma a) per time scale, a = T/(T + tau)."""
+    ds_x, ds_y = dsig_dr * cx, dsig_dr * cy
+    dl_r, dl_z = dtl_dr / t_l, dtl_dz / t_l
+    a_perp, a_par = t_perp / (t_perp + tau), t_par / (t_par + tau)
+    px, py, pz = _seen_drift(a_perp, sig, ds_x, ds_y, dsig_dz, t_perp / t_l, dl_r * cx, dl_r * cy, dl_z)
+    gx, gy, gz = _seen_drift(a_par, sig, ds_x, ds_y, dsig_dz, t_par / t_l, dl_r * cx, dl_r * cy, dl_z)
+    return _langevin_update(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz)
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _piece_end(x, y, z, xe, ye, ze, c, mesh, r_wall2, can_cut, h, tau, fx, fy, vx, vy, may_bounce):
+    """What ends the piece (x, y, z) -> (xe, ye, ze) first — leaving through the inlet/outlet, the wall, a cell
+    face, or nothing: (kind, chord fraction s, neighbour cell, s of the inlet/outlet, wall contact point)."""
+    length = mesh[1]
+    s_wall = 2.0
+    if xe * xe + ye * ye >= r_wall2:
+        s_wall = _circle_exit(x, y, xe - x, ye - y, r_wall2)
+    s_end = 2.0
+    if ze >= length:
+        s_end = (length - z) / (ze - z)
+    elif ze < 0.0:
+        s_end = z / (z - ze)
+    s_face, neighbour = 2.0, c
+    if can_cut:
+        s_face, neighbour = _face_crossing(x, y, z, xe, ye, ze, c, mesh)
+    xc, yc = x, y
+    if s_end <= 1.0 and s_end <= s_wall and s_end <= s_face:
+        return PIECE_LEAVES, s_end, neighbour, s_end, xc, yc
+    if s_wall <= 1.0 and s_wall <= s_face:
+        s = s_wall
+        decay_c = math.exp(-s * h / tau)
+        xc, yc = x + s * (xe - x), y + s * (ye - y)
+        vcx, vcy = fx + (vx - fx) * decay_c, fy + (vy - fy) * decay_c
+        if vcx * xc + vcy * yc <= 0.0 or not may_bounce:
+            return PIECE_MIRRORED, 1.0, neighbour, s_end, xc, yc
+        return PIECE_WALL, s, neighbour, s_end, xc, yc
+    if s_face <= 1.0:
+        return PIECE_FACE, s_face, neighbour, s_end, xc, yc
+    return PIECE_WHOLE, 1.0, neighbour, s_end, xc, yc
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _mirror(xm, ym, r_wall, vx, vy, vz, wx, wy, wz, qx, qy, qz, d, restitution, friction):
+    """An end point (xm, ym) beyond the wall surface mirrored in it, the parcel rebounded and the fluctuation
+    seen reflected there; inside, all unchanged."""
+    re = math.sqrt(xm * xm + ym * ym)
+    if re <= r_wall:
+        return xm, ym, vx, vy, vz, wx, wy, wz, qx, qy, qz
+    nxw, nyw = xm / re, ym / re
+    rm = max(2.0 * r_wall - re, 0.0)
+    vx, vy, vz, wx, wy, wz = wall_rebound(vx, vy, vz, wx, wy, wz, nxw, nyw, 0.0, d, restitution, friction)
+    qx, qy, qz = _reflect(qx, qy, qz, nxw, nyw)
+    return nxw * rm, nyw * rm, vx, vy, vz, wx, wy, wz, qx, qy, qz
+
+
 @numba.njit(**JIT_FLAGS)
 def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay, counters,
                   psic, accumulate_psic, stats, accumulate_stats):
@@ -434,7 +528,6 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
         left = False
         bounces = 0
         cuts = 0
-        xc, yc = x, y
         while remaining > 0.0:
             r = math.sqrt(x * x + y * y)
             ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz = gas_at(r, z, c, mesh, gas, interpolation, langevin)
@@ -445,21 +538,9 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             h = remaining
             if eddy:
                 if age >= life:
-                    sigma_cell = scales[c, 0]
-                    if sigma_cell > 0.0:
-                        state, qx = next_normal(state)
-                        state, qy = next_normal(state)
-                        state, qz = next_normal(state)
-                        qx, qy, qz = sigma_cell * qx, sigma_cell * qy, sigma_cell * qz
-                        if dispersion_code == DISPERSION_EXPONENTIAL:
-                            state, life = next_exponential(state, scales[c, 2])
-                        else:
-                            life = scales[c, 2]
-                        new_eddy = True
+                    state, qx, qy, qz, life, new_eddy = _draw_eddy(state, scales, c, dispersion_code, remaining)
+                    if new_eddy:
                         eddies += 1.0
-                    else:
-                        qx, qy, qz = 0.0, 0.0, 0.0
-                        life = remaining
                     age = 0.0
                 ex, ey, ez = qx, qy, qz
             elif langevin:
@@ -473,19 +554,11 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             tau = tau_stokes / drag_factor(drag_code, re_per_slip * slip)
             if eddy:
                 if new_eddy:
-                    # crossing time t_r = -tau ln(1 - l_e/(tau |slip|)) when l_e < tau |slip|; since
-                    # t_r >= l_e/|slip|, it can shorten the lifetime only when l_e < |slip| life
-                    eddy_size = scales[c, 1]
-                    reach = tau * slip
-                    if eddy_size < reach and eddy_size < slip * life:
-                        life = min(life, -tau * math.log1p(-eddy_size / reach))
+                    life = _eddy_crossing_life(scales[c, 1], tau, slip, life)
                 h = min(remaining, life - age)
             elif langevin and t_l > 0.0 and sig > 0.0:
-                if mean_slip[c, 2] > 0.0:  # the parcels' mean slip in the cell, measured
-                    slip_x, slip_y, slip_z = mean_slip[c, 0] * cx, mean_slip[c, 0] * cy, mean_slip[c, 1]
-                else:  # none yet: the parcel's own settling slip
-                    slip_x, slip_y, slip_z = ax * tau, ay * tau, az * tau
-                t_par, t_perp, nx, ny, nz = _crossing_times(t_l, sig, slip_x, slip_y, slip_z, crossing_beta)
+                t_par, t_perp, nx, ny, nz = _langevin_time_scales(mean_slip, c, cx, cy, ax, ay, az, tau, t_l, sig,
+                                                                  crossing_beta)
                 h = min(remaining, TRACER_FRACTION * (t_l + tau), CROSSING_FRACTION * t_perp)
             fx, fy, fz = ugx + ex + ax * tau, ugy + ey + ay * tau, ugz + ez + az * tau  # v_inf
             decay_m1 = math.expm1(-h / tau)  # e^{-h/tau} - 1
@@ -493,31 +566,8 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             xe = x + fx * h + (vx - fx) * reach
             ye = y + fy * h + (vy - fy) * reach
             ze = z + fz * h + (vz - fz) * reach
-            s_wall = 2.0
-            if xe * xe + ye * ye >= r_wall2:
-                s_wall = _circle_exit(x, y, xe - x, ye - y, r_wall2)
-            s_end = 2.0
-            if ze >= length:
-                s_end = (length - z) / (ze - z)
-            elif ze < 0.0:
-                s_end = z / (z - ze)
-            s_face, neighbour = 2.0, c
-            if cuts < MAX_FACE_CUTS:
-                s_face, neighbour = _face_crossing(x, y, z, xe, ye, ze, c, mesh)
-            # what ends the piece first: leaving (inlet/outlet), the wall, a cell face, or nothing
-            if s_end <= 1.0 and s_end <= s_wall and s_end <= s_face:
-                kind, s = PIECE_LEAVES, s_end
-            elif s_wall <= 1.0 and s_wall <= s_face:
-                kind, s = PIECE_WALL, s_wall
-                decay_c = math.exp(-s * h / tau)
-                xc, yc = x + s * (xe - x), y + s * (ye - y)
-                vcx, vcy = fx + (vx - fx) * decay_c, fy + (vy - fy) * decay_c
-                if vcx * xc + vcy * yc <= 0.0 or bounces >= MAX_BOUNCES:
-                    kind, s = PIECE_MIRRORED, 1.0
-            elif s_face <= 1.0:
-                kind, s = PIECE_FACE, s_face
-            else:
-                kind, s = PIECE_WHOLE, 1.0
+            kind, s, neighbour, s_end, xc, yc = _piece_end(x, y, z, xe, ye, ze, c, mesh, r_wall2, cuts < MAX_FACE_CUTS,
+                                                           h, tau, fx, fy, vx, vy, bounces < MAX_BOUNCES)
             elapsed = s * h
             if s < 1.0:
                 decay_m1 = math.expm1(-elapsed / tau)
@@ -553,16 +603,9 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             elif kind == PIECE_MIRRORED:
                 # the end state mirrored in the wall surface and rebounded there
                 counters[RESCUED] += 1.0
-                xm, ym, z = x + dxe, y + dye, z + dze
-                re = math.sqrt(xm * xm + ym * ym)
-                if re > r_wall:
-                    nxw, nyw = xm / re, ym / re
-                    rm = max(2.0 * r_wall - re, 0.0)
-                    xm, ym = nxw * rm, nyw * rm
-                    vx, vy, vz, wx, wy, wz = wall_rebound(vx, vy, vz, wx, wy, wz, nxw, nyw, 0.0, d, restitution,
-                                                          friction)
-                    qx, qy, qz = _reflect(qx, qy, qz, nxw, nyw)
-                x, y = xm, ym
+                x, y, vx, vy, vz, wx, wy, wz, qx, qy, qz = _mirror(x + dxe, y + dye, r_wall, vx, vy, vz, wx, wy, wz, qx,
+                                                                   qy, qz, d, restitution, friction)
+                z = z + dze
                 if s_end <= 1.0:
                     _count_leaving(counters, z >= length, real_mass)
                     left = True
@@ -576,14 +619,8 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             if eddy:
                 age += elapsed
             elif langevin and t_perp > 0.0 and elapsed > 0.0:
-                # drift grad(sigma a) per time scale, a = T/(T + tau) (module docstring of dispersion)
-                ds_x, ds_y = dsig_dr * cx, dsig_dr * cy
-                dl_r, dl_z = dtl_dr / t_l, dtl_dz / t_l
-                a_perp, a_par = t_perp / (t_perp + tau), t_par / (t_par + tau)
-                px, py, pz = _seen_drift(a_perp, sig, ds_x, ds_y, dsig_dz, t_perp / t_l, dl_r * cx, dl_r * cy, dl_z)
-                gx_, gy_, gz_ = _seen_drift(a_par, sig, ds_x, ds_y, dsig_dz, t_par / t_l, dl_r * cx, dl_r * cy, dl_z)
-                state, qx, qy, qz = _langevin_update(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz,
-                                                     px, py, pz, gx_, gy_, gz_)
+                state, qx, qy, qz = _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau, sig,
+                                                      dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz, cx, cy)
             remaining -= elapsed
         if not left:
             r = math.sqrt(x * x + y * y)

@@ -32,6 +32,7 @@ from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import Cloud
 from foamcouple.collider import one_sided_bias_warning
 from foamcouple.errors import FoamcoupleError
+from foamcouple.foam.casedir import output_dir
 from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
 from foamcouple.physics.g0 import check_closure, radial_distribution
@@ -272,7 +273,7 @@ def write_csv(path: Path, rows: dict[str, np.ndarray]) -> None:
 
 def run_box(scene: Scene, case_dir: Path) -> BoxResult:
     """Run the box scene and write ``postProcessing/foamcouple/box.csv`` and ``summary.json`` (atomic)."""
-    out = Path(case_dir) / "postProcessing" / "foamcouple"
+    out = output_dir(case_dir)
     result = simulate_box(scene)
     write_csv(out / "box.csv", result.rows)
     atomic.write_json(out / "summary.json", _json_safe(result.summary))

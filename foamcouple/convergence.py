@@ -12,7 +12,7 @@ on, so that there is a change to compare):
 * ``source_noise``: the relative standard error of that source profile below ``SOURCE_NOISE_LIMIT`` —
   a source lost in Monte Carlo noise "settles" at any value, so its change proves nothing (two-way);
 * ``pressure_budget`` and ``drag_budget``: |dp_budget_residual| and |drag_budget_residual|
-  (:mod:`foamcouple.budget`) below ``BUDGET_LIMIT`` of the coupled pressure drop (two-way).
+  (:mod:`foamcouple.post.budget`) below ``BUDGET_LIMIT`` of the coupled pressure drop (two-way).
 
 A failed test comes with the advice a user can act on (more parcels, a smaller Δt, more iterations).
 """
@@ -70,7 +70,7 @@ class Verdict:
 
 def judge(row: dict, *, iteration: int, two_way: bool, tolerance: float, budget: dict | None) -> Verdict:
     """The convergence tests (module docstring) on the history ``row`` of outer iteration ``iteration``
-    (0 the first) and, two-way, the pressure ``budget`` of :func:`foamcouple.budget.pressure_budget`."""
+    (0 the first) and, two-way, the pressure ``budget`` of :func:`foamcouple.post.budget.pressure_budget`."""
     failed: dict[str, str] = {}
     if iteration < 1:
         failed["alpha"] = "only one outer iteration, need 2"

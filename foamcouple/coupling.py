@@ -14,8 +14,8 @@ particleForce = (F + β_t U_seen)/ρ_g and particleSp = β_t/ρ_g, β_t the resi
 
 Convergence (:mod:`foamcouple.convergence`): the changes of gas U, of the axial alpha profile and of the
 drag source between outer iterations, the source's Monte Carlo noise and the pressure and drag budgets
-(:mod:`foamcouple.budget`); a run that ends without meeting them says which test failed and what to do, and
-``foamcouple run`` exits with 3.
+(:mod:`foamcouple.post.budget`, passed in as ``budget``: this module does not import ``post``); a run that
+ends without meeting them says which test failed and what to do, and ``foamcouple run`` exits with 3.
 
 Resume: after each outer iteration the tracker state, the sources and the history are checkpointed
 atomically; a restart removes time directories newer than the checkpoint and repeats only the interrupted
@@ -30,25 +30,26 @@ import math
 import sys
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from foamcouple import atomic, resume
-from foamcouple.budget import pressure_budget
+from foamcouple.batch_means import batch_standard_error
 from foamcouple.collider import Collider, ring_one_sided_bias_warning
 from foamcouple.convergence import Verdict, judge, relative_change, relative_noise
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam import fields as foam_fields
+from foamcouple.foam.casedir import latest_time_dir, output_dir, patch_types, time_dirs
 from foamcouple.foam.runner import GasRunResult, check_mesh_matches, mesh_case, run_simplefoam
 from foamcouple.foam.summary import kinematic_pressure_drop
 from foamcouple.mesh import AxisymmetricMesh
-from foamcouple.post.profiles import batch_standard_error
-from foamcouple.post.vtk import write_snapshot
 from foamcouple.progress import progress_bar
 from foamcouple.psic import relax, residence_limited_coefficient, semi_implicit_sources
 from foamcouple.scene import Scene
+from foamcouple.snapshots import write_snapshot
 from foamcouple.timers import PhaseTimers
 from foamcouple.tracker import Tracker
 
@@ -63,9 +64,9 @@ HISTORY_COLUMNS = (
     "drag_budget_residual_Pa", "converged",
 )
 
-
-def output_dir(case_dir: Path) -> Path:
-    return Path(case_dir) / "postProcessing" / "foamcouple"
+#: ``pressure_budget(mesh, scene, alpha, mass_flux, axial_velocity, axial_gas_force, dp_total, dp_gas_only)
+#: -> dict`` of :mod:`foamcouple.post.budget` (the momentum budgets the convergence test reads) [Pa].
+BudgetFunction = Callable[..., dict]
 
 
 @dataclass
@@ -89,8 +90,9 @@ class WindowResult:
 class CoupledRun:
     """One coupled riser run in a case directory; :meth:`run` iterates to convergence (resumable)."""
 
-    def __init__(self, scene: Scene, case_dir: Path) -> None:
+    def __init__(self, scene: Scene, case_dir: Path, *, budget: BudgetFunction) -> None:
         self.scene, self.case_dir = scene, Path(case_dir)
+        self.pressure_budget = budget
         self.out = output_dir(self.case_dir)
         self.mesh = AxisymmetricMesh.from_geometry(scene.geometry)
         self.volumes = self.mesh.ring_volumes()
@@ -132,7 +134,7 @@ class CoupledRun:
             self.scene), n_cells=self.mesh.n_cells, array_names=names, n_rows=self.mesh.cells_axial)
         if loaded is None:
             resume.refuse_orphan_results(self.case_dir)
-            resume.clean_interrupted(self.case_dir, self.out, foam_fields.time_dirs(self.case_dir)[0].name)
+            resume.clean_interrupted(self.case_dir, self.out, time_dirs(self.case_dir)[0].name)
             return None
         meta, data = loaded
         self.iteration, self.gas_only_dp = meta["iteration"], meta["gas_only_dp"]
@@ -273,8 +275,8 @@ class CoupledRun:
         self.sp = relax(self.sp, sp, self.scene.coupling.relaxation)
 
     def _write_fields(self, window: WindowResult) -> Path:
-        time_dir = foam_fields.latest_time_dir(self.case_dir)
-        patches = foam_fields.patch_types(self.case_dir)
+        time_dir = latest_time_dir(self.case_dir)
+        patches = patch_types(self.case_dir)
         velocity = window.velocity.copy()  # (r, theta, z) → Cartesian on the wedge's centre plane: (r, 0, z)
         velocity[:, 1] = 0.0
         particle_fields = {
@@ -324,7 +326,7 @@ class CoupledRun:
     def _iterate(self, restored: dict | None) -> None:
         timers = PhaseTimers()
         began = time.perf_counter()
-        resume.begin_iteration(self.out, self.iteration, foam_fields.latest_time_dir(self.case_dir).name)
+        resume.begin_iteration(self.out, self.iteration, latest_time_dir(self.case_dir).name)
         gas_result = self._gas(timers)
         with timers("read"):
             gas = foam_fields.read_gas_field(self.case_dir, self.scene)
@@ -391,8 +393,8 @@ class CoupledRun:
     def _budget(self, window: WindowResult) -> dict:
         """The momentum budgets of the window against the gas solved at this outer iteration [Pa]."""
         dp_total = self.scene.gas.density * kinematic_pressure_drop(self.case_dir)
-        budget = pressure_budget(self.mesh, self.scene, window.alpha, window.mass_flux, window.velocity[:, 2],
-                                 window.gas_force[:, 1], dp_total, self.gas_only_dp if self.two_way else None)
+        budget = self.pressure_budget(self.mesh, self.scene, window.alpha, window.mass_flux, window.velocity[:, 2],
+                                      window.gas_force[:, 1], dp_total, self.gas_only_dp if self.two_way else None)
         if not self.two_way:
             budget.pop("drag_budget_residual_Pa")
         return budget
@@ -430,7 +432,7 @@ class CoupledRun:
         return summary
 
     def _summary(self) -> dict:
-        """The run's counters, its convergence verdict and the momentum budgets (:mod:`foamcouple.budget`)."""
+        """The run's counters, its convergence verdict and the momentum budgets (:mod:`foamcouple.post.budget`)."""
         scene, tracker = self.scene, self.tracker
         balance = tracker.balance
         holdup = tracker.resident_mass
@@ -460,6 +462,7 @@ class CoupledRun:
         return summary
 
 
-def run_coupled(scene: Scene, case_dir: Path, *, restart: bool = False) -> dict:
-    """``foamcouple run`` for a riser with particles."""
-    return CoupledRun(scene, case_dir).run(restart=restart)
+def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart: bool = False) -> dict:
+    """``foamcouple run`` for a riser with particles (``budget``: :func:`foamcouple.post.budget.pressure_budget`,
+    which :func:`foamcouple.verbs.run` passes)."""
+    return CoupledRun(scene, case_dir, budget=budget).run(restart=restart)

@@ -33,8 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
+from foamcouple.convergence import ADVICE
 from foamcouple.errors import FoamcoupleError
-from foamcouple.foam.fields import time_dirs
+from foamcouple.foam.casedir import time_dirs
 
 RESTART = "run 'foamcouple run --restart {case}' to start the coupled run over (its results are moved aside)"
 RESUME_FREE_KEYS = {("run", "np"), ("run", "threads"), ("coupling", "max_iterations")}
@@ -123,8 +124,6 @@ def read_checkpoint(path: Path, case_dir: Path, *, fingerprint: str, n_cells: in
 def _check_meta(meta: dict, corrupt) -> None:
     """The meta data the resumed run uses beyond its types: a verdict it can print, history rows it can
     write back, finite figures."""
-    from foamcouple.convergence import ADVICE
-
     failed = meta["failed"]
     if not all(name in ADVICE and isinstance(text, str) for name, text in failed.items()):
         raise corrupt("meta 'failed' names unknown convergence tests")

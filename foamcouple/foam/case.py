@@ -17,6 +17,8 @@ import numpy as np
 
 from foamcouple import atomic, data
 from foamcouple.errors import FoamcoupleError
+from foamcouple.foam.fields import write_cell_field
+from foamcouple.foam.library import library_path
 from foamcouple.foam.quoting import foam_comment, foam_number, foam_string, foam_word, shell_comment, shell_quote
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.scene import Scene
@@ -91,8 +93,6 @@ def _values(scene: Scene) -> dict[str, str]:
     radius = g.diameter / 2
     libs = ""
     if scene.has_particle_sources:
-        from foamcouple.foam.library import library_path
-
         # by file name only: the runner and Allrun put its directory on LD_LIBRARY_PATH
         libs = f"libs ({foam_string(library_path().name)});"
     inlet_patch, outlet_patch = _AXIAL_PATCH_ENTRIES[scene.scene.kind]
@@ -140,17 +140,8 @@ def _template_files(scene: Scene) -> dict[str, Path]:
     return wanted
 
 
-def write_decompose_par_dict(scene: Scene, case_dir: str | Path, np_ranks: int) -> None:
-    """(Re)write system/decomposeParDict for ``np_ranks`` axial slices."""
-    text = (TEMPLATES / "common" / "system" / "decomposeParDict").read_text()
-    values = {"scene_name": foam_comment(scene.scene.name), "np": foam_number(int(np_ranks))}
-    atomic.write_text(Path(case_dir) / "system" / "decomposeParDict", Template(text).substitute(values))
-
-
 def write_zero_sources(scene: Scene, time_dir: str | Path) -> None:
     """Zero particleForce and particleSp (the fvOption's inputs) for every cell of the scene's mesh."""
-    from foamcouple.foam.fields import write_cell_field
-
     n = AxisymmetricMesh.from_geometry(scene.geometry).n_cells
     patches = PATCHES[scene.scene.kind]
     write_cell_field(time_dir, "particleForce", np.zeros((n, 3)), patches)

@@ -16,7 +16,7 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
-from foamcouple.foam.dictionary import boundary_patches
+from foamcouple.foam.casedir import OUTPUT_DIR
 from foamcouple.foam.runner import run_app
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
@@ -52,32 +52,6 @@ FoamFile
 dimensions      {dimensions};
 
 """
-
-
-def time_dirs(case_dir: str | Path) -> list[Path]:
-    """The case's time directories (numeric names), sorted by time."""
-    found = []
-    for path in Path(case_dir).iterdir():
-        try:
-            found.append((float(path.name), path))
-        except ValueError:
-            continue
-    return [path for _, path in sorted(found) if path.is_dir()]
-
-
-def latest_time_dir(case_dir: str | Path) -> Path:
-    dirs = time_dirs(case_dir)
-    if not dirs:
-        raise FoamcoupleError(f"{case_dir} has no time directory (is it an OpenFOAM case?)")
-    return dirs[-1]
-
-
-def patch_types(case_dir: str | Path) -> dict[str, str]:
-    """Patch name -> type from ``constant/polyMesh/boundary`` (written by blockMesh; read by PyFoam)."""
-    path = Path(case_dir) / "constant" / "polyMesh" / "boundary"
-    if not path.is_file():
-        raise FoamcoupleError(f"{path} is missing: run blockMesh first")
-    return boundary_patches(path)
 
 
 def _format_values(values: np.ndarray) -> str:
@@ -129,7 +103,7 @@ def write_cell_field(
     return path
 
 
-READ_VTK_DIR = "postProcessing/foamcouple/vtk-read"  # foamToVTK's output for reading (the user's VTK/ is theirs)
+READ_VTK_DIR = f"{OUTPUT_DIR}/vtk-read"  # foamToVTK's output for reading (the user's VTK/ is theirs)
 
 
 def _run_foam_to_vtk(case_dir: Path, fields: list[str]) -> Path:

@@ -15,19 +15,22 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 import time
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from string import Template
 
 import numpy as np
 
-from foamcouple import atomic
+from foamcouple import atomic, data
 from foamcouple.errors import FoamcoupleError, warn
 from foamcouple.foam import solver_log
+from foamcouple.foam.casedir import latest_time_dir
 from foamcouple.foam.dictionary import set_entries
+from foamcouple.foam.library import library_file
+from foamcouple.foam.quoting import foam_comment, foam_number
 from foamcouple.foam.solver_log import SolverLogAnalyzer
 from foamcouple.progress import progress_bar
 from foamcouple.scene import Scene
@@ -37,6 +40,8 @@ BIN_ENV = "FOAMCOUPLE_OPENFOAM_BIN"
 _FAILURE_MARKS = ("FOAM FATAL ERROR", "FOAM FATAL IO ERROR")
 #: A continuity error this large means the solution has blown up (the check is in the solver log analyser).
 CONTINUITY_BLOWUP = solver_log.CONTINUITY_BLOWUP
+#: The template :func:`write_decompose_par_dict` fills (the one ``foamcouple setup`` writes the case's from).
+DECOMPOSE_TEMPLATE = data.TEMPLATES_DIR / "openfoam" / "common" / "system" / "decomposeParDict"
 
 
 @dataclass
@@ -65,8 +70,6 @@ def openfoam_bin_dir() -> Path:
 def openfoam_env() -> dict[str, str]:
     """Environment for OpenFOAM apps: WM_PROJECT_DIR, the apps first on PATH, the fvOption library's
     directory first on LD_LIBRARY_PATH (controlDict names it without a path), mpirun allowed as root."""
-    from foamcouple.foam.library import library_file
-
     env = dict(os.environ)
     env.setdefault("WM_PROJECT_DIR", WM_PROJECT_DIR)
     env["PATH"] = f"{openfoam_bin_dir()}{os.pathsep}{env.get('PATH', '')}"
@@ -145,15 +148,19 @@ def _set_end_time(case_dir: Path, end_time: float) -> None:
                 required=("endTime",))
 
 
+def write_decompose_par_dict(scene: Scene, case_dir: str | Path, np_ranks: int) -> None:
+    """(Re)write system/decomposeParDict for ``np_ranks`` axial slices (from the case's template)."""
+    text = DECOMPOSE_TEMPLATE.read_text()
+    values = {"scene_name": foam_comment(scene.scene.name), "np": foam_number(int(np_ranks))}
+    atomic.write_text(Path(case_dir) / "system" / "decomposeParDict", Template(text).substitute(values))
+
+
 def run_simplefoam(case_dir: str | Path, scene: Scene, *, progress: bool = True) -> GasRunResult:
     """simpleFoam from the latest time for up to ``gas.max_iterations`` (until residualControl holds).
 
     The coupling loop calls this once per outer iteration after rewriting the source fields in the
     latest time directory. With ``run.np`` > 1: decomposePar (latest time) + mpirun + reconstructPar.
     """
-    from foamcouple.foam.case import write_decompose_par_dict
-    from foamcouple.foam.fields import latest_time_dir
-
     case_dir = Path(case_dir)
     start = float(latest_time_dir(case_dir).name)
     _set_end_time(case_dir, start + scene.gas.max_iterations)
@@ -238,27 +245,3 @@ def check_mesh_matches(case_dir: str | Path, mesh) -> None:
                               f"describes ({mesh.cells_radial} x {mesh.cells_axial}, grading {mesh.radial_grading}): "
                               "set up the case again with 'foamcouple setup' instead of editing blockMeshDict or "
                               "scene.toml")
-
-
-def _require_case(case_dir: Path) -> None:
-    for relative in ("system/controlDict", "system/blockMeshDict", "0"):
-        if not (case_dir / relative).exists():
-            raise FoamcoupleError(f"{case_dir} is not a foamcouple OpenFOAM case (no {relative}): run 'foamcouple setup'")
-
-
-def run_gas_case(scene: Scene, case_dir: str | Path) -> dict:
-    """Mesh, solve the gas to convergence and write ``postProcessing/foamcouple/summary.json``."""
-    from foamcouple.foam.summary import gas_summary
-
-    case_dir = Path(case_dir)
-    _require_case(case_dir)
-    began = time.perf_counter()
-    mesh_case(case_dir)
-    result = run_simplefoam(case_dir, scene, progress=sys.stderr.isatty())
-    summary = gas_summary(scene, case_dir, result)
-    summary["wall_time_s"] = time.perf_counter() - began
-    atomic.write_json(case_dir / "postProcessing" / "foamcouple" / "summary.json", summary)
-    state = "converged" if result.converged else "NOT converged"
-    print(f"foamcouple: gas {state} in {result.iterations} iterations; summary in "
-          f"{case_dir / 'postProcessing' / 'foamcouple' / 'summary.json'}")
-    return summary

@@ -15,7 +15,8 @@ import math
 from pathlib import Path
 
 from foamcouple.errors import FoamcoupleError
-from foamcouple.foam.fields import read_gas_field, time_dirs
+from foamcouple.foam.casedir import time_dirs
+from foamcouple.foam.fields import read_gas_field
 from foamcouple.foam.solver_log import analyze_log_file
 from foamcouple.scene import Scene
 

@@ -3,13 +3,15 @@
 All means are ring-volume weighted. Monte Carlo standard errors come from batch means: the averaging
 window is cut into B batches, a figure is computed per batch, and SE = std(batch figures) / sqrt(B)
 (ddof = 1). Batches a few particle residence times long are close to independent; the SE is then an
-honest 1-sigma noise estimate of the window mean.
+honest 1-sigma noise estimate of the window mean (:func:`foamcouple.batch_means.batch_standard_error`,
+imported here for the reductions and their callers).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from foamcouple.batch_means import batch_standard_error
 from foamcouple.mesh import AxisymmetricMesh
 
 BOTTOM_ZONE_TOP = 1.0  # alpha_bottom_over_top: mean over z < 1 m ...
@@ -67,14 +69,6 @@ def key_figures(mesh: AxisymmetricMesh, alpha: np.ndarray) -> dict[str, float]:
     for height in WALL_CORE_HEIGHTS:
         figures[f"alpha_wall_over_core_{height:g}"] = wall_over_core(mesh, alpha, height)
     return figures
-
-
-def batch_standard_error(batches: np.ndarray) -> np.ndarray:
-    """SE of the mean of B batch values (axis 0): std(ddof=1)/sqrt(B); nan for B < 2."""
-    b = batches.shape[0]
-    if b < 2:
-        return np.full(batches.shape[1:], np.nan)
-    return np.std(batches, axis=0, ddof=1) / np.sqrt(b)
 
 
 def key_figures_with_errors(mesh: AxisymmetricMesh, alpha: np.ndarray, alpha_batches: np.ndarray):

@@ -15,16 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
+from foamcouple.foam.casedir import output_dir
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.post import inputs, profiles
 from foamcouple.scene import Scene
 
 RADIAL_HEIGHTS = (1.0, 2.5, 4.0)
 SNAPSHOT_STRETCH = 4.0  # radial exaggeration of the side view (the riser is 18 diameters long)
-
-
-def output_dir(case_dir: Path) -> Path:
-    return Path(case_dir) / "postProcessing" / "foamcouple"
 
 
 def post_case(scene: Scene, case_dir: Path) -> dict:

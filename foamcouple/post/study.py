@@ -16,10 +16,12 @@ import io
 import itertools
 import json
 import math
+import sys
 from pathlib import Path
 
-from foamcouple import atomic
-from foamcouple.errors import FoamcoupleError
+from foamcouple import atomic, verbs
+from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.foam.casedir import output_dir
 from foamcouple.scene import load_scene, parse_override, read_case_scene
 
 NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
@@ -62,9 +64,6 @@ def _finest(runs: list[dict], run: dict) -> dict:
 
 
 def run_study(args: argparse.Namespace) -> list[dict]:
-    from foamcouple.cli import NOT_CONVERGED
-    from foamcouple.cli import main as cli_main
-
     base = [str(o) for o in args.overrides]
     out = Path(args.output or f"study-{Path(args.scene).stem}")
     runs = []
@@ -74,15 +73,9 @@ def run_study(args: argparse.Namespace) -> list[dict]:
         runs.append({"name": _run_name(index, overrides), "overrides": overrides, "texts": texts, "scene": scene})
     for run in runs:
         case = out / run["name"]
-        summary = case / "postProcessing" / "foamcouple" / "summary.json"
+        summary = output_dir(case) / "summary.json"
         if not (summary.is_file() and _same_scene(case, run["scene"])):
-            for argv in (["setup", args.scene, "-o", str(case), "--force", *run["texts"]], ["run", str(case)],
-                         ["post", str(case)]):
-                code = cli_main(argv)
-                if code == NOT_CONVERGED and argv[0] == "run":
-                    print(f"foamcouple: study run {run['name']} did NOT converge; its row says so (converged = 0)")
-                elif code != 0:
-                    raise FoamcoupleError(f"study run {run['name']} failed at '{argv[0]}' (see its case directory)")
+            _run_one(run, case)
         run["summary"] = json.loads(summary.read_text())
     rows = _table(runs)
     _write_csv(out / "study.csv", rows)
@@ -90,6 +83,25 @@ def run_study(args: argparse.Namespace) -> list[dict]:
     print(f"foamcouple: study of {len(runs)} runs in {out}: " + ", ".join(p.name for p in sorted(out.glob("*.csv")) +
                                                                    sorted(out.glob("*.png"))))
     return rows
+
+
+def _run_one(run: dict, case: Path) -> None:
+    """setup (from the run's validated scene), run, post: a step's error is its one line, then the study stops
+    naming the run and the step; a run that did not converge is said and kept (its row says converged = 0)."""
+    steps = (("setup", lambda: verbs.setup(run["scene"], case, force=True)), ("run", lambda: verbs.run(case)),
+             ("post", lambda: verbs.post(case)))
+    for step, call in steps:
+        try:
+            result = call()
+        except FoamcoupleError as exc:
+            print(f"foamcouple: {one_line(str(exc))}", file=sys.stderr)
+        except KeyboardInterrupt:
+            print(f"foamcouple: {verbs.INTERRUPTED}", file=sys.stderr)
+        else:
+            if step == "run" and result is False:
+                print(f"foamcouple: study run {run['name']} did NOT converge; its row says so (converged = 0)")
+            continue
+        raise FoamcoupleError(f"study run {run['name']} failed at '{step}' (see its case directory)")
 
 
 def _same_scene(case: Path, scene) -> bool:

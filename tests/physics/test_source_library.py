@@ -9,7 +9,7 @@ import pytest
 from foamcouple.foam import library
 from foamcouple.foam.case import PATCHES, write_foam_case
 from foamcouple.foam.fields import write_cell_field
-from foamcouple.foam.runner import run_gas_case
+from foamcouple.foam.gas import run_gas_case
 from foamcouple.foam.summary import kinematic_pressure_drop
 from foamcouple.scene import load_scene
 

@@ -10,7 +10,7 @@ from foamcouple.errors import FoamcoupleError
 from foamcouple.foam import library
 from foamcouple.foam.case import PATCHES, write_foam_case
 from foamcouple.foam.fields import write_cell_field
-from foamcouple.foam.runner import run_gas_case
+from foamcouple.foam.gas import run_gas_case
 from foamcouple.scene import load_scene
 
 pytestmark = [pytest.mark.openfoam,

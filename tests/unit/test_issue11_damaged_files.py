@@ -237,7 +237,7 @@ def test_a_result_path_that_is_a_directory_is_one_line(tmp_path, capsys):
 @pytest.mark.parametrize("content", [b"[1]", b"{", b'{"files": [{"name": 5, "time": 0}]}', b"\xff"])
 def test_a_resumed_run_meeting_a_damaged_series_is_one_line(tmp_path, content):
     # the run adds each outer iteration's snapshot to the series: a damaged one was a traceback
-    from foamcouple.post.vtk import write_snapshot
+    from foamcouple.snapshots import write_snapshot
 
     (tmp_path / "particles.vtp.series").write_bytes(content)
     with pytest.raises(FoamcoupleError, match="particles.vtp.series: damaged .* --restart"):

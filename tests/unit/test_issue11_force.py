@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from foamcouple import cli
+from foamcouple import verbs
 from foamcouple.cli import ASIDE_PREFIX, STAGING_PREFIX, main
 from foamcouple.errors import FoamcoupleError
 
@@ -110,7 +110,7 @@ def test_failure_while_writing_keeps_the_old_case(sandbox, capsys, monkeypatch):
         (Path(case_dir) / "half").write_text("half-written")
         raise FoamcoupleError("the fvOption library is not built")
 
-    monkeypatch.setattr(cli, "write_case", broken)
+    monkeypatch.setattr(verbs, "write_case", broken)
     _refused(capsys, case, "--force", words=("not built",))
     assert _tree(sandbox) == before
 
@@ -127,14 +127,14 @@ def test_failed_swap_puts_the_old_case_back(sandbox, capsys, monkeypatch):
             raise OSError(28, "No space left on device")
         rename(src, dst)
 
-    monkeypatch.setattr(cli.os, "rename", failing_rename)
+    monkeypatch.setattr(verbs.os, "rename", failing_rename)
     _refused(capsys, case, "--force", words=("No space left",))
     monkeypatch.undo()
     assert _tree(sandbox) == before
 
 
 def test_missing_parents_are_created_and_removed_again_on_failure(sandbox, capsys, monkeypatch):
-    monkeypatch.setattr(cli, "write_case", lambda scene, d: (_ for _ in ()).throw(FoamcoupleError("boom")))
+    monkeypatch.setattr(verbs, "write_case", lambda scene, d: (_ for _ in ()).throw(FoamcoupleError("boom")))
     before = _tree(sandbox)
     _refused(capsys, sandbox / "new" / "nested" / "case", words=("boom",))
     assert _tree(sandbox) == before

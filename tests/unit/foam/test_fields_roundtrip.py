@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from foamcouple.foam.case import write_foam_case
-from foamcouple.foam.fields import patch_types, read_cell_fields, write_cell_field
+from foamcouple.foam.casedir import patch_types
+from foamcouple.foam.fields import read_cell_fields, write_cell_field
 from foamcouple.foam.runner import mesh_case, run_app
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.scene import load_scene

@@ -1,4 +1,8 @@
-"""Particle snapshots as VTK PolyData (``.vtp``) with a ParaView ``.series`` file that plays them in time."""
+"""Particle snapshots as VTK PolyData (``.vtp``) with a ParaView ``.series`` file that plays them in time.
+
+Written by the coupled run (``postProcessing/foamcouple/particles/``), read back by ``post``: a low layer
+(it imports only :mod:`foamcouple.atomic` and :mod:`foamcouple.errors`), so the run does not import ``post``.
+"""
 
 from __future__ import annotations
 

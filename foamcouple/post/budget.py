@@ -10,6 +10,10 @@ the particle–wall friction; a large one means the gas did not see the solids i
 
 Particle momentum: the drag the parcels exert on the gas, −Σ F_z V / A (F the PSIC force density on the
 gas), equals weight + acceleration; ``drag_budget_residual`` is the difference (wall friction and noise).
+
+A diagnostic of the coupled result, so it lives in ``post``; the coupled run, which must not import ``post``,
+receives :func:`pressure_budget` from :mod:`foamcouple.verbs` (``run_coupled(..., budget=pressure_budget)``)
+and uses it each outer iteration for the convergence test (:mod:`foamcouple.convergence`).
 """
 
 from __future__ import annotations

@@ -1,0 +1,207 @@
+"""The verbs of foamcouple as plain functions: :func:`setup`, :func:`run`, :func:`post` (and
+:func:`case_scene`, the scene a run uses). The command line (:mod:`foamcouple.cli`) parses arguments, calls
+these and turns their results into exit codes; ``foamcouple study`` (:mod:`foamcouple.post.study`) calls them
+per run.
+
+Every error a user can cause is a :class:`~foamcouple.errors.FoamcoupleError` (a file of the case that cannot
+be read or written included), which the caller prints as one line. The layers below that a verb needs are
+imported inside it (Numba's kernels, meshio, matplotlib: a ``setup`` or ``post`` does not load the tracker);
+those imports point down the layers of ``tests/unit/test_architecture.py`` and hide no cycle.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from foamcouple import atomic
+from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.scene import Scene, read_case_scene
+
+#: Prefix of the directories ``setup`` stages a new case in and moves an old one aside to (same parent).
+STAGING_PREFIX = ".foamcouple-staging-"
+ASIDE_PREFIX = ".foamcouple-old-"
+NOT_CONVERGED = 3  # exit code of a coupled run that ended without meeting its convergence tests
+INTERRUPTED = "interrupted; 'foamcouple run' resumes from the last completed step"
+
+
+def _shown(path: str | Path) -> str:
+    """A path for a message: one line, printable (control characters and undecodable bytes escaped)."""
+    return one_line(str(path))
+
+
+def setup(scene: Scene, output: str | Path, *, force: bool = False) -> Path:
+    """``foamcouple setup``: write the case of ``scene`` into ``output``, staged beside it and swapped in
+    (``force``: replace a foamcouple case or an empty directory); a failure leaves what was there as it was."""
+    out = Path(output)
+    _check_output(out, force)
+    created = _make_parents(out.parent)
+    staging = aside = None
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=out.parent))
+        os.chmod(staging, atomic.default_dir_mode())  # mkdtemp's 0700 would make the case private
+        write_case(scene, staging)
+        atomic.write_text(staging / "scene.toml", scene.to_toml())
+        if out.is_dir():
+            # swap: the old case (or empty directory) goes aside, the new one in, then the old one goes
+            aside = Path(tempfile.mkdtemp(prefix=ASIDE_PREFIX, dir=out.parent))
+            try:
+                os.rename(out, aside)  # onto the empty directory mkdtemp made
+            except BaseException:
+                os.rmdir(aside)
+                aside = None
+                raise
+            try:
+                os.rename(staging, out)
+            except BaseException:
+                os.rename(aside, out)
+                aside = None
+                raise
+        else:
+            os.rename(staging, out)
+        staging = None
+    except OSError as exc:
+        raise FoamcoupleError(f"cannot write the case {_shown(out)}: {exc.strerror or exc}") from None
+    finally:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+            _remove_created(created)
+    if aside is not None:
+        shutil.rmtree(aside, ignore_errors=True)
+    print(f"foamcouple: wrote {scene.scene.kind} case '{scene.scene.name}' to {_shown(out)}")
+    return out
+
+
+def _check_output(out: Path, force: bool) -> None:
+    """Refuse an ``-o`` that setup could not write in one piece or must not replace (one-line errors)."""
+    shown = _shown(out)
+    try:
+        name_max = os.pathconf(_existing_ancestor(out.parent), "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    if any(len(os.fsencode(part)) > name_max for part in out.parts):
+        raise FoamcoupleError(f"-o {shown}: a name is longer than the file system allows ({name_max} bytes)")
+    try:
+        resolved = out.resolve()
+        cwd = Path.cwd().resolve()
+        is_link, exists, is_dir = out.is_symlink(), out.exists(), out.is_dir()
+        entries = sorted(p.name for p in out.iterdir()) if is_dir and not is_link else []
+        is_case = is_dir and (out / "scene.toml").is_file()
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise FoamcoupleError(f"-o {shown}: cannot use it ({getattr(exc, 'strerror', None) or exc})") from None
+    home = Path(os.environ.get("HOME") or "/").resolve()
+    if resolved == cwd or resolved in cwd.parents:
+        raise FoamcoupleError(f"-o {shown} is the current directory or contains it: choose a new directory")
+    if resolved == Path("/") or resolved == home or resolved in home.parents:
+        raise FoamcoupleError(f"-o {shown} is / or your home directory (or contains it): choose a new directory")
+    if is_link:
+        raise FoamcoupleError(f"-o {shown} is a symbolic link (to {_shown(os.readlink(out))}): "
+                              "give the directory itself or a new name")
+    if exists and not is_dir:
+        raise FoamcoupleError(f"-o {shown} exists and is not a directory: choose another -o")
+    if entries and not force:
+        raise FoamcoupleError(f"{shown} exists and is not empty: choose another -o or add --force")
+    if entries and not is_case:
+        raise FoamcoupleError(f"{shown} is not empty and not a foamcouple case (no scene.toml): --force replaces "
+                              "only a case or an empty directory; choose another -o")
+
+
+def _existing_ancestor(path: Path) -> Path:
+    path = path.absolute()
+    while not path.is_dir() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def _make_parents(parent: Path) -> list[Path]:
+    """Create the missing parents of the case (umask modes); returns them, innermost first."""
+    missing = []
+    path = parent.absolute()
+    try:
+        while not path.exists():
+            missing.append(path)
+            path = path.parent
+        if not path.is_dir():
+            raise FoamcoupleError(f"cannot write the case: {_shown(path)} is not a directory")
+        for directory in reversed(missing):
+            directory.mkdir()
+    except OSError as exc:
+        _remove_created(missing)
+        raise FoamcoupleError(f"cannot create {_shown(parent)}: {exc.strerror or exc}") from None
+    return missing
+
+
+def _remove_created(created: list[Path]) -> None:
+    for directory in created:  # innermost first; only if still empty
+        try:
+            directory.rmdir()
+        except OSError:
+            pass
+
+
+def write_case(scene: Scene, case_dir: Path) -> None:
+    """Write every file the scene needs, and nothing it does not (a box has no OpenFOAM files)."""
+    if scene.has_gas:
+        from foamcouple.foam.case import write_foam_case
+
+        write_foam_case(scene, case_dir)
+
+
+def _file_error(exc: OSError, case_dir: Path) -> FoamcoupleError:
+    """A file of the case that cannot be read or written (a directory where a result file belongs, no
+    permission, a full disk) as one line naming it and the way out."""
+    where = _shown(exc.filename2 or exc.filename or case_dir)  # os.replace(tmp, target): name the target
+    return FoamcoupleError(f"{where}: {exc.strerror or exc}: fix or move it away (or start the run over with "
+                           f"'foamcouple run --restart {_shown(case_dir)}')")
+
+
+def case_scene(case_dir: str | Path, *, np: int = 0) -> Scene:
+    """The scene a run of ``case_dir`` uses: its ``scene.toml``, with ``run.np`` replaced when ``np`` > 0."""
+    case_dir = Path(case_dir)
+    try:
+        scene = read_case_scene(case_dir)
+    except OSError as exc:
+        raise _file_error(exc, case_dir) from None
+    return scene.replace(**{"run.np": np}) if np else scene
+
+
+def run(case_dir: str | Path, *, np: int = 0, restart: bool = False) -> bool:
+    """``foamcouple run``: a box, a coupled riser (resumable; ``restart`` starts it over) or a gas-only case.
+    Returns whether the run met its convergence tests (always True for a box and a gas-only case)."""
+    case_dir = Path(case_dir)
+    scene = case_scene(case_dir, np=np)
+    try:
+        return _run(scene, case_dir, restart)
+    except OSError as exc:
+        raise _file_error(exc, case_dir) from None
+
+
+def _run(scene: Scene, case_dir: Path, restart: bool) -> bool:
+    if scene.scene.kind == "box":
+        from foamcouple.box import run_box
+
+        run_box(scene, case_dir)
+    elif scene.has_particles:
+        from foamcouple.coupling import run_coupled
+        from foamcouple.post.budget import pressure_budget
+
+        return bool(run_coupled(scene, case_dir, budget=pressure_budget, restart=restart)["converged"])
+    else:
+        from foamcouple.foam.gas import run_gas_case
+
+        run_gas_case(scene, case_dir)
+    return True
+
+
+def post(case_dir: str | Path) -> dict:
+    """``foamcouple post``: summary.json and the plots of a finished (or interrupted) run."""
+    case_dir = Path(case_dir)
+    scene = read_case_scene(case_dir)
+    from foamcouple.post.report import post_case
+
+    try:
+        return post_case(scene, case_dir)
+    except OSError as exc:
+        raise _file_error(exc, case_dir) from None

@@ -13,10 +13,7 @@ import warnings
 from pathlib import Path
 
 from foamcouple import verbs
-from foamcouple.doctor import doctor
 from foamcouple.errors import FoamcoupleError, format_warning, one_line
-from foamcouple.foam.library import library_dir
-from foamcouple.post.study import run_study
 from foamcouple.scene import builtin_scenes, load_scene
 from foamcouple.verbs import ASIDE_PREFIX, INTERRUPTED, NOT_CONVERGED, STAGING_PREFIX  # noqa: F401 (the CLI's names)
 
@@ -37,15 +34,23 @@ def _post(args: argparse.Namespace) -> None:
     verbs.post(args.case)
 
 
+# study, libdir and doctor import what they use when called: a command line that does not need PyFoam,
+# meshio or Numba does not load them (and doctor can report a missing package instead of failing on it)
 def _study(args: argparse.Namespace) -> None:
+    from foamcouple.post.study import run_study
+
     run_study(args)
 
 
 def _libdir(args: argparse.Namespace) -> None:
+    from foamcouple.foam.library import library_dir
+
     print(library_dir())
 
 
 def _doctor(args: argparse.Namespace) -> None:
+    from foamcouple.doctor import doctor
+
     if not doctor():
         raise FoamcoupleError("some pieces are missing (see above): run 'make test' or the commands listed")
 

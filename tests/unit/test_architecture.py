@@ -17,7 +17,8 @@ module; a module belongs to its most specific entry)::
                                      the typed scene, the gas on the mesh, PSIC sources, convergence tests,
                                      batch-means errors, the particle VTK series writer, progress bar, timers
     9  physics.* | mesh | data       pure formulas; the (r, z) index; package data
-    10 errors | atomic               the error and warning types; atomic file writes
+    10 registry                      the model registries' machinery (pick by name; arch-registries branch)
+    11 errors | atomic               the error and warning types; atomic file writes
 
 Inside ``foam`` (a layer of its own above):
 ``foam.gas → foam.case | foam.summary → foam.fields → foam.runner →
@@ -50,6 +51,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.psic", "foamcouple.convergence",
      "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers"),
     ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data"),
+    ("foamcouple.registry",),
     ("foamcouple.errors", "foamcouple.atomic"),
 )
 
@@ -182,10 +184,12 @@ def test_foam_is_layered_inside(graph):
 
 
 def test_the_graph_holds_function_level_imports(graph):
-    """The verbs import the box and the coupled run inside their functions: the contract sees them."""
+    """The verbs import the box and the coupled run, the CLI the study and doctor, inside their functions: the
+    contract sees those imports."""
     assert graph.direct_import_exists(importer="foamcouple.verbs", imported="foamcouple.box")
     assert graph.direct_import_exists(importer="foamcouple.verbs", imported="foamcouple.coupling")
-    assert graph.direct_import_exists(importer="foamcouple.backends.numba.collide", imported="foamcouple.physics.g0")
+    assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.post.study")
+    assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.doctor")
 
 
 def test_the_cli_and_the_study_drive_the_verbs_not_each_other(graph):

@@ -19,7 +19,7 @@ from typing import Any, get_type_hints
 
 import tomli_w
 
-from foamcouple import data
+from foamcouple import data, scenes
 from foamcouple.errors import FoamcoupleError
 
 CASES_DIR = data.CASES_DIR  # package data: foamcouple/data/cases/*.toml
@@ -34,7 +34,7 @@ def _key(default, *, choices=None, low=None, high=None, low_open=False, high_ope
 @dataclass(frozen=True)
 class SceneInfo:
     name: str = _key("riser", doc="scene name: 1–64 of A-Z a-z 0-9 . _ + - and space")
-    kind: str = _key("riser", choices=("riser", "pipe", "box"), doc="what is simulated")
+    kind: str = _key("riser", choices=scenes.names, doc="what is simulated")
 
 
 @dataclass(frozen=True)
@@ -149,17 +149,22 @@ class Scene:
 
     # --- what the scene uses (a scene declares its physics; unused stages are not run) ------------
     @property
+    def scene_kind(self) -> scenes.SceneKind:
+        """The plug-in of ``scene.kind`` (:mod:`foamcouple.scenes`): its stages, checks and verbs."""
+        return scenes.pick(self.scene.kind)
+
+    @property
     def has_gas(self) -> bool:
-        return self.scene.kind != "box" and self.gas.model != "off"
+        return self.scene_kind.has_gas(self)
 
     @property
     def has_particles(self) -> bool:
-        return self.scene.kind == "box" or (self.scene.kind == "riser" and self.coupling.mode != "off")
+        return self.scene_kind.has_particles(self)
 
     @property
     def has_particle_sources(self) -> bool:
         """Two-way coupling writes particleForce/particleSp and needs system/fvOptions."""
-        return self.scene.kind == "riser" and self.coupling.mode == "two-way"
+        return self.scene_kind.has_particle_sources(self)
 
     @property
     def has_collisions(self) -> bool:
@@ -195,6 +200,30 @@ def _split_dotted(dotted: str) -> tuple[str, str]:
     return section, key
 
 
+def _choices(meta, shipped: bool = False) -> tuple | None:
+    """A key's valid choices: a tuple, or a registry's function of them (``scene.kind``: the registered kinds;
+    ``shipped``: only the built-in ones, as the README lists them)."""
+    choices = meta.get("choices")
+    return choices(shipped) if callable(choices) else choices
+
+
+def _with_kind_defaults(data: dict[str, Any]) -> dict[str, Any]:
+    """The scene kind's own defaults (``SceneKind.defaults``) under the scene's values; ``data`` itself when the
+    kind has none or is not a registered one (its error comes from the key's check)."""
+    info = data.get("scene")
+    kind = info.get("kind", SceneInfo.kind) if isinstance(info, dict) else SceneInfo.kind
+    try:
+        defaults = scenes.pick(kind).defaults
+    except FoamcoupleError:
+        return data
+    if not defaults:
+        return data
+    merged = {section: dict(values) for section, values in defaults.items()}
+    for section, values in data.items():
+        merged[section] = {**merged.get(section, {}), **values} if isinstance(values, dict) else values
+    return merged
+
+
 def _check_value(section: str, f: dataclasses.Field, value: Any, kind: type) -> Any:
     name = f"{section}.{f.name}"
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
@@ -202,8 +231,9 @@ def _check_value(section: str, f: dataclasses.Field, value: Any, kind: type) -> 
     if (isinstance(value, bool) and kind is not bool) or not isinstance(value, kind):
         raise FoamcoupleError(f"{name} = {value!r}: expected {kind.__name__}")
     meta = f.metadata
-    if meta.get("choices") and value not in meta["choices"]:
-        raise FoamcoupleError(f"{name} = {value!r}: valid choices are {', '.join(meta['choices'])}")
+    choices = _choices(meta)
+    if choices and value not in choices:
+        raise FoamcoupleError(f"{name} = {value!r}: valid choices are {', '.join(choices)}")
     if kind in (int, float):
         if isinstance(value, float) and not math.isfinite(value):
             raise FoamcoupleError(f"{name} = {value!r}: must be finite")
@@ -220,7 +250,7 @@ def _check_value(section: str, f: dataclasses.Field, value: Any, kind: type) -> 
 def scene_from_dict(data: dict[str, Any]) -> Scene:
     """Validate a nested dict (sections of keys) against the schema; missing keys take defaults."""
     built = {}
-    for section, values in data.items():
+    for section, values in _with_kind_defaults(data).items():
         if section not in SECTIONS:
             raise FoamcoupleError(f"unknown scene section '{section}': {_nearest(section, list(SECTIONS))}")
         if not isinstance(values, dict):
@@ -242,13 +272,7 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
 def _check_consistency(scene: Scene) -> None:
     """Cross-key checks that a single key's bounds cannot express."""
     _check_input_limits(scene)
-    if scene.scene.kind == "riser" and scene.has_particles:
-        dr_min = _smallest_radial_cell(scene.geometry)
-        if scene.particles.diameter >= dr_min:
-            raise FoamcoupleError(
-                f"particles.diameter = {scene.particles.diameter} m is not smaller than the smallest cell "
-                f"({dr_min:.3g} m): lower it or coarsen geometry.cells_radial"
-            )
+    scene.scene_kind.check(scene)  # the kind's own: time steps, cell sizes (foamcouple/scenes/)
 
 
 def _smallest_radial_cell(geometry: Geometry) -> float:
@@ -341,8 +365,8 @@ def reference_markdown() -> str:
     for section, cls in SECTIONS.items():
         for f in fields(cls):
             meta = f.metadata
-            if meta.get("choices"):
-                valid = " / ".join(meta["choices"])
+            if _choices(meta, shipped=True):
+                valid = " / ".join(_choices(meta, shipped=True))
             else:
                 low = "" if meta.get("low") is None else f"{'>' if meta['low_open'] else '≥'} {meta['low']:g}"
                 high = "" if meta.get("high") is None else f"{'<' if meta['high_open'] else '≤'} {meta['high']:g}"
@@ -384,12 +408,7 @@ def _check_input_limits(scene: Scene) -> None:
             value = getattr(values, f.name)
             if isinstance(value, int) and not isinstance(value, bool) and value > INT_MAX:
                 raise FoamcoupleError(f"{section}.{f.name} = {value}: must be < 2**63")
-    g = scene.geometry
-    if scene.scene.kind == "box":
-        cells, what = scene.box.cells**3, f"box.cells = {scene.box.cells} gives {scene.box.cells**3} cells"
-    else:
-        cells = g.cells_radial * g.cells_axial
-        what = f"geometry.cells_radial x geometry.cells_axial = {g.cells_radial} x {g.cells_axial} = {cells} cells"
+    cells, what = scene.scene_kind.cells(scene)
     if cells > MAX_CELLS:
         raise FoamcoupleError(f"{what}: at most {MAX_CELLS}")
     if scene.particles.parcels > MAX_PARCELS:
@@ -397,33 +416,4 @@ def _check_input_limits(scene: Scene) -> None:
     for key, value in (("run.threads", scene.run.threads), ("run.np", scene.run.np)):
         if value > MAX_THREADS:
             raise FoamcoupleError(f"{key} = {value}: must be <= {MAX_THREADS}")
-    _check_steps(scene)
 
-
-def _check_steps(scene: Scene) -> None:
-    """particles.dt against the simulated time: a box needs at least one step of at most box.end_time (it would
-    otherwise run one step of particles.dt, e.g. 1e300 s, instead of box.end_time), and no run more than
-    MAX_STEPS steps (particles.dt = 1e-300 would never end; the float step count may even be inf)."""
-    dt = scene.particles.dt
-    if scene.scene.kind == "box":
-        end = scene.box.end_time
-        if dt > end:
-            raise FoamcoupleError(f"particles.dt = {dt:g} s is longer than box.end_time = {end:g} s (the box runs "
-                                  f"whole steps): set particles.dt <= {end:g} or raise box.end_time")
-        steps = end / dt  # float: inf or beyond int64 for tiny dt, compared before any int()
-        if not steps <= MAX_STEPS:
-            raise FoamcoupleError(f"particles.dt = {dt:g} s gives {steps:.3g} steps over box.end_time = {end:g} s: "
-                                  f"at most {MAX_STEPS:g}; raise particles.dt to >= {end / MAX_STEPS:.3g} "
-                                  "or lower box.end_time")
-        rows = round(steps) / scene.box.output_interval
-        if rows > MAX_BOX_ROWS:
-            raise FoamcoupleError(f"box.output_interval = {scene.box.output_interval} writes {rows:.3g} rows of "
-                                  f"box.csv: at most {MAX_BOX_ROWS:g}; raise box.output_interval to "
-                                  f">= {math.ceil(round(steps) / MAX_BOX_ROWS)}")
-    elif scene.has_particles:
-        c = scene.coupling
-        steps = (max(c.warmup_time, c.rewarm_time) + c.averaging_time) / dt
-        if not steps <= MAX_STEPS:
-            raise FoamcoupleError(f"particles.dt = {dt:g} s gives {steps:.3g} particle steps per outer iteration "
-                                  f"(coupling.warmup_time + coupling.averaging_time): at most {MAX_STEPS:g}; "
-                                  "raise particles.dt or shorten the coupling times")

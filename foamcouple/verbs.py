@@ -4,9 +4,11 @@ these and turns their results into exit codes; ``foamcouple study`` (:mod:`foamc
 per run.
 
 Every error a user can cause is a :class:`~foamcouple.errors.FoamcoupleError` (a file of the case that cannot
-be read or written included), which the caller prints as one line. The layers below that a verb needs are
-imported inside it (Numba's kernels, meshio, matplotlib: a ``setup`` or ``post`` does not load the tracker);
-those imports point down the layers of ``tests/unit/test_architecture.py`` and hide no cycle.
+be read or written included), which the caller prints as one line. What differs between scene kinds is the
+kind's plug-in (:mod:`foamcouple.scenes`: ``scene.scene_kind.write_case / run / post``); the plug-ins import
+the layers below that they need inside those methods (Numba's kernels, meshio, matplotlib: a ``setup`` or
+``post`` does not load the tracker); those imports point down the layers of
+``tests/unit/test_architecture.py`` and hide no cycle.
 """
 
 from __future__ import annotations
@@ -142,11 +144,9 @@ def _remove_created(created: list[Path]) -> None:
 
 
 def write_case(scene: Scene, case_dir: Path) -> None:
-    """Write every file the scene needs, and nothing it does not (a box has no OpenFOAM files)."""
-    if scene.has_gas:
-        from foamcouple.foam.case import write_foam_case
-
-        write_foam_case(scene, case_dir)
+    """Write every file the scene needs, and nothing it does not (a box has no OpenFOAM files): the scene
+    kind's ``write_case`` (:mod:`foamcouple.scenes`)."""
+    scene.scene_kind.write_case(scene, case_dir)
 
 
 def _file_error(exc: OSError, case_dir: Path) -> FoamcoupleError:
@@ -179,29 +179,15 @@ def run(case_dir: str | Path, *, np: int = 0, restart: bool = False) -> bool:
 
 
 def _run(scene: Scene, case_dir: Path, restart: bool) -> bool:
-    if scene.scene.kind == "box":
-        from foamcouple.box import run_box
-
-        run_box(scene, case_dir)
-    elif scene.has_particles:
-        from foamcouple.coupling import run_coupled
-        from foamcouple.post.budget import pressure_budget
-
-        return bool(run_coupled(scene, case_dir, budget=pressure_budget, restart=restart)["converged"])
-    else:
-        from foamcouple.foam.gas import run_gas_case
-
-        run_gas_case(scene, case_dir)
-    return True
+    """The scene kind's ``run`` (:mod:`foamcouple.scenes`): a box, a coupled riser or a gas-only case."""
+    return bool(scene.scene_kind.run(scene, case_dir, restart=restart))
 
 
 def post(case_dir: str | Path) -> dict:
     """``foamcouple post``: summary.json and the plots of a finished (or interrupted) run."""
     case_dir = Path(case_dir)
     scene = read_case_scene(case_dir)
-    from foamcouple.post.report import post_case
-
     try:
-        return post_case(scene, case_dir)
+        return scene.scene_kind.post(scene, case_dir)  # the kind's post (foamcouple/scenes/)
     except OSError as exc:
         raise _file_error(exc, case_dir) from None

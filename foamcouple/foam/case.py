@@ -1,7 +1,8 @@
 """Write an ordinary OpenFOAM case (simpleFoam, k-epsilon) for a riser or pipe scene.
 
 Every dictionary comes from a readable template under ``foamcouple/data/templates/openfoam/`` (package
-data) — ``common/`` for all kinds, then ``riser/`` or ``pipe/`` — with ``$name`` placeholders
+data) — ``common/`` for all kinds, then the kind's own (``riser/``, ``pipe/``; the patches and the files a
+scene leaves out come from its plug-in, :mod:`foamcouple.scenes`) — with ``$name`` placeholders
 (:class:`string.Template`) filled from the scene. Inlet turbulence from an intensity I and a mixing length L
 (Versteeg & Malalasekera 2007, eq. 9.3–9.4): ``k = 1.5 (I U)^2``, ``epsilon = C_mu^0.75 k^1.5 / L``.
 """
@@ -11,11 +12,12 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
+from collections.abc import Iterator, Mapping
 from string import Template
 
 import numpy as np
 
-from foamcouple import atomic, data
+from foamcouple import atomic, data, scenes
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.fields import write_cell_field
 from foamcouple.foam.library import library_path
@@ -26,17 +28,28 @@ from foamcouple.scene import Scene
 TEMPLATES = data.TEMPLATES_DIR / "openfoam"
 C_MU = 0.09
 
+class _KindPatches(Mapping):
+    """scene kind -> the patches of its wedge mesh and their types, for the kinds with an OpenFOAM case (each
+    kind's ``foam_patches``, :mod:`foamcouple.scenes`)."""
+
+    def __getitem__(self, kind: str) -> dict[str, str]:
+        try:
+            patches = scenes.pick(kind).foam_patches
+        except FoamcoupleError:
+            patches = None
+        if patches is None:
+            raise KeyError(kind)
+        return patches
+
+    def __iter__(self) -> Iterator[str]:
+        return (name for name in scenes.names() if scenes.pick(name).foam_patches is not None)
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+
 #: Patches of the generated wedge mesh and their types, per scene kind (blockMeshDict template).
-PATCHES = {
-    "riser": {"inlet": "patch", "outlet": "patch", "walls": "wall", "back": "wedge", "front": "wedge",
-              "axis": "empty"},
-    "pipe": {"inlet": "cyclic", "outlet": "cyclic", "walls": "wall", "back": "wedge", "front": "wedge",
-             "axis": "empty"},
-}
-_AXIAL_PATCH_ENTRIES = {
-    "riser": ("type patch;", "type patch;"),
-    "pipe": ("type cyclic; neighbourPatch outlet;", "type cyclic; neighbourPatch inlet;"),
-}
+PATCHES: Mapping[str, dict[str, str]] = _KindPatches()
 
 
 def inlet_turbulence(scene: Scene) -> tuple[float, float]:
@@ -95,7 +108,7 @@ def _values(scene: Scene) -> dict[str, str]:
     if scene.has_particle_sources:
         # by file name only: the runner and Allrun put its directory on LD_LIBRARY_PATH
         libs = f"libs ({foam_string(library_path().name)});"
-    inlet_patch, outlet_patch = _AXIAL_PATCH_ENTRIES[scene.scene.kind]
+    inlet_patch, outlet_patch = scene.scene_kind.foam_axial_patches
     return {
         "scene_name": foam_comment(scene.scene.name),
         "end_time": foam_number(gas.max_iterations),
@@ -135,9 +148,7 @@ def _template_files(scene: Scene) -> dict[str, Path]:
     if scene.gas.model != "kEpsilon":
         for name in ("0/k", "0/epsilon", "0/nut"):
             wanted.pop(name, None)
-    if scene.scene.kind == "riser" and not scene.has_particle_sources:
-        wanted.pop("system/fvOptions", None)
-    return wanted
+    return scene.scene_kind.foam_templates(scene, wanted)
 
 
 def write_zero_sources(scene: Scene, time_dir: str | Path) -> None:
@@ -151,7 +162,7 @@ def write_zero_sources(scene: Scene, time_dir: str | Path) -> None:
 def write_foam_case(scene: Scene, case_dir: str | Path) -> None:
     """Write the OpenFOAM files of ``scene`` into ``case_dir`` (and nothing the scene does not use)."""
     if scene.scene.kind not in PATCHES:
-        raise FoamcoupleError(f"scene.kind = {scene.scene.kind!r} has no OpenFOAM case (valid: riser, pipe)")
+        raise FoamcoupleError(f"scene.kind = {scene.scene.kind!r} has no OpenFOAM case (valid: {', '.join(PATCHES)})")
     case_dir = Path(case_dir)
     values = _values(scene)
     # Allrun is a shell script: its values go through the shell quoting functions, not the OpenFOAM ones

@@ -80,9 +80,5 @@ def gas_summary(scene: Scene, case_dir: str | Path, result) -> dict:
         "residuals": result.residuals,
         "Uc_over_Ub": float(gas.u_z[(nz - 1) * nr] / scene.gas.velocity),
     }
-    if scene.scene.kind == "pipe":
-        dp_dz = scene.gas.density * pipe_pressure_gradient(case_dir)
-        summary.update(dp_dz=dp_dz, dp_total_Pa=dp_dz * scene.geometry.length)
-    else:
-        summary["dp_total_Pa"] = scene.gas.density * kinematic_pressure_drop(case_dir)
+    summary.update(scene.scene_kind.gas_figures(scene, case_dir))  # the kind's pressure figures
     return summary

@@ -27,14 +27,25 @@ SNAPSHOT_STRETCH = 4.0  # radial exaggeration of the side view (the riser is 18 
 def post_case(scene: Scene, case_dir: Path) -> dict:
     """Every file is read and checked first (:mod:`foamcouple.post.inputs`: a damaged one is one line naming
     it and the way out), then summary.json and the plots are written: a refused post writes nothing."""
+    return scene.scene_kind.post(scene, Path(case_dir))  # the kind's post (foamcouple/scenes/): one below
+
+
+def post_gas(scene: Scene, case_dir: Path) -> dict:
+    """A gas-only case: its run wrote summary.json; read and check it."""
     out = output_dir(case_dir)
-    if scene.scene.kind == "box":
-        return _post_box(out, Path(case_dir))
-    if not scene.has_particles:
-        summary = inputs.read_gas_summary(out, Path(case_dir))
-        print(f"foamcouple: gas-only case; summary in {out / 'summary.json'}")
-        return summary
-    return _post_riser(scene, Path(case_dir), out)
+    summary = inputs.read_gas_summary(out, Path(case_dir))
+    print(f"foamcouple: gas-only case; summary in {out / 'summary.json'}")
+    return summary
+
+
+def post_riser(scene: Scene, case_dir: Path) -> dict:
+    """A coupled riser: summary.json and the plots (:func:`_post_riser`)."""
+    return _post_riser(scene, Path(case_dir), output_dir(case_dir))
+
+
+def post_box(scene: Scene, case_dir: Path) -> dict:
+    """A box: the plot of its box.csv (:func:`_post_box`)."""
+    return _post_box(output_dir(case_dir), Path(case_dir))
 
 
 def riser_summary(scene: Scene, out: Path, stats: dict | None = None, run: dict | None = None) -> dict:

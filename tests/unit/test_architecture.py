@@ -1,24 +1,32 @@
 """The architecture contract (issue 12, item 5): foamcouple's import graph has no cycle, and every import
 points down these layers, top to bottom (``foo.*`` is a package with everything in it, a plain name one
-module; a module belongs to its most specific entry)::
+module; a module belongs to its most specific entry, a plain name before a ``.*`` of the same package:
+``scenes`` is the package's ``__init__``, ``scenes.*`` its other modules)::
 
     0  foamcouple                    the package's __init__ (re-exports Scene, load_scene, ... for users)
     1  cli                           argument parsing, printing, exit codes
     2  post.study                    a study drives the verbs per run
     3  verbs | doctor                setup / run / post as plain functions; the environment check
-    4  coupling | box | momentum_box | post.*
+    4  scenes.*                      the scene kinds' plug-ins (riser, pipe, box, the wedge scenes' common
+                                     part): their write_case / run / post call the layers below; the verbs
+                                     reach them through the registry (scenes, layer 10), not by import
+    5  coupling | box | momentum_box | post.*
                                      the coupled riser loop, the DSMC box, the coupled momentum box;
                                      post: report, inputs, profiles, the pressure budget (post.budget,
-                                     handed to the coupled run by verbs: coupling does not import post)
-    5  tracker | collider | resume   one particle step; the DSMC stage; checkpoint and resume
-    6  cloud                         parcel state
-    7  backends.* | foam.*           the Numba kernels; OpenFOAM cases, fields, runs (layered inside, below)
-    8  scene | gas_field | psic | convergence | batch_means | snapshots | progress | timers
+                                     handed to the coupled run by the riser's plug-in: coupling does not
+                                     import post)
+    6  tracker | collider | resume   one particle step; the DSMC stage; checkpoint and resume
+    7  cloud                         parcel state
+    8  backends.* | foam.*           the Numba kernels; OpenFOAM cases, fields, runs (layered inside, below)
+    9  scene | gas_field | psic | convergence | batch_means | snapshots | progress | timers
                                      the typed scene, the gas on the mesh, PSIC sources, convergence tests,
                                      batch-means errors, the particle VTK series writer, progress bar, timers
-    9  physics.* | mesh | data       pure formulas; the (r, z) index; package data
-    10 registry                      the model registries' machinery (pick by name; arch-registries branch)
-    11 errors | atomic               the error and warning types; atomic file writes
+    10 physics.* | mesh | data | scenes
+                                     pure formulas; the (r, z) index; package data; the registry of scene
+                                     kinds (foamcouple/scenes/__init__.py: the scene and foam/ pick a kind by
+                                     name from it and call what the plug-in registered)
+    11 registry                      the model registries' machinery (pick by name; arch-registries branch)
+    12 errors | atomic               the error and warning types; atomic file writes
 
 Inside ``foam`` (a layer of its own above):
 ``foam.gas → foam.case | foam.summary → foam.fields → foam.runner →
@@ -44,13 +52,14 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.cli",),
     ("foamcouple.post.study",),
     ("foamcouple.verbs", "foamcouple.doctor"),
+    ("foamcouple.scenes.*",),
     ("foamcouple.coupling", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
     ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume"),
     ("foamcouple.cloud",),
     ("foamcouple.backends.*", "foamcouple.foam.*"),
     ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.psic", "foamcouple.convergence",
      "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers"),
-    ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data"),
+    ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data", "foamcouple.scenes"),
     ("foamcouple.registry",),
     ("foamcouple.errors", "foamcouple.atomic"),
 )
@@ -73,12 +82,13 @@ def _matches(entry: str, module: str) -> bool:
 
 
 def _place(module: str, layers) -> tuple[int, str] | None:
-    """(layer index, entry) of the most specific entry naming ``module``; None when no entry does."""
-    found = [(len(entry), index, entry) for index, layer in enumerate(layers) for entry in layer
-             if _matches(entry, module)]
+    """(layer index, entry) of the most specific entry naming ``module`` (the longest; on a tie, a plain name
+    before a ``.*`` of the same package); None when no entry does."""
+    found = [(len(entry.removesuffix(".*")), not entry.endswith(".*"), index, entry)
+             for index, layer in enumerate(layers) for entry in layer if _matches(entry, module)]
     if not found:
         return None
-    _, index, entry = max(found)
+    _, _, index, entry = max(found)
     return index, entry
 
 
@@ -184,10 +194,10 @@ def test_foam_is_layered_inside(graph):
 
 
 def test_the_graph_holds_function_level_imports(graph):
-    """The verbs import the box and the coupled run, the CLI the study and doctor, inside their functions: the
-    contract sees those imports."""
-    assert graph.direct_import_exists(importer="foamcouple.verbs", imported="foamcouple.box")
-    assert graph.direct_import_exists(importer="foamcouple.verbs", imported="foamcouple.coupling")
+    """The scene kinds' plug-ins import the box and the coupled run (the verbs reach them through the scene
+    kind registry), the CLI the study and doctor, inside their functions: the contract sees those imports."""
+    assert graph.direct_import_exists(importer="foamcouple.scenes.box", imported="foamcouple.box")
+    assert graph.direct_import_exists(importer="foamcouple.scenes.wedge", imported="foamcouple.coupling")
     assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.post.study")
     assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.doctor")
 

@@ -1,6 +1,6 @@
 """Extreme ``particles.dt`` in the box (issue 11): ``particles.dt=1e300`` finished silently with no collisions.
 
-The rules (``foamcouple/scene.py`` ``_check_steps``, ``foamcouple/box.py``):
+The rules (``foamcouple/scenes/box.py`` ``Box.check``, ``foamcouple/box.py``):
 
 * the box runs whole steps, round(box.end_time / particles.dt) of them: ``particles.dt`` must be at most
   ``box.end_time`` (before, dt = 1e300 ran ONE step of 1e300 s, dt = 1 ran 1 s for an end time of 0.2 s) and

@@ -1,0 +1,111 @@
+"""Scene kinds as plug-ins (issue 12, item 2): the registry of the values ``scene.kind`` may take.
+
+A scene kind is a :class:`SceneKind` (one module of this package for the built-in ones: :mod:`.riser`,
+:mod:`.pipe`, :mod:`.box`; anyone may register another) that says, for the scenes of its kind,
+
+- which stages the scene uses (:meth:`~SceneKind.has_gas`, :meth:`~SceneKind.has_particles`,
+  :meth:`~SceneKind.has_particle_sources`: the ``Scene`` properties of the same names ask the kind);
+- its keys' defaults (:attr:`~SceneKind.defaults`, under the scene file) and checks (:meth:`~SceneKind.cells`,
+  :meth:`~SceneKind.check`, run by :func:`foamcouple.scene.scene_from_dict`);
+- its OpenFOAM case, if it has one (:attr:`~SceneKind.foam_patches`, :attr:`~SceneKind.foam_axial_patches`,
+  :meth:`~SceneKind.foam_templates`; the templates of ``data/templates/openfoam/<name>/``, read by
+  :mod:`foamcouple.foam.case`) and the figures of its gas run (:meth:`~SceneKind.gas_figures`);
+- the verbs: :meth:`~SceneKind.write_case` (``setup``), :meth:`~SceneKind.run` and :meth:`~SceneKind.post`.
+
+This module is the registry only and sits low in the layers (``tests/unit/test_architecture.py``): the
+typed scene and ``foam/`` ask it for a kind by name, and call what a kind registered here without importing
+it. The plug-in modules sit above (they call the coupled run, the box and the report); ``foamcouple``'s
+``__init__`` imports every module of this package, so the built-in kinds are registered before any scene is
+read. Adding a scene kind = one module here (a :class:`SceneKind` and ``register``), one
+``data/cases/<name>.toml`` and, for an OpenFOAM case, its templates.
+"""
+
+from __future__ import annotations
+
+from foamcouple.errors import FoamcoupleError
+
+#: the package whose kinds are built in (the README's key table lists those)
+BUILTIN_PACKAGE = __name__
+
+
+class SceneKind:
+    """One scene kind; a plug-in subclasses it, overriding what its kind does differently."""
+
+    name: str = ""
+    #: place in the list of valid kinds (the built-in ones: riser, pipe, box), then registration order
+    order: int = 100
+    #: ``{section: {key: value}}``: this kind's defaults, applied under the scene file and its overrides
+    defaults: dict[str, dict] = {}
+    #: the patches of its OpenFOAM wedge mesh and their types (None: the kind has no OpenFOAM case)
+    foam_patches: dict[str, str] | None = None
+    #: the blockMeshDict entries of the inlet and outlet patches
+    foam_axial_patches: tuple[str, str] = ("type patch;", "type patch;")
+
+    # --- the stages the scene uses -----------------------------------------------------------------
+    def has_gas(self, scene) -> bool:
+        return scene.gas.model != "off"
+
+    def has_particles(self, scene) -> bool:
+        return False
+
+    def has_particle_sources(self, scene) -> bool:
+        """Two-way coupling: particleForce/particleSp and system/fvOptions."""
+        return False
+
+    # --- checks (after each key's own bounds) --------------------------------------------------------
+    def cells(self, scene) -> tuple[int, str]:
+        """The scene's cell count and how to say it in the one-line error when it is too many."""
+        g = scene.geometry
+        cells = g.cells_radial * g.cells_axial
+        return cells, (f"geometry.cells_radial x geometry.cells_axial = {g.cells_radial} x {g.cells_axial} = "
+                       f"{cells} cells")
+
+    def check(self, scene) -> None:
+        """Cross-key checks of this kind (raise FoamcoupleError with one line)."""
+
+    # --- the OpenFOAM case and its gas run -----------------------------------------------------------
+    def foam_templates(self, scene, wanted: dict) -> dict:
+        """The case-relative template files to write (``wanted``: the common and the kind's, as found)."""
+        return wanted
+
+    def gas_figures(self, scene, case_dir) -> dict:
+        """The pressure figures of a finished gas run for its summary.json."""
+        raise FoamcoupleError(f"scene.kind = {self.name!r} has no gas summary")
+
+    # --- the verbs -----------------------------------------------------------------------------------
+    def write_case(self, scene, case_dir) -> None:
+        """``setup``: every file the scene needs in ``case_dir`` (scene.toml is written by the verb)."""
+
+    def run(self, scene, case_dir, *, restart: bool = False) -> bool:
+        """``run``: returns whether the run met its convergence tests."""
+        raise FoamcoupleError(f"scene.kind = {self.name!r}: nothing to run")
+
+    def post(self, scene, case_dir) -> dict:
+        """``post``: summary.json and the plots; returns the summary."""
+        raise FoamcoupleError(f"scene.kind = {self.name!r}: nothing to post-process")
+
+
+_KINDS: dict[str, SceneKind] = {}
+
+
+def register(kind: SceneKind) -> SceneKind:
+    """Add ``kind`` to the valid ``scene.kind`` values (a second kind of one name replaces the first)."""
+    if not isinstance(kind, SceneKind) or not isinstance(kind.name, str) or not kind.name:
+        raise TypeError("register a SceneKind with a name")
+    _KINDS[kind.name] = kind
+    return kind
+
+
+def names(shipped: bool = False) -> tuple[str, ...]:
+    """The registered kinds' names (``shipped``: only the built-in ones), in their order."""
+    kinds = [k for k in _KINDS.values() if not shipped or type(k).__module__.startswith(BUILTIN_PACKAGE + ".")]
+    position = {name: index for index, name in enumerate(_KINDS)}
+    return tuple(k.name for k in sorted(kinds, key=lambda k: (k.order, position[k.name])))
+
+
+def pick(name: str) -> SceneKind:
+    """The kind registered as ``name``; else a one-line error listing the valid kinds."""
+    try:
+        return _KINDS[name]
+    except (KeyError, TypeError):
+        raise FoamcoupleError(f"scene.kind = {name!r}: valid choices are {', '.join(names())}") from None

@@ -25,16 +25,19 @@ from foamcouple.errors import FoamcoupleError
 CASES_DIR = data.CASES_DIR  # package data: foamcouple/data/cases/*.toml
 
 
-def _key(default, *, choices=None, low=None, high=None, low_open=False, high_open=False, doc=""):
-    """A scene key: its default, its valid choices or bounds, and a one-line meaning (for the README)."""
-    meta = dict(choices=choices, low=low, high=high, low_open=low_open, high_open=high_open, doc=doc)
+def _key(default, *, choices=None, low=None, high=None, low_open=False, high_open=False, doc="", doc_choices=None):
+    """A scene key: its default, its valid choices or bounds, and a one-line meaning (for the README).
+    ``choices`` may be a function returning them (a registry's names); ``doc_choices``: the README's, when
+    they differ (the built-in scene kinds, not those a test registers)."""
+    meta = dict(choices=choices, low=low, high=high, low_open=low_open, high_open=high_open, doc=doc,
+                doc_choices=doc_choices)
     return field(default=default, metadata=meta)
 
 
 @dataclass(frozen=True)
 class SceneInfo:
     name: str = _key("riser", doc="scene name: 1–64 of A-Z a-z 0-9 . _ + - and space")
-    kind: str = _key("riser", choices=scenes.names, doc="what is simulated")
+    kind: str = _key("riser", choices=scenes.names, doc_choices=scenes.shipped_names, doc="what is simulated")
 
 
 @dataclass(frozen=True)
@@ -200,11 +203,11 @@ def _split_dotted(dotted: str) -> tuple[str, str]:
     return section, key
 
 
-def _choices(meta, shipped: bool = False) -> tuple | None:
-    """A key's valid choices: a tuple, or a registry's function of them (``scene.kind``: the registered kinds;
-    ``shipped``: only the built-in ones, as the README lists them)."""
-    choices = meta.get("choices")
-    return choices(shipped) if callable(choices) else choices
+def _choices(meta, key: str = "choices") -> tuple | None:
+    """A key's valid choices (``key="doc_choices"``: the README's), a tuple or what a registry's function
+    returns now (``scene.kind``: the registered kinds)."""
+    choices = meta.get(key)
+    return tuple(choices()) if callable(choices) else choices
 
 
 def _with_kind_defaults(data: dict[str, Any]) -> dict[str, Any]:
@@ -365,8 +368,8 @@ def reference_markdown() -> str:
     for section, cls in SECTIONS.items():
         for f in fields(cls):
             meta = f.metadata
-            if _choices(meta, shipped=True):
-                valid = " / ".join(_choices(meta, shipped=True))
+            if _choices(meta):
+                valid = " / ".join(_choices(meta, "doc_choices") or _choices(meta))
             else:
                 low = "" if meta.get("low") is None else f"{'>' if meta['low_open'] else '≥'} {meta['low']:g}"
                 high = "" if meta.get("high") is None else f"{'<' if meta['high_open'] else '≤'} {meta['high']:g}"

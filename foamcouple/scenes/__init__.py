@@ -96,6 +96,11 @@ def register(kind: SceneKind) -> SceneKind:
     return kind
 
 
+def shipped_names() -> tuple[str, ...]:
+    """The built-in kinds' names (those of this package's modules), as the README lists them."""
+    return names(shipped=True)
+
+
 def names(shipped: bool = False) -> tuple[str, ...]:
     """The registered kinds' names (``shipped``: only the built-in ones), in their order."""
     kinds = [k for k in _KINDS.values() if not shipped or type(k).__module__.startswith(BUILTIN_PACKAGE + ".")]

@@ -7,7 +7,9 @@ ratio), and the total momentum ρ_g u + Φ ρ_g v̄ is constant.
 
 One step is an inner (outer-loop-like) iteration on the gas velocity u′ at the end of the step: move the
 parcels for Δt in gas u′, accumulate β and the momentum the gas gave them, solve the gas cell with the semi-implicit source (the exact momentum the parcels took, split about u′),
-``u′ ← (u + Δt particleForce) / (1 + Δt particleSp)``, repeat until u′ is fixed. At the fixed point the gas
+``u′ ← (u + Δt particleForce) / (1 + Δt particleSp)``, repeat until u′ is fixed. The gas cell is the coupled
+loop's analytic gas step (:class:`foamcouple.uniform_gas.UniformGas` with response time Δt, fed through the
+seam :class:`foamcouple.gas_step.GasStep`), the sources :mod:`foamcouple.psic`'s. At the fixed point the gas
 gains exactly the momentum the parcels lost (to round-off), and the slip decays per step by
 
     r = e^{−x} / (1 + Φ (1 − e^{−x})),   x = Δt/τ_p,
@@ -28,10 +30,12 @@ import numpy as np
 
 from foamcouple.errors import FoamcoupleError
 from foamcouple.gas_field import GasField
+from foamcouple.gas_step import Sources
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.psic import semi_implicit_sources
 from foamcouple.scene import Scene, scene_from_dict
 from foamcouple.tracker import Tracker
+from foamcouple.uniform_gas import UniformGas
 
 BOX_SIZE = 1.0  # [m]: one cell, larger than a parcel's path (small coordinates keep displacements exact)
 INNER_TOLERANCE = 1e-13  # on |Δu′| relative to the initial slip (the kernel's round-off floor is ~1e-14)
@@ -105,15 +109,18 @@ def run_momentum_box(phi: float, *, parcels: int = 64, slip: float = 1.0, tau_st
     for step in range(steps):
         saved = {name: cloud.live(name).copy() for name in ("position", "velocity", "cell")}
         guess, change = gas_u, math.inf
+        cell = UniformGas(mesh, u_z=gas_u, response_time=dt, density=gas_density, viscosity=viscosity)
         for iteration in range(1, MAX_INNER + 1):
             for name, values in saved.items():
                 cloud.live(name)[:] = values
-            tracker.set_gas(GasField.uniform(mesh, u_z=guess, density=gas_density, viscosity=viscosity))
+            tracker.set_gas(cell.field())  # at the guess
             psic = tracker.psic_accumulator()
             tracker.move(dt, psic)
             beta, drag = psic.sources(mesh.ring_volumes())
             force, sp = semi_implicit_sources(beta, -drag, np.array([[0.0, guess]]), gas_density)
-            new = (gas_u + dt * force[0, 2]) / (1.0 + dt * sp[0])
+            cell.publish({}, Sources(force, sp))
+            cell.solve()  # u′ = (u + Δt particleForce) / (1 + Δt particleSp)
+            new = float(cell.field().u_z[0])
             previous, change = change, abs(new - guess)
             guess = new
             scale = max(abs(slip), abs(new))

@@ -6,22 +6,26 @@ module; a module belongs to its most specific entry)::
     1  cli                           argument parsing, printing, exit codes
     2  post.study                    a study drives the verbs per run
     3  verbs | doctor                setup / run / post as plain functions; the environment check
-    4  coupling | box | momentum_box | post.*
-                                     the coupled riser loop, the DSMC box, the coupled momentum box;
+    4  coupling.* | box | momentum_box | post.*
+                                     the coupled riser loop (run, window, checkpoint, files, console,
+                                     guards), the DSMC box, the coupled momentum box;
                                      post: report, inputs, profiles, the pressure budget (post.budget,
                                      handed to the coupled run by verbs: coupling does not import post)
-    5  tracker | collider | resume   one particle step; the DSMC stage; checkpoint and resume
+    5  tracker | collider | resume | uniform_gas
+                                     one particle step; the DSMC stage; checkpoint and resume; the
+                                     analytic gas of the coupled loop's tests and the momentum box
     6  cloud                         parcel state
     7  backends.* | foam.*           the Numba kernels; OpenFOAM cases, fields, runs (layered inside, below)
-    8  scene | gas_field | psic | convergence | batch_means | snapshots | progress | timers
-                                     the typed scene, the gas on the mesh, PSIC sources, convergence tests,
+    8  scene | gas_field | gas_step | psic | convergence | batch_means | snapshots | progress | timers
+                                     the typed scene, the gas on the mesh, the coupled loop's gas seam
+                                     (protocol and analytic gas), PSIC sources, convergence tests,
                                      batch-means errors, the particle VTK series writer, progress bar, timers
     9  physics.* | mesh | data       pure formulas; the (r, z) index; package data
     10 registry                      the model registries' machinery (pick by name; arch-registries branch)
     11 errors | atomic               the error and warning types; atomic file writes
 
 Inside ``foam`` (a layer of its own above):
-``foam.gas → foam.case | foam.summary → foam.fields → foam.runner →
+``foam.gas | foam.coupled_gas → foam.case | foam.summary → foam.fields → foam.runner →
 foam.casedir | foam.library | foam.solver_log | foam.quoting → foam.dictionary``.
 
 An import may go to a lower layer, or stay inside its own entry (``post.report → post.inputs``); entries of
@@ -44,11 +48,11 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.cli",),
     ("foamcouple.post.study",),
     ("foamcouple.verbs", "foamcouple.doctor"),
-    ("foamcouple.coupling", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
-    ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume"),
+    ("foamcouple.coupling.*", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
+    ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume", "foamcouple.uniform_gas"),
     ("foamcouple.cloud",),
     ("foamcouple.backends.*", "foamcouple.foam.*"),
-    ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.psic", "foamcouple.convergence",
+    ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.gas_step", "foamcouple.psic", "foamcouple.convergence",
      "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers"),
     ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data"),
     ("foamcouple.registry",),
@@ -56,7 +60,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 )
 
 FOAM_LAYERS: tuple[tuple[str, ...], ...] = (
-    ("foamcouple.foam", "foamcouple.foam.gas"),
+    ("foamcouple.foam", "foamcouple.foam.gas", "foamcouple.foam.coupled_gas"),
     ("foamcouple.foam.case", "foamcouple.foam.summary"),
     ("foamcouple.foam.fields",),
     ("foamcouple.foam.runner",),

@@ -1,0 +1,84 @@
+"""One averaging window of the coupled loop: warm-up, then T_avg cut into batches, with collisions when the
+scene has them; the per-cell results and the PSIC sums of the window (DESIGN §6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from foamcouple.collider import Collider
+from foamcouple.progress import progress_bar
+from foamcouple.scene import Scene
+from foamcouple.timers import PhaseTimers
+from foamcouple.tracker import Tracker
+
+BATCHES = 8  # batch means over the averaging window
+
+
+@dataclass
+class WindowResult:
+    """Per-cell results of one averaging window (arrays indexed by cell id)."""
+
+    alpha: np.ndarray
+    alpha_batches: np.ndarray
+    number_density: np.ndarray
+    velocity: np.ndarray  # (n, 3) radial, circumferential, axial
+    granular_temperature: np.ndarray
+    mass_flux: np.ndarray
+    collision_rate: np.ndarray  # real binary collisions per unit volume and time
+    beta: np.ndarray
+    gas_force: np.ndarray  # (n, 2) radial, axial force density of the particles on the gas [N/m^3]
+    gas_velocity: np.ndarray  # (n, 2) radial, axial gas velocity the parcels were tracked in [m/s]
+    source_batches: np.ndarray  # (B, n) axial drag force density on the gas, per batch
+    counters: dict[str, float] = field(default_factory=dict)
+
+
+def track_window(scene: Scene, tracker: Tracker, collider: Collider | None, volumes: np.ndarray, iteration: int,
+                 timers: PhaseTimers) -> WindowResult:
+    """Reseed, warm up (``coupling.warmup_time`` at iteration 0, ``rewarm_time`` later) and average over
+    ``coupling.averaging_time`` in :data:`BATCHES` batches."""
+    dt = scene.particles.dt
+    tracker.reseed(scene.run.seed + 7919 * iteration)
+    if collider is not None:
+        collider.reseed(scene.run.seed + 7919 * iteration + 1)
+        collider.reset_counters()
+    collide = collider.collide if collider is not None else None
+    warmup = scene.coupling.warmup_time if iteration == 0 else scene.coupling.rewarm_time
+    warmup_steps = int(round(warmup / dt))
+    steps = max(BATCHES, int(round(scene.coupling.averaging_time / dt)))
+    per_batch = np.diff(np.linspace(0, steps, BATCHES + 1).round().astype(int))
+    statistics, psic = tracker.cell_statistics(), tracker.psic_accumulator()
+    alpha_batches, source_batches = [], []
+    with progress_bar(f"particles [iteration {iteration}]") as bar:
+        task = bar.add_task("track", total=warmup_steps + steps)
+        for _ in range(warmup_steps):
+            tracker.step(dt, collide=collide, timers=timers)
+            bar.advance(task)
+        if collider is not None:
+            collider.reset_counters()
+        for batch_steps in per_batch:
+            batch_stats, batch_psic = tracker.cell_statistics(), tracker.psic_accumulator()
+            for _ in range(batch_steps):
+                tracker.step(dt, psic=batch_psic, statistics=batch_stats, collide=collide, timers=timers)
+                bar.advance(task)
+            alpha_batches.append(batch_stats.result()["volume_fraction"])
+            _, drag = batch_psic.sources(volumes)
+            source_batches.append(-drag[:, 1])
+            statistics.merge(batch_stats)
+            psic.merge(batch_psic)
+    result = statistics.result()
+    tracker.update_mean_slip(statistics)
+    beta, drag = psic.sources(volumes)
+    window_time = psic.elapsed
+    counters = collider.counters() if collider is not None else {}
+    rate = (collider.collisions_per_cell / (window_time * volumes) if collider is not None
+            else np.zeros(len(volumes)))
+    return WindowResult(
+        alpha=result["volume_fraction"], alpha_batches=np.array(alpha_batches),
+        number_density=result["number_density"], velocity=result["velocity"],
+        granular_temperature=result["granular_temperature"], mass_flux=result["mass_flux"],
+        collision_rate=rate, beta=beta, gas_force=-drag,
+        gas_velocity=np.column_stack((tracker.gas.u_r, tracker.gas.u_z)), source_batches=np.array(source_batches),
+        counters=counters,
+    )

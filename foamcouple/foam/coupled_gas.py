@@ -1,0 +1,61 @@
+"""The coupled loop's gas step in an OpenFOAM case (:class:`foamcouple.gas_step.GasStep`): simpleFoam from the
+latest time with the sources written there, the gas read back, the particle fields and the sources written
+into the latest time directory.
+
+At the top of :mod:`foamcouple.foam` with :mod:`foamcouple.foam.gas` (nothing in ``foam`` imports it).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from foamcouple.foam import fields as foam_fields
+from foamcouple.foam.casedir import latest_time_dir, patch_types
+from foamcouple.foam.runner import GasRunResult, check_mesh_matches, mesh_case, run_simplefoam
+from foamcouple.foam.summary import kinematic_pressure_drop
+from foamcouple.gas_field import GasField
+from foamcouple.gas_step import Sources
+from foamcouple.mesh import AxisymmetricMesh
+from foamcouple.scene import Scene
+
+
+class FoamGasStep:
+    """simpleFoam in ``case_dir`` for the scene's gas (:class:`foamcouple.gas_step.GasStep`)."""
+
+    def __init__(self, scene: Scene, case_dir: Path) -> None:
+        self.scene, self.case_dir = scene, Path(case_dir)
+
+    def prepare(self, mesh: AxisymmetricMesh) -> None:
+        """Mesh the case (once) and check its mesh is the scene's."""
+        mesh_case(self.case_dir)
+        check_mesh_matches(self.case_dir, mesh)
+
+    def time_label(self) -> str:
+        return latest_time_dir(self.case_dir).name
+
+    def solve(self) -> GasRunResult:
+        result = run_simplefoam(self.case_dir, self.scene, progress=sys.stderr.isatty())
+        if not result.converged and result.iterations >= self.scene.gas.max_iterations:
+            print(f"foamcouple: warning: simpleFoam reached gas.max_iterations={self.scene.gas.max_iterations} "
+                  "without meeting residualControl", file=sys.stderr)
+        return result
+
+    def field(self) -> GasField:
+        return foam_fields.read_gas_field(self.case_dir, self.scene)
+
+    def pressure_drop(self) -> float:
+        return self.scene.gas.density * kinematic_pressure_drop(self.case_dir)
+
+    def publish(self, particle_fields: dict[str, np.ndarray], sources: Sources | None) -> str:
+        """The particle fields and (two-way) ``particleForce``/``particleSp`` into the latest time directory."""
+        time_dir = latest_time_dir(self.case_dir)
+        patches = patch_types(self.case_dir)
+        written = dict(particle_fields)
+        if sources is not None:
+            written |= {"particleForce": sources.force, "particleSp": sources.sp}
+        for name, values in written.items():
+            foam_fields.write_cell_field(time_dir, name, values, patches)
+        return time_dir.name

@@ -9,7 +9,11 @@ One step is an inner (outer-loop-like) iteration on the gas velocity u′ at the
 parcels for Δt in gas u′, accumulate β and the momentum the gas gave them, solve the gas cell with the semi-implicit source (the exact momentum the parcels took, split about u′),
 ``u′ ← (u + Δt particleForce) / (1 + Δt particleSp)``, repeat until u′ is fixed. The gas cell is the coupled
 loop's analytic gas step (:class:`foamcouple.uniform_gas.UniformGas` with response time Δt, fed through the
-seam :class:`foamcouple.gas_step.GasStep`), the sources :mod:`foamcouple.psic`'s. At the fixed point the gas
+seam :class:`foamcouple.gas_step.GasStep`), the sources :mod:`foamcouple.psic`'s. It does not run
+:class:`foamcouple.coupling.CoupledRun` itself: that loop answers a steady state (a warm-up and an averaging
+window per outer iteration, injection, the residence-limited coefficient, under-relaxation, noise-based
+convergence), this box a transient, every step iterated to its fixed point from the same parcel state with
+the raw β and no relaxation, on which the exact ratio r below rests. At the fixed point the gas
 gains exactly the momentum the parcels lost (to round-off), and the slip decays per step by
 
     r = e^{−x} / (1 + Φ (1 − e^{−x})),   x = Δt/τ_p,

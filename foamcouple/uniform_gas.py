@@ -28,8 +28,8 @@ class UniformGas:
 
     the steady state of du/dt = (u_z − u)/τ + particleForce_z − particleSp · u (τ = 0: a fixed gas that does
     not see the particles). The coupled momentum box takes it with τ = Δt as its gas cell's implicit update.
-    Radial velocity zero; k, ε uniform; the pressure drop ``pressure_gradient`` × length plus the particles'
-    axial force on the gas (τ-free, :meth:`pressure_drop`)."""
+    Radial velocity zero; k, ε uniform; the pressure drop ``pressure_gradient`` × length plus the axial
+    source the latest solution saw, over the cross-section (:meth:`pressure_drop`)."""
 
     def __init__(self, mesh: AxisymmetricMesh, *, u_z: float, response_time: float = 0.0, k: float = 0.0,
                  epsilon: float = 1.0, density: float = 1.2, viscosity: float = 1.8e-5,
@@ -37,9 +37,15 @@ class UniformGas:
         self.mesh, self.u_z, self.response_time = mesh, u_z, response_time
         self.density, self.pressure_gradient = density, pressure_gradient
         self._field = GasField.uniform(mesh, u_z=u_z, k=k, epsilon=epsilon, density=density, viscosity=viscosity)
-        self._sources: Sources | None = None
+        self._sources: Sources | None = None  # published, for the next solve
+        self.solved_with: Sources | None = None  # those of the latest solution
         self.solves = 0
         self.published: dict[str, np.ndarray] = {}
+
+    @property
+    def sources(self) -> Sources | None:
+        """The sources last published (those the next :meth:`solve` sees)."""
+        return self._sources
 
     def time_label(self) -> str:
         return str(self.solves)
@@ -56,6 +62,7 @@ class UniformGas:
         f = self._field
         self._field = GasField(f.mesh, f.u_r, self.velocity(self._sources), f.k, f.epsilon, f.nut, f.density,
                                f.viscosity)
+        self.solved_with = self._sources
         self.solves += 1
         return UniformSolve()
 
@@ -64,9 +71,9 @@ class UniformGas:
 
     def pressure_drop(self) -> float:
         drop = self.pressure_gradient * self.mesh.length
-        if self._sources is not None:
+        if self.solved_with is not None:
             volumes = self.mesh.ring_volumes()
-            source = self.density * (self._sources.force[:, 2] - self._sources.sp * self._field.u_z)
+            source = self.density * (self.solved_with.force[:, 2] - self.solved_with.sp * self._field.u_z)
             drop -= float(np.sum(source * volumes)) / (math.pi * self.mesh.radius**2)
         return drop
 

@@ -10,16 +10,20 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
     4  scenes.*                      the scene kinds' plug-ins (riser, pipe, box, the wedge scenes' common
                                      part): their write_case / run / post call the layers below; the verbs
                                      reach them through the registry (scenes, layer 10), not by import
-    5  coupling | box | momentum_box | post.*
-                                     the coupled riser loop, the DSMC box, the coupled momentum box;
+    5  coupling.* | box | momentum_box | post.*
+                                     the coupled riser loop (run, window, checkpoint, files, console,
+                                     guards), the DSMC box, the coupled momentum box;
                                      post: report, inputs, profiles, the pressure budget (post.budget,
                                      handed to the coupled run by the riser's plug-in: coupling does not
                                      import post)
-    6  tracker | collider | resume   one particle step; the DSMC stage; checkpoint and resume
+    6  tracker | collider | resume | uniform_gas
+                                     one particle step; the DSMC stage; checkpoint and resume; the
+                                     analytic gas of the coupled loop's tests and the momentum box
     7  cloud                         parcel state
     8  backends.* | foam.*           the Numba kernels; OpenFOAM cases, fields, runs (layered inside, below)
-    9  scene | gas_field | psic | convergence | batch_means | snapshots | progress | timers
-                                     the typed scene, the gas on the mesh, PSIC sources, convergence tests,
+    9  scene | gas_field | gas_step | psic | convergence | batch_means | snapshots | progress | timers
+                                     the typed scene, the gas on the mesh, the coupled loop's gas seam
+                                     (protocol), PSIC sources, convergence tests,
                                      batch-means errors, the particle VTK series writer, progress bar, timers
     10 physics.* | mesh | data | scenes
                                      pure formulas; the (r, z) index; package data; the registry of scene
@@ -29,7 +33,7 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
     12 errors | atomic               the error and warning types; atomic file writes
 
 Inside ``foam`` (a layer of its own above):
-``foam.gas → foam.case | foam.summary → foam.fields → foam.runner →
+``foam.gas | foam.coupled_gas → foam.case | foam.summary → foam.fields → foam.runner →
 foam.casedir | foam.library | foam.solver_log | foam.quoting → foam.dictionary``.
 
 An import may go to a lower layer, or stay inside its own entry (``post.report → post.inputs``); entries of
@@ -53,11 +57,11 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.post.study",),
     ("foamcouple.verbs", "foamcouple.doctor"),
     ("foamcouple.scenes.*",),
-    ("foamcouple.coupling", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
-    ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume"),
+    ("foamcouple.coupling.*", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
+    ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume", "foamcouple.uniform_gas"),
     ("foamcouple.cloud",),
     ("foamcouple.backends.*", "foamcouple.foam.*"),
-    ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.psic", "foamcouple.convergence",
+    ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.gas_step", "foamcouple.psic", "foamcouple.convergence",
      "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers"),
     ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data", "foamcouple.scenes"),
     ("foamcouple.registry",),
@@ -65,7 +69,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 )
 
 FOAM_LAYERS: tuple[tuple[str, ...], ...] = (
-    ("foamcouple.foam", "foamcouple.foam.gas"),
+    ("foamcouple.foam", "foamcouple.foam.gas", "foamcouple.foam.coupled_gas"),
     ("foamcouple.foam.case", "foamcouple.foam.summary"),
     ("foamcouple.foam.fields",),
     ("foamcouple.foam.runner",),

@@ -24,6 +24,7 @@ from foamcouple.cloud import INTEGERS, SCALARS, VECTORS
 from foamcouple.collider import Collider
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
+from foamcouple.physics.collision import COLLISION_SCHEMES
 from foamcouple.physics.drag import drag_model, terminal_velocity
 from foamcouple.scene import Scene
 from foamcouple.tracker import Tracker
@@ -32,7 +33,8 @@ PARCELS_PER_CELL = 20
 CELL_HEIGHT = 0.025  # m, the seed riser's 5 m / 200 cells
 DT = 0.002  # s
 VELOCITY_SPREAD = 0.1  # m/s, the granular fluctuation given to every parcel
-SCHEMES = ("nanbu_babovsky", "babovsky_pairs", "ntc")
+#: the collision schemes that run a kernel, in their kernel-code order (nanbu_babovsky, babovsky_pairs, ntc)
+SCHEMES = tuple(sorted(COLLISION_SCHEMES.codes(), key=COLLISION_SCHEMES.codes().get))
 FULL_STEP_SCHEME = "nanbu_babovsky"
 
 

@@ -27,13 +27,13 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.backends.numba import set_threads
-from foamcouple.backends.numba.collide import MAX_SUB_CYCLES, SCHEMES, CollideWorkspace, CollisionCounters, collide
 from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import Cloud
-from foamcouple.collider import one_sided_bias_warning
+from foamcouple.collider import MAX_SUB_CYCLES, Collider, CollisionCounters, one_sided_bias_warning
 from foamcouple.errors import FoamcoupleError
 from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
+from foamcouple.physics.collision import COLLISION_SCHEMES
 from foamcouple.physics.g0 import check_closure, radial_distribution
 from foamcouple.scene import Scene
 from foamcouple.timers import PhaseTimers
@@ -99,8 +99,7 @@ def _initial_cloud(scene: Scene, mesh: PeriodicBoxMesh, parcel_weight: float, rn
 
 def _check(scene: Scene) -> None:
     col = scene.collisions
-    if col.scheme not in SCHEMES:
-        raise FoamcoupleError(f"collisions.scheme = '{col.scheme}': valid are {', '.join(SCHEMES)}")
+    COLLISION_SCHEMES.pick(col.scheme)
     check_closure(col.g0, col.alpha_max)
     if col.g0 != "none" and scene.box.volume_fraction >= col.alpha_max:
         raise FoamcoupleError(
@@ -190,33 +189,27 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
             rows[name].append(value)
 
     record(0.0, 0.0)
-    totals = CollisionCounters()
+    collider = Collider(scene, cell_volume, step=1, alpha=alpha)  # the stream's steps are 1, 2, ...
     timers = PhaseTimers()  # the same per-phase timers as ``foamcouple run`` and bench/
     real_collisions = 0.0
-    workspace = CollideWorkspace()
     for step in range(1, steps + 1):
         with timers("move"):
             free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, box.length, box.cells)
         with timers("sort"):
             cloud.sort()
         with timers("collide"):
-            counters = collide(
-                col.scheme, cloud.velocity, cloud.omega, cloud.diameter, cloud.density, cloud.weight,
-                cloud.cell_start, cell_volume, dt, restitution=col.restitution, friction=col.friction, g0=col.g0,
-                alpha_max=col.alpha_max, max_probability=col.max_probability, seed=scene.run.seed, step=step,
-                alpha=alpha, workspace=workspace,
-            )  # fmt: skip
+            counters = collider.collide(cloud, dt)
         if counters.invalid_probabilities:  # the kernel skipped those cells: no silent run without collisions
             raise FoamcoupleError(
                 f"particles.dt = {dt:g} s: the collision step's acceptance bound N W sigma g dt g0/V is not finite "
                 f"in {counters.invalid_probabilities} cell(s) (nu0 dt = {nu_dt:.3g}): lower particles.dt")
         with timers("statistics"):
-            totals.merge(counters)
             real_collisions += counters.real_collisions
             if step % box.output_interval == 0 or step == steps:
                 record(step * dt, real_collisions / box_volume)
         if progress is not None:
             progress(step, steps)
+    totals = collider.totals
 
     arrays = {name: np.asarray(values, dtype=float) for name, values in rows.items()}
     if not np.all(np.isfinite(np.column_stack(list(arrays.values())))):

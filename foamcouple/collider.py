@@ -2,7 +2,10 @@
 
 It holds what persists between steps — the scene's collision model, the ring volumes the number densities
 refer to, the random stream (seed and step number), the counters and the real collisions per cell — and
-calls the kernel :func:`foamcouple.backends.numba.collide.collide` on the sorted cloud.
+calls :func:`collide` on the sorted cloud: the Python side of the kernels of
+:mod:`foamcouple.backends.numba.collide` (the checks, g0 per cell, the scratch arrays :class:`CollideWorkspace`,
+the :class:`CollisionCounters`, the errors naming scene keys). The box (``foamcouple/box.py``) and the riser's
+tracker both collide through :class:`Collider`.
 
 It also holds the model of the one-sided ``nanbu_babovsky`` bias and the warning built on it
 (:func:`one_sided_rate_ratio`, :func:`one_sided_bias_warning`, :func:`ring_one_sided_bias_warning`), used by
@@ -36,8 +39,13 @@ import math
 
 import numpy as np
 
-from foamcouple.backends.numba.collide import CollideWorkspace, CollisionCounters, collide
+from dataclasses import dataclass, fields
+
+from foamcouple.backends.numba.collide import BABOVSKY_PAIRS, COUNTERS, NANBU_BABOVSKY, collide_cells
 from foamcouple.cloud import Cloud
+from foamcouple.errors import FoamcoupleError
+from foamcouple.physics.collision import COLLISION_SCHEMES
+from foamcouple.physics.g0 import radial_distribution
 from foamcouple.scene import Scene
 
 #: predicted collision-rate deficit of nanbu_babovsky above which :func:`one_sided_bias_warning` warns
@@ -142,13 +150,165 @@ def _percent(fraction: float) -> str:
     return f"{value:.0f} %" if value >= 10.0 else f"{value:.2g} %"
 
 
+# --- the Python side of the collision kernels (foamcouple/backends/numba/collide.py) -------------------
+@dataclass
+class CollisionCounters:
+    """Counters of collision steps (sums, except the maxima)."""
+
+    candidates: int = 0  # candidate tests (Nanbu: N per cell and sub-cycle; pairs: floor(N/2); ntc: pairs drawn)
+    accepted: int = 0  # accepted tests (Nanbu: one-sided updates)
+    collisions: float = 0.0  # binary collisions between parcels (a one-sided Nanbu update counts 1/2)
+    real_collisions: float = 0.0  # real particle collisions (parcel weights applied)
+    sub_cycles: int = 0  # sum over cells with >= 2 parcels of the sub-cycles used
+    max_sub_cycles: int = 0  # largest sub-cycle count of one cell
+    max_probability: float = 0.0  # largest acceptance probability met (Nanbu: N P_ik; pairs: p; ntc: ratio)
+    probabilities_above_one: int = 0  # tests whose probability exceeded 1 (truncated: collisions lost)
+    invalid_probabilities: int = 0  # negative or non-finite probabilities (bad input state)
+    steps: int = 0
+
+    def merge(self, other: "CollisionCounters") -> "CollisionCounters":
+        """Accumulate ``other`` into self (sums and maxima); returns self."""
+        for f in fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            setattr(self, f.name, max(a, b) if f.name.startswith("max_") else a + b)
+        return self
+
+    def as_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+class CollideWorkspace:
+    """Scratch arrays of the collision step, grown when needed and reused between steps: allocating (and
+    first touching) up to 48 bytes per parcel every step cost a third of the step at 1e7 parcels."""
+
+    def __init__(self) -> None:
+        self.perm = np.empty(1, dtype=np.int64)  # babovsky_pairs: the shuffled order of each cell
+        self.old = np.empty((1, 6))  # nanbu_babovsky: start-of-sub-cycle v and omega
+        self.per_cell = np.empty((0, len(COUNTERS)))
+
+    def arrays(self, scheme: str, kept: int, n_cells: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(perm, old, per_cell) for ``kept`` sorted parcels in ``n_cells`` cells, per_cell zeroed."""
+        code = COLLISION_SCHEMES.pick(scheme).code
+        if code == BABOVSKY_PAIRS and len(self.perm) < kept:
+            self.perm = np.empty(kept + kept // 4, dtype=np.int64)
+        if code == NANBU_BABOVSKY and len(self.old) < kept:
+            self.old = np.empty((kept + kept // 4, 6))
+        if len(self.per_cell) != n_cells:
+            self.per_cell = np.empty((n_cells, len(COUNTERS)))
+        self.per_cell[:] = 0.0
+        return self.perm, self.old, self.per_cell
+
+
+def cell_volume_fraction(diameter, weight, cell_start, cell_volume) -> np.ndarray:
+    """Instantaneous alpha per cell, sum(W pi d^3/6)/V, from the sorted parcels.
+
+    In a cell of few parcels its fluctuations bias g0(alpha) upward (the correlation of N(N-1) with
+    alpha is about 2 alpha g0'/(N g0)); pass a time- or ensemble-averaged alpha where one exists."""
+    n_cells = cell_volume.shape[0]
+    kept = int(cell_start[n_cells])
+    solid = np.concatenate(([0.0], np.cumsum(weight[:kept] * np.pi * diameter[:kept] ** 3 / 6.0)))
+    return (solid[cell_start[1:]] - solid[cell_start[:-1]]) / cell_volume
+
+
+_CAND, _ACC, _COLL, _REAL, _SUB, _PMAX, _ABOVE, _INVALID, _NEEDED = (
+    COUNTERS.index(name) for name in ("candidates", "accepted", "collisions", "real_collisions", "sub_cycles",
+                                      "max_probability", "probabilities_above_one", "invalid_probabilities",
+                                      "needed_sub_cycles"))
+
+#: sub-cycles one cell may take in one step (beyond them the step is refused, naming particles.dt)
+MAX_SUB_CYCLES = 100_000
+
+
+def collide(
+    scheme: str,
+    velocity: np.ndarray,
+    omega: np.ndarray,
+    diameter: np.ndarray,
+    density: np.ndarray,
+    weight: np.ndarray,
+    cell_start: np.ndarray,
+    cell_volume: np.ndarray,
+    dt: float,
+    *,
+    restitution: float,
+    friction: float,
+    g0: str = "none",
+    alpha_max: float = 0.6,
+    max_probability: float = 0.5,
+    seed: int = 0,
+    step: int = 0,
+    alpha: np.ndarray | None = None,
+    max_sub_cycles: int = MAX_SUB_CYCLES,
+    cell_collisions: np.ndarray | None = None,
+    workspace: "CollideWorkspace | None" = None,
+) -> CollisionCounters:
+    """One DSMC collision step over all cells; updates ``velocity`` and ``omega`` in place.
+
+    Arrays are the Cloud's (any capacity; slots below ``cell_start[-1]`` are used, sorted by cell).
+    ``cell_volume`` (n_cells,) is the volume each cell's number density refers to (the ring volume on
+    the riser). ``alpha`` (n_cells,) is the volume fraction for g0 (default: the instantaneous one of
+    the parcels). ``cell_collisions`` (n_cells,), if given, accumulates real collisions per cell.
+    ``workspace`` keeps the scratch arrays between steps (a fresh one is made when it is None).
+    Raises FoamcoupleError for an unknown scheme or g0, or when a cell needs more than
+    ``max_sub_cycles`` sub-cycles (that cell is then left uncollided)."""
+    code = COLLISION_SCHEMES.pick(scheme).code
+    if not 0.0 < max_probability <= 1.0:
+        raise FoamcoupleError(f"collisions.max_probability = {max_probability} must lie in (0, 1]")
+    n_cells = int(cell_volume.shape[0])
+    if cell_start.shape[0] != n_cells + 1:
+        raise FoamcoupleError(f"cell_start has {cell_start.shape[0]} offsets for {n_cells} cells")
+    counters = CollisionCounters(steps=1)
+    if code is None or n_cells == 0:  # "off": no kernel runs
+        return counters
+    if g0 == "none":
+        g0_cell = np.ones(n_cells)
+    else:
+        if alpha is None:
+            alpha = cell_volume_fraction(diameter, weight, cell_start, cell_volume)
+        g0_cell = np.asarray(radial_distribution(g0, alpha, alpha_max), dtype=float) * np.ones(n_cells)
+    kept = int(cell_start[n_cells])
+    perm, old, per_cell = (workspace or CollideWorkspace()).arrays(scheme, kept, n_cells)
+    totals, maxima = collide_cells(
+        code, velocity, omega, diameter, density, weight, cell_start.astype(np.int64, copy=False),
+        np.ascontiguousarray(cell_volume, dtype=float), g0_cell, float(dt), float(restitution), float(friction),
+        float(max_probability), int(max_sub_cycles), int(seed), int(step), perm, old, per_cell,
+    )  # fmt: skip
+    counters.candidates = int(totals[_CAND])
+    counters.accepted = int(totals[_ACC])
+    counters.collisions = float(totals[_COLL])
+    counters.real_collisions = float(totals[_REAL])
+    counters.sub_cycles = int(totals[_SUB])
+    counters.max_sub_cycles = int(maxima[_SUB])
+    counters.max_probability = float(maxima[_PMAX])
+    counters.probabilities_above_one = int(totals[_ABOVE])
+    counters.invalid_probabilities = int(totals[_INVALID])
+    if cell_collisions is not None:
+        cell_collisions += per_cell[:, _REAL]
+    if maxima[_NEEDED] > max_sub_cycles:
+        too_many = int(np.count_nonzero(per_cell[:, _NEEDED] > max_sub_cycles))
+        raise FoamcoupleError(
+            f"collision step: {too_many} cell(s) need up to {maxima[_NEEDED]:.3g} sub-cycles "
+            f"(limit {max_sub_cycles}) to keep the acceptance probability below {max_probability}: "
+            "lower particles.dt or raise collisions.max_probability"
+        )
+    return counters
+
+
 class Collider:
-    def __init__(self, scene: Scene, cell_volumes: np.ndarray) -> None:
+    """The collision stage of a scene: ``collide(cloud, dt)`` once per step on the sorted cloud.
+
+    ``cell_volumes`` are the volumes the cells' number densities refer to; ``step`` is the stream's step
+    number of the first call (each call takes the next); ``alpha`` (per cell) the volume fraction for g0
+    (None: the instantaneous one of the parcels)."""
+
+    def __init__(self, scene: Scene, cell_volumes: np.ndarray, *, step: int = 0,
+                 alpha: np.ndarray | None = None) -> None:
         self.model = scene.collisions
+        COLLISION_SCHEMES.pick(self.model.scheme)
         self.cell_volumes = np.ascontiguousarray(cell_volumes, dtype=float)
         self.seed = scene.run.seed
-        self.step = 0
-        self.alpha: np.ndarray | None = None  # time-averaged alpha for g0 (None: the instantaneous one)
+        self.step = int(step)
+        self.alpha: np.ndarray | None = alpha  # time-averaged alpha for g0 (None: the instantaneous one)
         self.workspace = CollideWorkspace()
         self.reset_counters()
 

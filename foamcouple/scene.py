@@ -21,6 +21,10 @@ import tomli_w
 
 from foamcouple import data
 from foamcouple.errors import FoamcoupleError
+from foamcouple.physics.collision import COLLISION_SCHEMES
+from foamcouple.physics.dispersion import DISPERSION_MODELS, LIFETIME_RULES
+from foamcouple.physics.drag import DRAG_LAWS
+from foamcouple.physics.g0 import CLOSURES as G0_CLOSURES
 
 CASES_DIR = data.CASES_DIR  # package data: foamcouple/data/cases/*.toml
 
@@ -72,7 +76,7 @@ class Particles:
     velocity: float = _key(2.0, low=0, doc="inlet particle velocity along z [m/s]")
     mass_flux: float = _key(30.0, low=0, doc="inlet solids mass flux G_s [kg/m^2 s]")
     parcels: int = _key(20000, low=1, doc="target number of resident parcels (sets the parcel weight)")
-    drag: str = _key("SchillerNaumann", choices=("SchillerNaumann", "Stokes"), doc="drag law")
+    drag: str = _key("SchillerNaumann", choices=DRAG_LAWS, doc="drag law")
     dt: float = _key(0.002, low=0, low_open=True, doc="particle time step [s]")
     wall_restitution: float = _key(0.9, low=0, high=1, doc="normal restitution at the wall")
     wall_friction: float = _key(0.3, low=0, doc="Coulomb friction coefficient at the wall")
@@ -83,9 +87,9 @@ class Particles:
 
 @dataclass(frozen=True)
 class Dispersion:
-    model: str = _key("langevin", choices=("langevin", "eddy", "off"),
+    model: str = _key("langevin", choices=DISPERSION_MODELS,
                       doc="turbulent dispersion model (langevin: well-mixed continuous random walk)")
-    lifetime: str = _key("fixed", choices=("fixed", "exponential"), doc="eddy lifetime rule (eddy)")
+    lifetime: str = _key("fixed", choices=LIFETIME_RULES, doc="eddy lifetime rule (eddy)")
     C_mu: float = _key(0.09, low=0, low_open=True, doc="C_mu in the eddy length C_mu^(3/4) k^(3/2)/eps and in nu_t")
     Sc_t: float = _key(0.9, low=0, low_open=True,
                        doc="turbulent Schmidt number: langevin T_L = (3/2)(C_mu/Sc_t) k/eps, D = nu_t/Sc_t")
@@ -94,12 +98,10 @@ class Dispersion:
 
 @dataclass(frozen=True)
 class Collisions:
-    scheme: str = _key(
-        "babovsky_pairs", choices=("babovsky_pairs", "nanbu_babovsky", "ntc", "off"), doc="DSMC collision scheme"
-    )
+    scheme: str = _key("babovsky_pairs", choices=COLLISION_SCHEMES, doc="DSMC collision scheme")
     restitution: float = _key(0.94, low=0, high=1, doc="normal restitution e between particles")
     friction: float = _key(0.3, low=0, doc="Coulomb friction coefficient between particles")
-    g0: str = _key("none", choices=("none", "CarnahanStarling", "MaAhmadi", "LunSavage"), doc="Enskog factor")
+    g0: str = _key("none", choices=G0_CLOSURES, doc="Enskog factor")
     alpha_max: float = _key(0.6, low=0, high=0.74, low_open=True, high_open=True, doc="cap on alpha in g0")
     max_probability: float = _key(0.5, low=0, high=1, low_open=True, doc="sub-cycle so acceptance stays below")
 

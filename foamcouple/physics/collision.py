@@ -30,6 +30,11 @@ Energy change: dE = J . (g_c + g_c')/2 = -(1/2)(1 - e^2) m_eff g_n^2 + J_t . (g_
 Collision normal (hard spheres): the impact parameter is uniform over the disc pi (a_i + a_j)^2, so
 k is distributed ~ (g_hat . k) on the hemisphere g_hat . k > 0: cos(theta) = sqrt(1 - U), azimuth
 uniform (Bird 1994, *Molecular Gas Dynamics and the Direct Simulation of Gas Flows*, §2.5).
+
+:data:`COLLISION_SCHEMES` names the DSMC schemes (the valid ``collisions.scheme``); each entry's ``code`` is the
+one the collision kernel's per-cell loop switches on to call that scheme's selection function
+(``backends/numba/collide.py``), None for ``off`` (no kernel runs). Adding a scheme: one ``register`` call here,
+its ``_select_<scheme>`` kernel and branch in ``_collide_cell``, its test.
 """
 
 from __future__ import annotations
@@ -38,6 +43,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from foamcouple.registry import Registry
+
+#: the DSMC collision schemes by name (the valid ``collisions.scheme``, in the README's order; DESIGN §5)
+COLLISION_SCHEMES = Registry("collision scheme", "collisions.scheme")
+COLLISION_SCHEMES.register("babovsky_pairs", code=1, doc="Babovsky 1989: disjoint random pairs, both updated")
+COLLISION_SCHEMES.register("nanbu_babovsky", code=0, doc="Nanbu 1980 / Babovsky 1986: one-sided updates")
+COLLISION_SCHEMES.register("ntc", code=2, doc="Bird 1994: no-time-counter candidate pairs")
+COLLISION_SCHEMES.register("off", code=None, doc="no collisions (no kernel runs)")
 
 #: moment of inertia of a solid sphere, I = INERTIA_FACTOR m a^2
 INERTIA_FACTOR = 0.4

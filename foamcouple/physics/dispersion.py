@@ -72,28 +72,28 @@ from __future__ import annotations
 
 import math
 
-from foamcouple.errors import FoamcoupleError
+from foamcouple.registry import Registry
 
 C_MU = 0.09  # Launder & Spalding (1974)
 SC_T = 0.9  # turbulent Schmidt number
-LIFETIME_RULES = {"fixed": 1, "exponential": 2}
-LANGEVIN_CODE = 3
-DISPERSION_MODELS = ("langevin", "eddy", "off")
+#: dispersion models by name (the valid ``dispersion.model``); ``code`` is the move kernel's, None for ``eddy``,
+#: whose code is its lifetime rule's
+DISPERSION_MODELS = Registry("dispersion model", "dispersion.model")
+DISPERSION_MODELS.register("langevin", code=3, doc="well-mixed continuous random walk of the fluid velocity seen")
+DISPERSION_MODELS.register("eddy", doc="eddy interaction (discrete random walk), lifetime by dispersion.lifetime")
+DISPERSION_MODELS.register("off", code=0, doc="no dispersion")
+#: eddy lifetime rules by name (the valid ``dispersion.lifetime``), each with the move kernel's code for ``eddy``
+LIFETIME_RULES = Registry("eddy lifetime rule", "dispersion.lifetime")
+LIFETIME_RULES.register("fixed", code=1, doc="every eddy lives t_e")
+LIFETIME_RULES.register("exponential", code=2, doc="lifetimes exponential with mean t_e")
+LANGEVIN_CODE = DISPERSION_MODELS.pick("langevin").code
 
 
 def dispersion_code(model: str, lifetime: str) -> int:
     """The integer the move kernel switches on: 0 off, 1 eddy with fixed, 2 with exponential lifetimes,
-    3 langevin."""
-    if model not in DISPERSION_MODELS:
-        raise FoamcoupleError(f"unknown dispersion model '{model}': valid are {', '.join(DISPERSION_MODELS)}")
-    if model == "off":
-        return 0
-    if model == "langevin":
-        return LANGEVIN_CODE
-    try:
-        return LIFETIME_RULES[lifetime]
-    except KeyError:
-        raise FoamcoupleError(f"unknown eddy lifetime rule '{lifetime}': valid are {', '.join(LIFETIME_RULES)}") from None
+    3 langevin (the registries' codes)."""
+    code = DISPERSION_MODELS.pick(model).code
+    return LIFETIME_RULES.pick(lifetime).code if code is None else code
 
 
 def eddy_velocity_variance(k: float) -> float:
@@ -126,7 +126,8 @@ def tracer_diffusivity(k: float, epsilon: float, lifetime: str = "fixed", c_mu: 
         return 0.5 * variance * t_e
     if lifetime == "exponential":
         return variance * t_e
-    raise FoamcoupleError(f"unknown eddy lifetime rule '{lifetime}': valid are {', '.join(LIFETIME_RULES)}")
+    LIFETIME_RULES.pick(lifetime)  # an unknown rule: the registry's error
+    raise AssertionError(f"tracer_diffusivity: no formula for the lifetime rule {lifetime!r}")
 
 
 def lagrangian_time(k: float, epsilon: float, c_mu: float = C_MU, sc_t: float = SC_T) -> float:

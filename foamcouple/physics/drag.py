@@ -13,8 +13,11 @@ where f = C_d Re_p / 24 is the drag correction to Stokes' law.
   above, i.e. f = 0.44 Re_p / 24 (Schiller & Naumann 1933; Clift, Grace & Weber 1978, Table 5.2;
   the same law as OpenFOAM's ``SphereDragForce``).
 
-Each model has an integer ``code`` that the Numba move kernel switches on
-(:mod:`foamcouple.backends.numba.move` transcribes these formulas; the tests check they agree).
+The laws are registered in :data:`DRAG_LAWS` (the valid ``particles.drag``); each has an integer ``code``
+that the Numba move kernel switches on (:func:`foamcouple.backends.numba.move.drag_factor` transcribes these
+formulas, one branch per registered code; the tests check they agree). Adding a law: a class here with its
+``factor`` and a new ``code``, one ``DRAG_LAWS.register`` call, its kernel function and branch in
+``drag_factor``, and its test.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from foamcouple.errors import FoamcoupleError
+from foamcouple.registry import Registry
 
 STANDARD_GRAVITY = 9.81  # [m/s^2], the value the verification table of DESIGN §8 uses
 
@@ -63,15 +66,15 @@ class SchillerNaumann:
         return 0.44 * re / 24.0
 
 
-DRAG_MODELS = {"Stokes": Stokes(), "SchillerNaumann": SchillerNaumann()}
+#: the drag laws by name (the valid ``particles.drag``, in the README's order)
+DRAG_LAWS = Registry("drag law", "particles.drag")
+DRAG_LAWS.register("SchillerNaumann", SchillerNaumann())
+DRAG_LAWS.register("Stokes", Stokes())
 
 
-def drag_model(name: str) -> Stokes | SchillerNaumann:
+def drag_model(name: str):
     """The drag law of that name; an unknown name is an error that lists the valid ones."""
-    try:
-        return DRAG_MODELS[name]
-    except KeyError:
-        raise FoamcoupleError(f"unknown drag law '{name}': valid are {', '.join(DRAG_MODELS)}") from None
+    return DRAG_LAWS.pick(name)
 
 
 def response_time(model, slip: float, diameter: float, particle_density: float, gas_density: float,

@@ -16,15 +16,16 @@ The closure is evaluated at min(alpha, alpha_max); ``alpha_max`` must lie below 
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 
 from foamcouple.errors import FoamcoupleError
+from foamcouple.registry import Registry
 
 #: random close packing used by Ma-Ahmadi and Lun-Savage
 RANDOM_CLOSE_PACKING = 0.64356
-
-#: alpha where each closure is singular (g0 -> infinity)
-PACKING = {"none": np.inf, "CarnahanStarling": 1.0, "MaAhmadi": RANDOM_CLOSE_PACKING, "LunSavage": RANDOM_CLOSE_PACKING}
 
 
 def _none(alpha):
@@ -45,21 +46,31 @@ def _lun_savage(alpha):
     return (1.0 - alpha / RANDOM_CLOSE_PACKING) ** (-2.5 * RANDOM_CLOSE_PACKING)
 
 
-CLOSURES = {
-    "none": _none,
-    "CarnahanStarling": _carnahan_starling,
-    "MaAhmadi": _ma_ahmadi,
-    "LunSavage": _lun_savage,
-}
+@dataclass(frozen=True)
+class Closure:
+    """A g0 closure: its formula of alpha and the alpha where it is singular (g0 -> infinity)."""
+
+    name: str
+    function: Callable
+    packing: float
+
+
+#: the closures by name (the valid ``collisions.g0``, in the README's order)
+CLOSURES = Registry("g0 closure", "collisions.g0")
+CLOSURES.register("none", Closure("none", _none, np.inf))
+CLOSURES.register("CarnahanStarling", Closure("CarnahanStarling", _carnahan_starling, 1.0))
+CLOSURES.register("MaAhmadi", Closure("MaAhmadi", _ma_ahmadi, RANDOM_CLOSE_PACKING))
+CLOSURES.register("LunSavage", Closure("LunSavage", _lun_savage, RANDOM_CLOSE_PACKING))
+#: alpha where each closure is singular (g0 -> infinity), by name
+PACKING = CLOSURES.column("packing")
 
 
 def check_closure(name: str, alpha_max: float) -> None:
     """Raise FoamcoupleError for an unknown closure or a cap at or above its packing."""
-    if name not in CLOSURES:
-        raise FoamcoupleError(f"unknown g0 closure '{name}': valid are {', '.join(CLOSURES)}")
-    if not 0.0 < alpha_max < PACKING[name]:
+    packing = CLOSURES.pick(name).packing
+    if not 0.0 < alpha_max < packing:
         raise FoamcoupleError(
-            f"collisions.alpha_max = {alpha_max} must lie in (0, {PACKING[name]}) for g0 = {name} (its packing limit)"
+            f"collisions.alpha_max = {alpha_max} must lie in (0, {packing}) for g0 = {name} (its packing limit)"
         )
 
 
@@ -67,5 +78,5 @@ def radial_distribution(name: str, alpha, alpha_max: float = 0.6):
     """g0 of volume fraction ``alpha`` (scalar or array) by closure name, alpha capped at ``alpha_max``."""
     check_closure(name, alpha_max)
     a = np.minimum(np.maximum(np.asarray(alpha, dtype=float), 0.0), alpha_max)
-    out = CLOSURES[name](a)
+    out = CLOSURES.pick(name).function(a)
     return float(out) if np.ndim(out) == 0 else out

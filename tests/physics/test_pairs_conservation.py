@@ -6,7 +6,7 @@ Round-off: each collision adds ~1e-16 relative error; 40 steps x ~3e4 collisions
 import numpy as np
 import pytest
 
-from foamcouple.backends.numba.collide import collide
+from foamcouple.collider import collide
 
 
 def _cells(rng, parcels=20_000, n_cells=1000):

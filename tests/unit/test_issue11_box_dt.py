@@ -22,7 +22,7 @@ import json
 import numpy as np
 import pytest
 
-from foamcouple.backends.numba.collide import MAX_SUB_CYCLES, collide
+from foamcouple.collider import MAX_SUB_CYCLES, collide
 from foamcouple.box import _initial_cloud, simulate_box
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError

@@ -1,4 +1,12 @@
-"""DSMC collision step on parcels sorted by cell: the schemes by name, O(N) per cell.
+"""DSMC collision kernels on parcels sorted by cell, O(N) per cell, laid out as SPARTA's collide stage.
+
+A generic per-cell loop (:func:`_collide_cells` over the cells, :func:`_collide_cell`: bounds, sub-cycle count,
+counters) calls per sub-cycle the selection function of the cell's scheme — one ``njit`` function per scheme,
+``_select_<scheme>``, which draws the candidates and tests and performs them (the pair-level stages
+``_test_and_collide`` and ``collide_parcels`` are shared). The schemes' kernel codes come from the registry
+``foamcouple.physics.collision.COLLISION_SCHEMES``; ``off`` has no code and never reaches a kernel. The
+Python side (input checks, g0, the scratch arrays, the counters, errors naming scene keys) is
+:mod:`foamcouple.collider`.
 
 Schemes (DESIGN §5); in a cell of N parcels, weights W, volume V (the full ring volume on the riser),
 Enskog factor g0, the pair probability per unit time is W_k sigma_ik g_ik g0 / V:
@@ -30,7 +38,7 @@ weights. Each accepted pair stands for W_min real collisions.
 
 Stability: per cell, the number of sub-cycles s is chosen so that the bound
 N W_max sigma_max g_max (dt/s) g0 / V <= max_probability, with g_max = 2 max|v - <v>| >= every
-pair's relative speed. Counters per cell (columns ``COUNTERS``) are reduced by :func:`collide`.
+pair's relative speed. Counters per cell (columns ``COUNTERS``) are reduced by :func:`collide_cells`.
 
 Random numbers: SplitMix64 streams keyed by (seed, step, cell) (:mod:`foamcouple.backends.numba.streams`),
 so results do not depend on the number of threads. Callers pass a distinct ``step`` per call.
@@ -39,17 +47,19 @@ so results do not depend on the number of threads. Callers pass a distinct ``ste
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
 
 import numba
 import numpy as np
 
 from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
 from foamcouple.backends.numba.streams import next_uniform, stream
-from foamcouple.errors import FoamcoupleError
+from foamcouple.physics.collision import COLLISION_SCHEMES
 
-SCHEMES = ("nanbu_babovsky", "babovsky_pairs", "ntc", "off")
-SCHEME_ID = {name: index for index, name in enumerate(SCHEMES)}
+# the kernel codes of the schemes that run (foamcouple/physics/collision.py; ``off`` has none)
+NANBU_BABOVSKY = COLLISION_SCHEMES.pick("nanbu_babovsky").code
+BABOVSKY_PAIRS = COLLISION_SCHEMES.pick("babovsky_pairs").code
+NTC = COLLISION_SCHEMES.pick("ntc").code
+KERNEL_CODES = (NANBU_BABOVSKY, BABOVSKY_PAIRS, NTC)  # the codes _collide_cell has a branch for
 
 COUNTERS = (
     "candidates",
@@ -278,11 +288,108 @@ def _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, resti
     return state
 
 
+# --- one sub-cycle of one cell: the selection (and test and perform) stage of each scheme ------------------
+@numba.njit(**JIT_FLAGS)
+def _select_nanbu_babovsky(start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
+                           friction, state, old, row):
+    """nanbu_babovsky: each parcel i tests one candidate k = floor(R N) against its start-of-sub-cycle state
+    (Nanbu 1980); one-sided updates of i. Returns the stream state."""
+    count = end - start
+    for p in range(start, end):
+        for a in range(3):
+            old[p, a] = velocity[p, a]
+            old[p, 3 + a] = omega[p, a]
+    for li in range(count):
+        state, R = next_uniform(state)
+        lk = int(R * count)
+        if lk >= count:
+            lk = count - 1
+        row[_CAND] += 1.0
+        if lk == li:
+            continue
+        i = start + li
+        k = start + lk
+        sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
+        P = weight[k] * sigma * _relative_speed(old, i, k) * coefficient
+        if not _tally_probability(row, count * P):  # the bound of Babovsky's selection is N P <= 1
+            continue
+        if R >= (lk + 1) / count - P:
+            state, u_theta = next_uniform(state)
+            state, u_phi = next_uniform(state)
+            collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta, u_phi)
+            _count_collision(row, 0.5, 0.5 * weight[i])  # a one-sided update is half a collision
+    return state
+
+
+@numba.njit(**JIT_FLAGS)
+def _select_babovsky_pairs(start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
+                           friction, state, perm, row):
+    """babovsky_pairs: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count factor. Returns the
+    stream state."""
+    count = end - start
+    for a in range(count):
+        perm[start + a] = a
+    for a in range(count - 1, 0, -1):
+        state, u = next_uniform(state)
+        b = int(u * (a + 1))
+        if b > a:
+            b = a
+        tmp = perm[start + a]
+        perm[start + a] = perm[start + b]
+        perm[start + b] = tmp
+    pairs = count // 2
+    factor = 0.5 * count * (count - 1) / pairs
+    for pair in range(pairs):
+        i = start + perm[start + 2 * pair]
+        j = start + perm[start + 2 * pair + 1]
+        sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
+        w_pair = max(weight[i], weight[j])
+        P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
+        state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction,
+                                  state, row)
+    return state
+
+
+@numba.njit(**JIT_FLAGS)
+def _select_ntc(cycle, start, end, velocity, omega, diameter, density, weight, coefficient, restitution, friction,
+                sigma_max, g_max, w_max, state, row):
+    """ntc: (1/2) N (N-1) W_max (sigma g)_max dt g0/V candidate pairs (stochastic rounding), each accepted with
+    sigma g W_pair/((sigma g)_max W_max); g_max and W_max (those of the cell at the start of the step) are
+    refreshed from the parcels after the first sub-cycle, as speeds spread. Returns the stream state."""
+    count = end - start
+    if cycle > 0:
+        g_max, _d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
+    # sqrt 2 margin: after a collision |c'|^2 <= |c_i|^2 + |c_j|^2, so speeds can grow by sqrt 2
+    sg_max = sigma_max * g_max * math.sqrt(2.0)
+    expected = 0.5 * count * (count - 1) * w_max * sg_max * coefficient
+    n_pairs = int(expected)
+    state, u = next_uniform(state)
+    if u < expected - n_pairs:
+        n_pairs += 1
+    for _pair in range(n_pairs):
+        state, u = next_uniform(state)
+        li = min(int(u * count), count - 1)
+        state, u = next_uniform(state)
+        lj = min(int(u * (count - 1)), count - 2)
+        if lj >= li:
+            lj += 1
+        i = start + li
+        j = start + lj
+        sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
+        ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
+        state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
+                                  friction, state, row)
+    return state
+
+
+# --- the generic per-cell loop -------------------------------------------------------------------------
 @numba.njit(**JIT_FLAGS)
 def _collide_cell(
     scheme, c, start, end, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
     max_probability, max_sub_cycles, state, perm, old, counters,
 ):  # fmt: skip
+    """One cell: its bounds, the sub-cycle count that keeps them below max_probability, and per sub-cycle the
+    scheme's selection function (one explicit branch per registered scheme code; ``off`` never comes here)."""
     count = end - start
     g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
     sigma_max = math.pi * d_max * d_max
@@ -299,74 +406,15 @@ def _collide_cell(
     coefficient = (dt / sub_cycles) * g0 / volume  # P per unit W sigma g
     row = counters[c]
     for cycle in range(sub_cycles):
-        if scheme == 0:  # nanbu_babovsky: partners at their start-of-sub-cycle state (Nanbu 1980)
-            for p in range(start, end):
-                for a in range(3):
-                    old[p, a] = velocity[p, a]
-                    old[p, 3 + a] = omega[p, a]
-            for li in range(count):
-                state, R = next_uniform(state)
-                lk = int(R * count)
-                if lk >= count:
-                    lk = count - 1
-                row[_CAND] += 1.0
-                if lk == li:
-                    continue
-                i = start + li
-                k = start + lk
-                sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
-                P = weight[k] * sigma * _relative_speed(old, i, k) * coefficient
-                if not _tally_probability(row, count * P):  # the bound of Babovsky's selection is N P <= 1
-                    continue
-                if R >= (lk + 1) / count - P:
-                    state, u_theta = next_uniform(state)
-                    state, u_phi = next_uniform(state)
-                    collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta, u_phi)
-                    _count_collision(row, 0.5, 0.5 * weight[i])  # a one-sided update is half a collision
-        elif scheme == 1:  # babovsky_pairs
-            for a in range(count):
-                perm[start + a] = a
-            for a in range(count - 1, 0, -1):
-                state, u = next_uniform(state)
-                b = int(u * (a + 1))
-                if b > a:
-                    b = a
-                tmp = perm[start + a]
-                perm[start + a] = perm[start + b]
-                perm[start + b] = tmp
-            pairs = count // 2
-            factor = 0.5 * count * (count - 1) / pairs
-            for pair in range(pairs):
-                i = start + perm[start + 2 * pair]
-                j = start + perm[start + 2 * pair + 1]
-                sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
-                w_pair = max(weight[i], weight[j])
-                P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
-                state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction,
-                                          state, row)
-        else:  # ntc: (sigma g)_max refreshed each sub-cycle (speeds spread as collisions proceed)
-            if cycle > 0:
-                g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
-            # sqrt 2 margin: after a collision |c'|^2 <= |c_i|^2 + |c_j|^2, so speeds can grow by sqrt 2
-            sg_max = sigma_max * g_max * math.sqrt(2.0)
-            expected = 0.5 * count * (count - 1) * w_max * sg_max * coefficient
-            n_pairs = int(expected)
-            state, u = next_uniform(state)
-            if u < expected - n_pairs:
-                n_pairs += 1
-            for _pair in range(n_pairs):
-                state, u = next_uniform(state)
-                li = min(int(u * count), count - 1)
-                state, u = next_uniform(state)
-                lj = min(int(u * (count - 1)), count - 2)
-                if lj >= li:
-                    lj += 1
-                i = start + li
-                j = start + lj
-                sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
-                ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
-                state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
-                                          friction, state, row)
+        if scheme == NANBU_BABOVSKY:
+            state = _select_nanbu_babovsky(start, end, velocity, omega, diameter, density, weight, coefficient,
+                                           restitution, friction, state, old, row)
+        elif scheme == BABOVSKY_PAIRS:
+            state = _select_babovsky_pairs(start, end, velocity, omega, diameter, density, weight, coefficient,
+                                           restitution, friction, state, perm, row)
+        elif scheme == NTC:
+            state = _select_ntc(cycle, start, end, velocity, omega, diameter, density, weight, coefficient,
+                                restitution, friction, sigma_max, g_max, w_max, state, row)
     row[_SUB] = sub_cycles
 
 
@@ -401,143 +449,11 @@ def _column_sums_and_maxima(per_cell):
     return totals, maxima
 
 
-# --- Python entry point ---------------------------------------------------------------------------
-@dataclass
-class CollisionCounters:
-    """Counters of collision steps (sums, except the maxima)."""
-
-    candidates: int = 0  # candidate tests (Nanbu: N per cell and sub-cycle; pairs: floor(N/2); ntc: pairs drawn)
-    accepted: int = 0  # accepted tests (Nanbu: one-sided updates)
-    collisions: float = 0.0  # binary collisions between parcels (a one-sided Nanbu update counts 1/2)
-    real_collisions: float = 0.0  # real particle collisions (parcel weights applied)
-    sub_cycles: int = 0  # sum over cells with >= 2 parcels of the sub-cycles used
-    max_sub_cycles: int = 0  # largest sub-cycle count of one cell
-    max_probability: float = 0.0  # largest acceptance probability met (Nanbu: N P_ik; pairs: p; ntc: ratio)
-    probabilities_above_one: int = 0  # tests whose probability exceeded 1 (truncated: collisions lost)
-    invalid_probabilities: int = 0  # negative or non-finite probabilities (bad input state)
-    steps: int = 0
-
-    def merge(self, other: "CollisionCounters") -> "CollisionCounters":
-        """Accumulate ``other`` into self (sums and maxima); returns self."""
-        for f in fields(self):
-            a, b = getattr(self, f.name), getattr(other, f.name)
-            setattr(self, f.name, max(a, b) if f.name.startswith("max_") else a + b)
-        return self
-
-    def as_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
-
-class CollideWorkspace:
-    """Scratch arrays of the collision step, grown when needed and reused between steps: allocating (and
-    first touching) up to 48 bytes per parcel every step cost a third of the step at 1e7 parcels."""
-
-    def __init__(self) -> None:
-        self.perm = np.empty(1, dtype=np.int64)  # babovsky_pairs: the shuffled order of each cell
-        self.old = np.empty((1, 6))  # nanbu_babovsky: start-of-sub-cycle v and omega
-        self.per_cell = np.empty((0, len(COUNTERS)))
-
-    def arrays(self, scheme: str, kept: int, n_cells: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(perm, old, per_cell) for ``kept`` sorted parcels in ``n_cells`` cells, per_cell zeroed."""
-        if scheme == "babovsky_pairs" and len(self.perm) < kept:
-            self.perm = np.empty(kept + kept // 4, dtype=np.int64)
-        if scheme == "nanbu_babovsky" and len(self.old) < kept:
-            self.old = np.empty((kept + kept // 4, 6))
-        if len(self.per_cell) != n_cells:
-            self.per_cell = np.empty((n_cells, len(COUNTERS)))
-        self.per_cell[:] = 0.0
-        return self.perm, self.old, self.per_cell
-
-
-def cell_volume_fraction(diameter, weight, cell_start, cell_volume) -> np.ndarray:
-    """Instantaneous alpha per cell, sum(W pi d^3/6)/V, from the sorted parcels.
-
-    In a cell of few parcels its fluctuations bias g0(alpha) upward (the correlation of N(N-1) with
-    alpha is about 2 alpha g0'/(N g0)); pass a time- or ensemble-averaged alpha where one exists."""
-    n_cells = cell_volume.shape[0]
-    kept = int(cell_start[n_cells])
-    solid = np.concatenate(([0.0], np.cumsum(weight[:kept] * np.pi * diameter[:kept] ** 3 / 6.0)))
-    return (solid[cell_start[1:]] - solid[cell_start[:-1]]) / cell_volume
-
-
-#: sub-cycles one cell may take in one step (beyond them the step is refused, naming particles.dt)
-MAX_SUB_CYCLES = 100_000
-
-
-def collide(
-    scheme: str,
-    velocity: np.ndarray,
-    omega: np.ndarray,
-    diameter: np.ndarray,
-    density: np.ndarray,
-    weight: np.ndarray,
-    cell_start: np.ndarray,
-    cell_volume: np.ndarray,
-    dt: float,
-    *,
-    restitution: float,
-    friction: float,
-    g0: str = "none",
-    alpha_max: float = 0.6,
-    max_probability: float = 0.5,
-    seed: int = 0,
-    step: int = 0,
-    alpha: np.ndarray | None = None,
-    max_sub_cycles: int = MAX_SUB_CYCLES,
-    cell_collisions: np.ndarray | None = None,
-    workspace: "CollideWorkspace | None" = None,
-) -> CollisionCounters:
-    """One DSMC collision step over all cells; updates ``velocity`` and ``omega`` in place.
-
-    Arrays are the Cloud's (any capacity; slots below ``cell_start[-1]`` are used, sorted by cell).
-    ``cell_volume`` (n_cells,) is the volume each cell's number density refers to (the ring volume on
-    the riser). ``alpha`` (n_cells,) is the volume fraction for g0 (default: the instantaneous one of
-    the parcels). ``cell_collisions`` (n_cells,), if given, accumulates real collisions per cell.
-    ``workspace`` keeps the scratch arrays between steps (a fresh one is made when it is None).
-    Raises FoamcoupleError for an unknown scheme or g0, or when a cell needs more than
-    ``max_sub_cycles`` sub-cycles (that cell is then left uncollided)."""
-    from foamcouple.physics.g0 import radial_distribution
-
-    if scheme not in SCHEME_ID:
-        raise FoamcoupleError(f"unknown collision scheme '{scheme}': valid are {', '.join(SCHEMES)}")
-    if not 0.0 < max_probability <= 1.0:
-        raise FoamcoupleError(f"collisions.max_probability = {max_probability} must lie in (0, 1]")
-    n_cells = int(cell_volume.shape[0])
-    if cell_start.shape[0] != n_cells + 1:
-        raise FoamcoupleError(f"cell_start has {cell_start.shape[0]} offsets for {n_cells} cells")
-    counters = CollisionCounters(steps=1)
-    if scheme == "off" or n_cells == 0:
-        return counters
-    if g0 == "none":
-        g0_cell = np.ones(n_cells)
-    else:
-        if alpha is None:
-            alpha = cell_volume_fraction(diameter, weight, cell_start, cell_volume)
-        g0_cell = np.asarray(radial_distribution(g0, alpha, alpha_max), dtype=float) * np.ones(n_cells)
-    kept = int(cell_start[n_cells])
-    perm, old, per_cell = (workspace or CollideWorkspace()).arrays(scheme, kept, n_cells)
-    _collide_cells(
-        SCHEME_ID[scheme], velocity, omega, diameter, density, weight, cell_start.astype(np.int64, copy=False),
-        np.ascontiguousarray(cell_volume, dtype=float), g0_cell, float(dt), float(restitution), float(friction),
-        float(max_probability), int(max_sub_cycles), int(seed), int(step), perm, old, per_cell,
-    )  # fmt: skip
-    totals, maxima = _column_sums_and_maxima(per_cell)
-    counters.candidates = int(totals[_CAND])
-    counters.accepted = int(totals[_ACC])
-    counters.collisions = float(totals[_COLL])
-    counters.real_collisions = float(totals[_REAL])
-    counters.sub_cycles = int(totals[_SUB])
-    counters.max_sub_cycles = int(maxima[_SUB])
-    counters.max_probability = float(maxima[_PMAX])
-    counters.probabilities_above_one = int(totals[_ABOVE])
-    counters.invalid_probabilities = int(totals[_INVALID])
-    if cell_collisions is not None:
-        cell_collisions += per_cell[:, _REAL]
-    if maxima[_NEEDED] > max_sub_cycles:
-        too_many = int(np.count_nonzero(per_cell[:, _NEEDED] > max_sub_cycles))
-        raise FoamcoupleError(
-            f"collision step: {too_many} cell(s) need up to {maxima[_NEEDED]:.3g} sub-cycles "
-            f"(limit {max_sub_cycles}) to keep the acceptance probability below {max_probability}: "
-            "lower particles.dt or raise collisions.max_probability"
-        )
-    return counters
+def collide_cells(scheme, velocity, omega, diameter, density, weight, cell_start, cell_volume, g0_cell, dt,
+                  restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, per_cell):
+    """Run the scheme of kernel code ``scheme`` (COLLISION_SCHEMES' code, not None) on every cell with >= 2
+    parcels, filling ``per_cell`` (n_cells, len(COUNTERS)), and return the counters' column (sums, maxima).
+    The Python side (checks, g0, workspace, counters, errors) is :func:`foamcouple.collider.collide`."""
+    _collide_cells(scheme, velocity, omega, diameter, density, weight, cell_start, cell_volume, g0_cell, dt,
+                   restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, per_cell)
+    return _column_sums_and_maxima(per_cell)

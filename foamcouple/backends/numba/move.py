@@ -72,6 +72,8 @@ import numpy as np
 
 from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
 from foamcouple.backends.numba.streams import next_exponential, next_normal, stream
+from foamcouple.physics.dispersion import DISPERSION_MODELS, LIFETIME_RULES
+from foamcouple.physics.drag import DRAG_LAWS
 
 # Layout of the counters array (float64; masses in kg are of real particles).
 (OUTLET_MASS, OUTLET_COUNT, INLET_MASS, INLET_COUNT, WALL_HITS, RESCUED, SUBSTEPS, EDDIES,
@@ -88,8 +90,14 @@ CROSSING_FRACTION = 0.5  # ... nor of T_perp (the piecewise-constant fluid seen:
 NUMBER, VOLUME, MASS, MOMENTUM_R, MOMENTUM_T, MOMENTUM_Z, ENERGY = range(7)
 N_STATISTICS = 7
 
-DRAG_STOKES, DRAG_SCHILLER_NAUMANN = 0, 1
-DISPERSION_OFF, DISPERSION_FIXED, DISPERSION_EXPONENTIAL, DISPERSION_LANGEVIN = 0, 1, 2, 3
+# the kernel codes of the model registries (foamcouple/physics: the names and their codes are defined there)
+DRAG_STOKES = DRAG_LAWS.pick("Stokes").code
+DRAG_SCHILLER_NAUMANN = DRAG_LAWS.pick("SchillerNaumann").code
+DRAG_CODES = (DRAG_STOKES, DRAG_SCHILLER_NAUMANN)  # the codes drag_factor has a branch for
+DISPERSION_OFF = DISPERSION_MODELS.pick("off").code
+DISPERSION_FIXED = LIFETIME_RULES.pick("fixed").code
+DISPERSION_EXPONENTIAL = LIFETIME_RULES.pick("exponential").code
+DISPERSION_LANGEVIN = DISPERSION_MODELS.pick("langevin").code
 INTERPOLATION_CELL, INTERPOLATION_CONSERVATIVE = 0, 1
 PIECE_WHOLE, PIECE_LEAVES, PIECE_WALL, PIECE_MIRRORED, PIECE_FACE = range(5)  # what ends a piece
 
@@ -104,13 +112,29 @@ def dummy_accumulators(chunks: int = 0):
 
 
 @numba.njit(**JIT_FLAGS)
-def drag_factor(code, re):
-    """f(Re_p) = C_d Re_p / 24: Stokes (code 0) or Schiller–Naumann (code 1)."""
-    if code == DRAG_STOKES:
-        return 1.0
+def stokes_factor(re):
+    """Stokes: f = 1 (physics.drag.Stokes)."""
+    return 1.0
+
+
+@numba.njit(**JIT_FLAGS)
+def schiller_naumann_factor(re):
+    """Schiller–Naumann: f = 1 + 0.15 Re^0.687 below Re 1000, C_d = 0.44 above (physics.drag.SchillerNaumann)."""
     if re < 1000.0:
         return 1.0 + 0.15 * re**0.687
     return 0.44 * re / 24.0
+
+
+@numba.njit(**JIT_FLAGS)
+def drag_factor(code, re):
+    """f(Re_p) = C_d Re_p / 24 of the drag law with that registry code (physics.drag.DRAG_LAWS): one branch per
+    registered law (DRAG_CODES; tests/unit/physics/test_drag.py checks every registered code has one); a code
+    without a branch gives NaN, never another law's value."""
+    if code == DRAG_STOKES:
+        return stokes_factor(re)
+    if code == DRAG_SCHILLER_NAUMANN:
+        return schiller_naumann_factor(re)
+    return math.nan
 
 
 @numba.njit(**JIT_FLAGS, inline="always")

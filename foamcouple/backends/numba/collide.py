@@ -288,97 +288,102 @@ def _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, resti
     return state
 
 
-# --- one sub-cycle of one cell: the selection (and test and perform) stage of each scheme ------------------
-@numba.njit(**JIT_FLAGS)
-def _select_nanbu_babovsky(start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
-                           friction, state, old, row):
-    """nanbu_babovsky: each parcel i tests one candidate k = floor(R N) against its start-of-sub-cycle state
-    (Nanbu 1980); one-sided updates of i. Returns the stream state."""
+# --- one cell's sub-cycles: the selection (and test and perform) stage of each scheme ----------------------
+@numba.njit(**JIT_FLAGS, inline="always")
+def _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
+                           restitution, friction, state, old, row):
+    """nanbu_babovsky, ``sub_cycles`` times: each parcel i tests one candidate k = floor(R N) against its
+    start-of-sub-cycle state (Nanbu 1980); one-sided updates of i. Returns the stream state."""
     count = end - start
-    for p in range(start, end):
-        for a in range(3):
-            old[p, a] = velocity[p, a]
-            old[p, 3 + a] = omega[p, a]
-    for li in range(count):
-        state, R = next_uniform(state)
-        lk = int(R * count)
-        if lk >= count:
-            lk = count - 1
-        row[_CAND] += 1.0
-        if lk == li:
-            continue
-        i = start + li
-        k = start + lk
-        sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
-        P = weight[k] * sigma * _relative_speed(old, i, k) * coefficient
-        if not _tally_probability(row, count * P):  # the bound of Babovsky's selection is N P <= 1
-            continue
-        if R >= (lk + 1) / count - P:
-            state, u_theta = next_uniform(state)
-            state, u_phi = next_uniform(state)
-            collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta, u_phi)
-            _count_collision(row, 0.5, 0.5 * weight[i])  # a one-sided update is half a collision
+    for _cycle in range(sub_cycles):
+        for p in range(start, end):
+            for a in range(3):
+                old[p, a] = velocity[p, a]
+                old[p, 3 + a] = omega[p, a]
+        for li in range(count):
+            state, R = next_uniform(state)
+            lk = int(R * count)
+            if lk >= count:
+                lk = count - 1
+            row[_CAND] += 1.0
+            if lk == li:
+                continue
+            i = start + li
+            k = start + lk
+            sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
+            P = weight[k] * sigma * _relative_speed(old, i, k) * coefficient
+            if not _tally_probability(row, count * P):  # the bound of Babovsky's selection is N P <= 1
+                continue
+            if R >= (lk + 1) / count - P:
+                state, u_theta = next_uniform(state)
+                state, u_phi = next_uniform(state)
+                collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta,
+                                  u_phi)
+                _count_collision(row, 0.5, 0.5 * weight[i])  # a one-sided update is half a collision
     return state
 
 
-@numba.njit(**JIT_FLAGS)
-def _select_babovsky_pairs(start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
-                           friction, state, perm, row):
-    """babovsky_pairs: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count factor. Returns the
+@numba.njit(**JIT_FLAGS, inline="always")
+def _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
+                           restitution, friction, state, perm, row):
+    """babovsky_pairs, ``sub_cycles`` times: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count
+    factor. Returns the stream state."""
+    count = end - start
+    for _cycle in range(sub_cycles):
+        for a in range(count):
+            perm[start + a] = a
+        for a in range(count - 1, 0, -1):
+            state, u = next_uniform(state)
+            b = int(u * (a + 1))
+            if b > a:
+                b = a
+            tmp = perm[start + a]
+            perm[start + a] = perm[start + b]
+            perm[start + b] = tmp
+        pairs = count // 2
+        factor = 0.5 * count * (count - 1) / pairs
+        for pair in range(pairs):
+            i = start + perm[start + 2 * pair]
+            j = start + perm[start + 2 * pair + 1]
+            sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
+            w_pair = max(weight[i], weight[j])
+            P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
+            state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction,
+                                      state, row)
+    return state
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
+                friction, sigma_max, g_max, w_max, state, row):
+    """ntc, ``sub_cycles`` times: (1/2) N (N-1) W_max (sigma g)_max dt g0/V candidate pairs (stochastic
+    rounding), each accepted with sigma g W_pair/((sigma g)_max W_max); g_max and W_max (those of the cell at the
+    start of the step) are refreshed from the parcels after the first sub-cycle, as speeds spread. Returns the
     stream state."""
     count = end - start
-    for a in range(count):
-        perm[start + a] = a
-    for a in range(count - 1, 0, -1):
+    for cycle in range(sub_cycles):
+        if cycle > 0:
+            g_max, _d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
+        # sqrt 2 margin: after a collision |c'|^2 <= |c_i|^2 + |c_j|^2, so speeds can grow by sqrt 2
+        sg_max = sigma_max * g_max * math.sqrt(2.0)
+        expected = 0.5 * count * (count - 1) * w_max * sg_max * coefficient
+        n_pairs = int(expected)
         state, u = next_uniform(state)
-        b = int(u * (a + 1))
-        if b > a:
-            b = a
-        tmp = perm[start + a]
-        perm[start + a] = perm[start + b]
-        perm[start + b] = tmp
-    pairs = count // 2
-    factor = 0.5 * count * (count - 1) / pairs
-    for pair in range(pairs):
-        i = start + perm[start + 2 * pair]
-        j = start + perm[start + 2 * pair + 1]
-        sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
-        w_pair = max(weight[i], weight[j])
-        P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
-        state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction,
-                                  state, row)
-    return state
-
-
-@numba.njit(**JIT_FLAGS)
-def _select_ntc(cycle, start, end, velocity, omega, diameter, density, weight, coefficient, restitution, friction,
-                sigma_max, g_max, w_max, state, row):
-    """ntc: (1/2) N (N-1) W_max (sigma g)_max dt g0/V candidate pairs (stochastic rounding), each accepted with
-    sigma g W_pair/((sigma g)_max W_max); g_max and W_max (those of the cell at the start of the step) are
-    refreshed from the parcels after the first sub-cycle, as speeds spread. Returns the stream state."""
-    count = end - start
-    if cycle > 0:
-        g_max, _d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
-    # sqrt 2 margin: after a collision |c'|^2 <= |c_i|^2 + |c_j|^2, so speeds can grow by sqrt 2
-    sg_max = sigma_max * g_max * math.sqrt(2.0)
-    expected = 0.5 * count * (count - 1) * w_max * sg_max * coefficient
-    n_pairs = int(expected)
-    state, u = next_uniform(state)
-    if u < expected - n_pairs:
-        n_pairs += 1
-    for _pair in range(n_pairs):
-        state, u = next_uniform(state)
-        li = min(int(u * count), count - 1)
-        state, u = next_uniform(state)
-        lj = min(int(u * (count - 1)), count - 2)
-        if lj >= li:
-            lj += 1
-        i = start + li
-        j = start + lj
-        sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
-        ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
-        state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
-                                  friction, state, row)
+        if u < expected - n_pairs:
+            n_pairs += 1
+        for _pair in range(n_pairs):
+            state, u = next_uniform(state)
+            li = min(int(u * count), count - 1)
+            state, u = next_uniform(state)
+            lj = min(int(u * (count - 1)), count - 2)
+            if lj >= li:
+                lj += 1
+            i = start + li
+            j = start + lj
+            sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
+            ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
+            state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
+                                      friction, state, row)
     return state
 
 
@@ -388,8 +393,9 @@ def _collide_cell(
     scheme, c, start, end, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
     max_probability, max_sub_cycles, state, perm, old, counters,
 ):  # fmt: skip
-    """One cell: its bounds, the sub-cycle count that keeps them below max_probability, and per sub-cycle the
-    scheme's selection function (one explicit branch per registered scheme code; ``off`` never comes here)."""
+    """One cell: its bounds, the sub-cycle count that keeps them below max_probability, the counters, and the
+    scheme's selection function for those sub-cycles (one explicit branch per registered scheme code; ``off``
+    never comes here)."""
     count = end - start
     g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
     sigma_max = math.pi * d_max * d_max
@@ -405,16 +411,15 @@ def _collide_cell(
     counters[c, _NEEDED] = sub_cycles
     coefficient = (dt / sub_cycles) * g0 / volume  # P per unit W sigma g
     row = counters[c]
-    for cycle in range(sub_cycles):
-        if scheme == NANBU_BABOVSKY:
-            state = _select_nanbu_babovsky(start, end, velocity, omega, diameter, density, weight, coefficient,
-                                           restitution, friction, state, old, row)
-        elif scheme == BABOVSKY_PAIRS:
-            state = _select_babovsky_pairs(start, end, velocity, omega, diameter, density, weight, coefficient,
-                                           restitution, friction, state, perm, row)
-        elif scheme == NTC:
-            state = _select_ntc(cycle, start, end, velocity, omega, diameter, density, weight, coefficient,
-                                restitution, friction, sigma_max, g_max, w_max, state, row)
+    if scheme == NANBU_BABOVSKY:
+        _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
+                               restitution, friction, state, old, row)
+    elif scheme == BABOVSKY_PAIRS:
+        _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
+                               restitution, friction, state, perm, row)
+    elif scheme == NTC:
+        _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
+                    friction, sigma_max, g_max, w_max, state, row)
     row[_SUB] = sub_cycles
 
 

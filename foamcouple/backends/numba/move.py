@@ -128,7 +128,7 @@ def schiller_naumann_factor(re):
 @numba.njit(**JIT_FLAGS)
 def drag_factor(code, re):
     """f(Re_p) = C_d Re_p / 24 of the drag law with that registry code (physics.drag.DRAG_LAWS): one branch per
-    registered law (DRAG_CODES; tests/unit/physics/test_drag.py checks every registered code has one); a code
+    registered law (DRAG_CODES; tests/unit/test_registries.py checks every registered code has one); a code
     without a branch gives NaN, never another law's value."""
     if code == DRAG_STOKES:
         return stokes_factor(re)

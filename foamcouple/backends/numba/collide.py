@@ -323,7 +323,7 @@ def _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, de
     return state
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@numba.njit(**JIT_FLAGS)  # not inlined: measured ~5-10 % faster than inline="always" (bench/bench_collide.py)
 def _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
                            restitution, friction, state, perm, row):
     """babovsky_pairs, ``sub_cycles`` times: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from foamcouple.backends.numba import set_threads
 from foamcouple.cloud import INTEGERS, SCALARS, VECTORS
 from foamcouple.collider import Collider
 from foamcouple.gas_field import GasField
@@ -62,6 +63,7 @@ def build(parcels: int, threads: int, *, dispersion: str = "eddy", scheme: str =
           seed: int = 1) -> tuple[Tracker, Collider]:
     """Tracker (``parcels`` placed, no injection) and collider on the scaled seed riser (module docstring)."""
     scene = scaled_scene(parcels, threads, dispersion=dispersion, scheme=scheme)
+    set_threads(threads)  # a measurement is where a run starts
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
     gas = surrogate_gas(mesh, scene.gas.density, scene.gas.viscosity)
     tracker = Tracker(scene, gas, inject=False, threads=threads)

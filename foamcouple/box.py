@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import io
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,7 +29,7 @@ from foamcouple.backends.numba import set_threads
 from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import Cloud
 from foamcouple.collider import MAX_SUB_CYCLES, Collider, CollisionCounters, one_sided_bias_warning
-from foamcouple.errors import FoamcoupleError
+from foamcouple.errors import WARNING_PREFIX, FoamcoupleError, warn
 from foamcouple.foam.casedir import output_dir
 from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
@@ -276,7 +275,7 @@ def run_box(scene: Scene, case_dir: Path) -> BoxResult:
         line += f", Haff tau fit/theory = {s['haff_tau_ratio']:.4f}"
     print(line + f", wall {s['wall_time']:.1f} s; wrote {out}")
     for warning in s["warnings"]:
-        print(warning, file=sys.stderr)
+        warn(warning.removeprefix(WARNING_PREFIX))
     return result
 
 

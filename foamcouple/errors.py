@@ -25,9 +25,12 @@ def one_line(text: str) -> str:
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
+WARNING_PREFIX = "foamcouple: warning: "  # how a warning reads (format_warning); texts built with it drop it
+
+
 def format_warning(message, category, filename, lineno, line=None) -> str:
     """A warning as the user reads it: ``foamcouple: warning: <message>``, one line, no source location."""
-    return f"foamcouple: warning: {one_line(str(message))}\n"
+    return f"{WARNING_PREFIX}{one_line(str(message))}\n"
 
 
 def warn(message: str, stacklevel: int = 2) -> None:

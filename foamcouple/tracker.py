@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from foamcouple.backends.numba import move as _move
-from foamcouple.backends.numba import set_threads
+from foamcouple.backends.numba import usable_threads
 from foamcouple.cloud import INTEGERS, SCALARS, VECTORS, Cloud
 from foamcouple.errors import FoamcoupleError
 from foamcouple.gas_field import GasField
@@ -227,7 +227,8 @@ class MassBalance:
 class Tracker:
     """Parcels in a gas field on the axisymmetric mesh; :meth:`step` is one particle time step.
 
-    ``threads``: Numba threads for the kernels (``None``: the scene's ``run.threads``); with 1 the serial move
+    ``threads``: the chunks of the threaded kernels (``None``: the scene's ``run.threads``; the process's Numba
+    thread count is set where a run starts, :func:`foamcouple.backends.numba.set_threads`); with 1 the serial move
     kernel runs, with more the threaded one, which gives the same parcel states (random streams keyed by
     parcel id). ``gravity``: Cartesian vector [m/s^2], z up the axis.
     """
@@ -246,7 +247,7 @@ class Tracker:
                               else default_parcel_weight(scene, self.mesh))
         self.cloud = Cloud(self.mesh.n_cells, capacity=max(1024, int(1.2 * self.particles.parcels)))
         self.balance = MassBalance()
-        self.threads = set_threads(threads if threads is not None else scene.run.threads)
+        self.threads = usable_threads(threads if threads is not None else scene.run.threads)
         self.steps = 0
         self.time = 0.0
         self._mesh_args = mesh_arguments(self.mesh)

@@ -4,14 +4,13 @@ warning said once per run."""
 
 from __future__ import annotations
 
-import sys
 import warnings
 
 import numpy as np
 
 from foamcouple.collider import ring_one_sided_bias_warning
 from foamcouple.coupling.window import WindowResult
-from foamcouple.errors import FoamcoupleError
+from foamcouple.errors import WARNING_PREFIX, FoamcoupleError, warn
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.scene import Scene
@@ -52,7 +51,7 @@ class Guards:
             collisions.scheme, self.mesh, parcel_weight, window.number_density, window.collision_rate,
             window.granular_temperature, window.velocity, alpha=window.alpha, restitution=collisions.restitution)
         if warning:
-            print(warning, file=sys.stderr)
+            warn(warning.removeprefix(WARNING_PREFIX))
             self._warned = True
 
     def check_range(self, window: WindowResult) -> None:

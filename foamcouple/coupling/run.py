@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import resume
+from foamcouple.backends.numba import set_threads
 from foamcouple.batch_means import batch_standard_error
 from foamcouple.collider import Collider
 from foamcouple.convergence import Verdict, judge, relative_change, relative_noise
@@ -251,6 +252,7 @@ def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart
     move the previous results aside and start over."""
     case_dir = Path(case_dir)
     out = output_dir(case_dir)
+    set_threads(scene.run.threads)
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
     gas = FoamGasStep(scene, case_dir)
     run = CoupledRun(scene, gas, budget=budget, files=RunFiles(out), checkpoint=Checkpoint(scene, case_dir, out, mesh),

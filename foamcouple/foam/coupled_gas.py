@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from foamcouple.errors import warn
 from foamcouple.foam import fields as foam_fields
 from foamcouple.foam.casedir import latest_time_dir, patch_types
 from foamcouple.foam.runner import GasRunResult, check_mesh_matches, mesh_case, run_simplefoam
@@ -39,8 +40,8 @@ class FoamGasStep:
     def solve(self) -> GasRunResult:
         result = run_simplefoam(self.case_dir, self.scene, progress=sys.stderr.isatty())
         if not result.converged and result.iterations >= self.scene.gas.max_iterations:
-            print(f"foamcouple: warning: simpleFoam reached gas.max_iterations={self.scene.gas.max_iterations} "
-                  "without meeting residualControl", file=sys.stderr)
+            warn(f"simpleFoam reached gas.max_iterations={self.scene.gas.max_iterations} without meeting "
+                 "residualControl")
         return result
 
     def field(self) -> GasField:

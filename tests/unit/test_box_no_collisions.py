@@ -6,6 +6,7 @@ import json
 import pytest
 
 from foamcouple.box import run_box
+from foamcouple.errors import FoamcoupleWarning
 from foamcouple.scene import load_scene
 
 
@@ -30,6 +31,7 @@ def test_nanbu_box_prints_the_bias_warning(tmp_path, capsys):
         "collisions.scheme": "nanbu_babovsky", "collisions.g0": "CarnahanStarling", "box.volume_fraction": 0.3,
         "particles.parcels": 1280, "box.cells": 4, "box.end_time": 0.002,
     })  # fmt: skip
-    run_box(scene, tmp_path)
-    err = capsys.readouterr().err
+    with pytest.warns(FoamcoupleWarning) as caught:  # the CLI prints it as one line "foamcouple: warning: ..."
+        run_box(scene, tmp_path)
+    err = " ".join(str(w.message) for w in caught)
     assert "collisions.scheme = 'nanbu_babovsky' undercounts" in err and "collisions.scheme=babovsky_pairs" in err

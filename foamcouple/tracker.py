@@ -289,12 +289,11 @@ class Tracker:
         return (*gas_arguments(gas, d.C_mu, d.Sc_t), self.mean_slip)
 
     # --- the mean slip (crossing trajectories) --------------------------------------------------
-    def update_mean_slip(self, statistics: "CellStatistics") -> None:
+    def update_mean_slip(self, result: dict[str, np.ndarray]) -> None:
         """The mean slip of the parcels against the mean gas, <v_p> - U per cell (radial, axial; third column
-        1 where measured), from a window's statistics; cells the parcels did not visit keep theirs. The
-        Langevin model's crossing-trajectory time scales see it (:mod:`foamcouple.physics.dispersion`);
+        1 where measured), from a window's :meth:`CellStatistics.result`; cells the parcels did not visit keep
+        theirs. The Langevin model's crossing-trajectory time scales see it (:mod:`foamcouple.physics.dispersion`);
         where nothing was measured yet a parcel sees its own settling slip."""
-        result = statistics.result()
         visited = result["number_density"] > 0.0
         velocity = result["velocity"]
         self.mean_slip[visited, 0] = velocity[visited, 0] - np.asarray(self.gas.u_r)[visited]

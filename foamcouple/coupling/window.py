@@ -68,7 +68,7 @@ def track_window(scene: Scene, tracker: Tracker, collider: Collider | None, volu
             statistics.merge(batch_stats)
             psic.merge(batch_psic)
     result = statistics.result()
-    tracker.update_mean_slip(statistics)
+    tracker.update_mean_slip(result)
     beta, drag = psic.sources(volumes)
     window_time = psic.elapsed
     counters = collider.counters() if collider is not None else {}

@@ -1,4 +1,4 @@
-"""``foamcouple setup | run | post | study | validate | doctor`` — the command line.
+"""``foamcouple setup | run | post | study | validate | status | monitor | clean | keys | doctor`` — the command line.
 
 Every error a user can cause ends as one line ``foamcouple: <what and how to fix it>`` with exit code 2.
 This module parses the arguments, calls the verbs (:mod:`foamcouple.verbs`, :mod:`foamcouple.post.study`,
@@ -8,6 +8,8 @@ This module parses the arguments, calls the verbs (:mod:`foamcouple.verbs`, :mod
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -71,6 +73,62 @@ def _doctor(args: argparse.Namespace) -> None:
         raise FoamcoupleError("some pieces are missing (see above): run 'make test' or the commands listed")
 
 
+def _status(args: argparse.Namespace) -> None:
+    from foamcouple.status import case_status, format_status
+
+    status = case_status(args.case)
+    print(json.dumps(status, indent=1) if args.json else format_status(status))
+
+
+def _monitor(args: argparse.Namespace) -> None:
+    from foamcouple.monitor import monitor
+
+    monitor(args.case, png=args.png, interval=args.interval, once=args.once)
+
+
+def _clean(args: argparse.Namespace) -> None:
+    from foamcouple.clean import clean, describe
+
+    print(describe(args.case, clean(args.case, dry_run=args.dry_run), dry_run=args.dry_run))
+
+
+def _keys(args: argparse.Namespace) -> None:
+    from foamcouple.scene import key_reference, reference_markdown
+
+    if args.markdown:
+        print(reference_markdown())
+        return
+    if args.scene is not None and "=" in args.scene and not Path(args.scene).exists():
+        raise FoamcoupleError(f"'foamcouple keys {args.scene}': name the scene before its overrides, "
+                              f"e.g. 'foamcouple keys riser {args.scene}'")
+    rows = key_reference()
+    columns = ["key", "default", "valid", "meaning"]
+    if args.scene is not None:
+        values = load_scene(args.scene, args.overrides).to_dict()
+        for row in rows:
+            section, key = row["key"].split(".", 1)
+            value = values.get(section, {}).get(key)
+            row["value"] = repr(value) + (" *" if repr(value) != row["default"] else "")
+        columns.insert(2, "value")
+    widths = {c: max(len(c), *(len(row[c]) for row in rows)) for c in columns[:-1]}
+    print("  ".join(c.ljust(widths.get(c, 0)) for c in columns).rstrip())
+    for row in rows:
+        print("  ".join(row[c].ljust(widths.get(c, 0)) for c in columns).rstrip())
+    if args.scene is not None:
+        print(f"(value: scene {args.scene}{' with the overrides' if args.overrides else ''}; * differs from the default)")
+
+
+def version_text() -> str:
+    """What ``foamcouple --version`` prints: the package version."""
+    from importlib import metadata
+
+    try:
+        version = metadata.version("foamcouple")
+    except metadata.PackageNotFoundError:
+        version = "unknown (not installed: 'pip install -e .')"
+    return f"foamcouple {version}"
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with its usage errors as one line, like every other error (exit code 2)."""
 
@@ -79,40 +137,90 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="foamcouple", description=__doc__.splitlines()[0])
-    verbs = parser.add_subparsers(dest="verb", required=True)
+DESCRIPTION = ("foamcouple: OpenFOAM's steady k-epsilon gas (simpleFoam or particleSimpleFoam, on a wedge) coupled "
+               "to a Numba Lagrangian/DSMC particle tracker, for circulating fluidized-bed risers.")
+EPILOG = """\
+a run, step by step:
+  foamcouple setup riser -o riser particles.parcels=20000   write the case (keys: foamcouple keys)
+  foamcouple run riser                                      couple gas and particles until converged
+  foamcouple status riser                                   where it stands (from another shell)
+  foamcouple monitor riser --png convergence.png            residuals and coupling changes
+  foamcouple post riser                                     summary.json and the plots
+  foamcouple clean riser                                    remove the results, keep the setup
+'foamcouple VERB --help' describes each verb; errors are one line 'foamcouple: ...' with exit code 2."""
+OVERRIDES_HELP = "scene keys to override, e.g. particles.parcels=20000 (list: 'foamcouple keys')"
 
-    setup = verbs.add_parser("setup", help="write a case directory for a scene")
-    setup.add_argument("scene", help=f"built-in scene ({', '.join(builtin_scenes())}) or a TOML file")
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="foamcouple", description=DESCRIPTION, epilog=EPILOG,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=version_text(),
+                        help="print foamcouple's version and exit")
+    verbs = parser.add_subparsers(dest="verb", required=True, metavar="VERB")
+    scene_help = f"a built-in scene ({', '.join(builtin_scenes())}) or a scene TOML file"
+    case_help = "case directory written by 'foamcouple setup'"
+
+    def verb(name: str, text: str) -> argparse.ArgumentParser:
+        return verbs.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
+
+    setup = verb("setup", "write an OpenFOAM case directory for a scene")
+    setup.add_argument("scene", help=scene_help)
     setup.add_argument("-o", "--output", required=True, help="case directory to write")
     setup.add_argument("--force", action="store_true",
                        help="replace an existing foamcouple case or empty directory (staged, then swapped in)")
-    setup.add_argument("overrides", nargs="*", metavar="section.key=value")
+    setup.add_argument("overrides", nargs="*", metavar="section.key=value", help=OVERRIDES_HELP)
     setup.set_defaults(func=_setup)
 
-    run = verbs.add_parser("run", help="run a case (resumes an interrupted run)")
-    run.add_argument("case", help="case directory written by 'foamcouple setup'")
-    run.add_argument("--np", type=int, default=0, help="MPI ranks for the gas solver")
+    run = verb("run", "run a case to convergence (resumes an interrupted run)")
+    run.add_argument("case", help=case_help)
+    run.add_argument("--np", type=int, default=0, help="MPI ranks for the gas solver (default: the scene's run.np)")
     run.add_argument("--dry-run", action="store_true", help="print the resolved scene and stop")
     run.add_argument("--restart", action="store_true",
                      help="start a coupled run over: its time directories and state are moved aside, not deleted")
     run.set_defaults(func=_run)
 
-    post = verbs.add_parser("post", help="plots and summary.json of a finished run")
-    post.add_argument("case")
+    post = verb("post", "write summary.json and the plots of a finished or interrupted run")
+    post.add_argument("case", help=case_help + ", run at least one outer iteration")
     post.set_defaults(func=_post)
 
-    study = verbs.add_parser("study", help="sweep a scene over parcels, time steps and keys")
-    study.add_argument("scene")
+    status = verb("status", "show where a case's run stands: iteration, phase, residuals, convergence, time left")
+    status.add_argument("case", help=case_help)
+    status.add_argument("--json", action="store_true", help="print the status as JSON (for scripts)")
+    status.set_defaults(func=_status)
+
+    monitor = verb("monitor", "follow a run's gas residuals and coupling changes against their tolerance and noise")
+    monitor.add_argument("case", help=case_help)
+    monitor.add_argument("--png", default=None, metavar="FILE",
+                         help="write the plot to FILE (headless; rewritten at every refresh) instead of a window")
+    monitor.add_argument("--interval", type=float, default=5.0, metavar="SECONDS",
+                         help="refresh interval while the run runs (default: 5)")
+    monitor.add_argument("--once", action="store_true", help="draw once and exit, even while the run runs")
+    monitor.set_defaults(func=_monitor)
+
+    clean = verb("clean", "remove a case's run outputs (what its Allclean removes), keeping what setup wrote")
+    clean.add_argument("case", help=case_help)
+    clean.add_argument("--dry-run", action="store_true", help="list what would be removed and remove nothing")
+    clean.set_defaults(func=_clean)
+
+    keys = verb("keys", "list the scene keys with their defaults, valid values and meaning")
+    keys.add_argument("scene", nargs="?", default=None,
+                      help="also show this scene's value of every key (" + scene_help + ")")
+    keys.add_argument("overrides", nargs="*", metavar="section.key=value", help=OVERRIDES_HELP)
+    keys.add_argument("--markdown", action="store_true", help="print the README's markdown table instead")
+    keys.set_defaults(func=_keys)
+
+    study = verb("study", "sweep a scene over parcels, time steps and keys (error against run time)")
+    study.add_argument("scene", help=scene_help)
     study.add_argument("-o", "--output", default=None, help="study directory (default: study-SCENE)")
     study.add_argument("--parcels", default=None, help="comma-separated parcel counts")
     study.add_argument("--dt", default=None, help="comma-separated time steps [s]")
-    study.add_argument("--vary", action="append", default=[], metavar="section.key=v1,v2")
-    study.add_argument("overrides", nargs="*", metavar="section.key=value")
+    study.add_argument("--vary", action="append", default=[], metavar="section.key=v1,v2",
+                       help="a scene key and its values to sweep (repeatable: the runs are the cartesian product)")
+    study.add_argument("overrides", nargs="*", metavar="section.key=value",
+                       help="scene keys every run of the study overrides")
     study.set_defaults(func=_study)
 
-    validate = verbs.add_parser("validate", help="run the Tsuji et al. (1984) pipe flows against the paper's data")
+    validate = verb("validate", "run the Tsuji et al. (1984) pipe flows against the paper's data")
     validate.add_argument("-o", "--output", default="validation", help="validation directory (default: validation)")
     validate.add_argument("--loadings", type=_names, default=["tsuji-eta1", "tsuji-eta2", "tsuji-eta4"],
                           help="comma-separated scenes (default: tsuji-eta1,tsuji-eta2,tsuji-eta4)")
@@ -120,15 +228,16 @@ def build_parser() -> argparse.ArgumentParser:
                           help="scenes that also run every physics switch (default: tsuji-eta4)")
     validate.add_argument("--switches", type=_names, default=None,
                           help="comma-separated switches to run (default: all; 'none' for none)")
-    validate.add_argument("overrides", nargs="*", metavar="section.key=value")
+    validate.add_argument("overrides", nargs="*", metavar="section.key=value",
+                          help="scene keys every validation run overrides")
     validate.set_defaults(func=_validate)
 
-    doctor = verbs.add_parser("doctor", help="check OpenFOAM, the fvOption library and the Python side")
+    doctor = verb("doctor", "check that OpenFOAM, the compiled library and solver, ParaView and Python work")
     doctor.set_defaults(func=_doctor)
 
-    libdir = verbs.add_parser("libdir", help="print the fvOption library's directory (Allrun's LD_LIBRARY_PATH)")
+    libdir = verb("libdir", "print the fvOption library's directory (Allrun's LD_LIBRARY_PATH)")
     libdir.set_defaults(func=_libdir)
-    bindir = verbs.add_parser("bindir", help="print particleSimpleFoam's directory (Allrun's PATH)")
+    bindir = verb("bindir", "print particleSimpleFoam's directory (Allrun's PATH)")
     bindir.set_defaults(func=_bindir)
     return parser
 
@@ -153,6 +262,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"foamcouple: {INTERRUPTED}", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away ('foamcouple keys | head'): stop quietly, as cat does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     return code or 0
 
 

@@ -212,6 +212,24 @@ class RunLock:
         self._file.close()
 
 
+def lock_holder(out_dir: Path) -> int | None:
+    """The pid of the 'foamcouple run' holding ``out_dir``'s run lock now (0 when it wrote none yet), None when
+    no run holds it. Only reads: takes the lock for a moment when it is free, creates nothing."""
+    path = Path(out_dir) / "run.lock"
+    try:
+        handle = open(path)
+    except OSError:
+        return None
+    with handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            text = handle.read().strip()
+            return int(text) if text.isdigit() else 0
+        fcntl.flock(handle, fcntl.LOCK_UN)
+    return None
+
+
 def journal_path(out_dir: Path) -> Path:
     return Path(out_dir) / "iteration.json"
 

@@ -394,9 +394,10 @@ def read_case_scene(case_dir: Path) -> Scene:
     return scene_from_dict(_read_toml(path))
 
 
-def reference_markdown() -> str:
-    """The scene-key table of the README, generated from the schema (tests/unit/test_readme.py keeps them equal)."""
-    lines = ["| key | default | valid | meaning |", "|---|---|---|---|"]
+def key_reference() -> list[dict[str, str]]:
+    """Every scene key as ``{"key", "default", "valid", "meaning"}`` (plain text), from the schema: the source
+    of ``foamcouple keys`` and of the README's table (:func:`reference_markdown`)."""
+    rows = []
     for section, cls in SECTIONS.items():
         for f in fields(cls):
             meta = f.metadata
@@ -406,7 +407,15 @@ def reference_markdown() -> str:
                 low = "" if meta.get("low") is None else f"{'>' if meta['low_open'] else '≥'} {meta['low']:g}"
                 high = "" if meta.get("high") is None else f"{'<' if meta['high_open'] else '≤'} {meta['high']:g}"
                 valid = ", ".join(x for x in (low, high) if x)
-            lines.append(f"| `{section}.{f.name}` | `{f.default!r}` | {valid} | {meta.get('doc', '')} |")
+            rows.append({"key": f"{section}.{f.name}", "default": repr(f.default), "valid": valid,
+                         "meaning": meta.get("doc", "")})
+    return rows
+
+
+def reference_markdown() -> str:
+    """The scene-key table of the README, generated from the schema (tests/unit/test_readme.py keeps them equal)."""
+    lines = ["| key | default | valid | meaning |", "|---|---|---|---|"]
+    lines += [f"| `{row['key']}` | `{row['default']}` | {row['valid']} | {row['meaning']} |" for row in key_reference()]
     return "\n".join(lines)
 
 

@@ -9,6 +9,7 @@ coupled run all use it without importing each other).
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from foamcouple.errors import FoamcoupleError
@@ -47,3 +48,40 @@ def patch_types(case_dir: str | Path) -> dict[str, str]:
     if not path.is_file():
         raise FoamcoupleError(f"{path} is missing: run blockMesh first")
     return boundary_patches(path)
+
+
+#: What a run writes into a case and ``foamcouple clean`` / the case's ``Allclean`` remove, as globs relative to
+#: the case: the part of OpenFOAM's ``cleanCase`` (bin/tools/CleanFunctions, which the tutorials' Allclean call;
+#: Debian's openfoam does not ship it) that applies to these cases, foamcouple's outputs (all in postProcessing/)
+#: and what ``foamcouple run --restart`` moved aside. Time directories other than ``0`` are added by
+#: :func:`run_outputs`. Everything ``foamcouple setup`` writes (0/, constant/*Properties, system/, Allrun, Allclean,
+#: scene.toml, case.foam) stays.
+RUN_OUTPUT_GLOBS = ("processor*", "postProcessing", "dynamicCode", "VTK", "log.*", "constant/polyMesh",
+                    "foamcouple-aside-*")
+
+
+def run_outputs(case_dir: str | Path) -> list[Path]:
+    """The paths of ``case_dir`` that a run wrote (:data:`RUN_OUTPUT_GLOBS` and the time directories after 0),
+    sorted, without following symbolic links out of the case."""
+    case_dir = Path(case_dir)
+    found = {path for path in time_dirs(case_dir) if math.isfinite(float(path.name)) and float(path.name) != 0.0}
+    for pattern in RUN_OUTPUT_GLOBS:
+        found.update(path for path in case_dir.glob(pattern) if path.is_symlink() or path.exists())
+    return sorted(found)
+
+
+def allclean_commands() -> str:
+    """The shell lines of the case's Allclean that remove what :func:`run_outputs` lists (the time directories
+    after 0 by a numeric-name test, as OpenFOAM's cleanTimeDirectories does)."""
+    globs = " ".join(RUN_OUTPUT_GLOBS)
+    return f"""\
+for entry in {globs}; do
+    [ -e "$entry" ] || [ -L "$entry" ] || continue
+    rm -rf -- "$entry"
+done
+for entry in *; do
+    case "$entry" in
+        0|*[!0-9.eE+-]*|'') continue ;;
+    esac
+    [ -d "$entry" ] && awk -v t="$entry" 'BEGIN {{ exit !(t + 0 == t && t + 0 != 0) }}' && rm -rf -- "$entry"
+done"""

@@ -5,8 +5,11 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
 
     0  foamcouple                    the package's __init__ (re-exports Scene, load_scene, ... for users)
     1  cli                           argument parsing, printing, exit codes
-    2  post.study                    a study drives the verbs per run
-    3  verbs | doctor                setup / run / post as plain functions; the environment check
+       monitor                       the live convergence view (it draws what status reads)
+    2  post.study                    a study drives the verbs per run (post.validation above it)
+    3  verbs | doctor | status | clean
+                                     setup / run / post as plain functions; the environment check; where a
+                                     run stands; removing a run's outputs
     4  scenes.*                      the scene kinds' plug-ins (riser, pipe, box, the wedge scenes' common
                                      part): their write_case / run / post call the layers below; the verbs
                                      reach them through the registry (scenes, layer 10), not by import
@@ -54,9 +57,10 @@ PACKAGE = "foamcouple"
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple",),
     ("foamcouple.cli",),
+    ("foamcouple.monitor",),
     ("foamcouple.post.validation",),
     ("foamcouple.post.study",),
-    ("foamcouple.verbs", "foamcouple.doctor"),
+    ("foamcouple.verbs", "foamcouple.doctor", "foamcouple.status", "foamcouple.clean"),
     ("foamcouple.scenes.*",),
     ("foamcouple.coupling.*", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
     ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume", "foamcouple.uniform_gas"),

@@ -1,0 +1,201 @@
+"""``foamcouple monitor DIR``: a live view of a run's convergence, in the spirit of OpenFOAM's foamMonitor.
+
+Two panels, redrawn every ``--interval`` seconds while the case's run holds its lock (once, for a run that is
+not running, or with ``--once``):
+
+- the gas solver's initial residuals against the SIMPLE iterations of all outer iterations (its logs:
+  ``log.<solver>.<outer iteration>``, else ``log.<solver>``), with ``gas.tolerance`` and a dotted line where
+  each outer iteration's solve starts;
+- the coupling changes of every outer iteration (``history.csv``: dU, dalpha, dsource) against
+  ``coupling.tolerance`` and the Monte Carlo noise of dalpha and dsource, which the convergence test also holds
+  them against (:mod:`foamcouple.convergence`).
+
+Where it draws: ``--png FILE`` (headless: the figure rewritten atomically at every refresh); a matplotlib
+window when there is a display; else a text table on the terminal (the last outer iterations and the status).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+from foamcouple import atomic
+from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.foam.casedir import output_dir
+from foamcouple.foam.solver_log import analyze_log_file
+from foamcouple.resume import lock_holder
+from foamcouple.scene import read_case_scene
+from foamcouple.status import CHANGES, case_status, format_status, read_history
+
+#: the gas residuals drawn (the momentum components are drawn as one, their largest)
+GAS_FIELDS = ("p", "U", "k", "epsilon")
+
+
+def solver_logs(case_dir: Path, solver: str) -> list[Path]:
+    """The gas solver's logs in outer-iteration order: ``log.<solver>.<n>`` by n, else ``log.<solver>``."""
+    numbered = []
+    for path in case_dir.glob(f"log.{solver}.*"):
+        suffix = path.name[len(f"log.{solver}."):]
+        if re.fullmatch(r"\d+", suffix):
+            numbered.append((int(suffix), path))
+    if numbered:
+        return [path for _, path in sorted(numbered)]
+    single = case_dir / f"log.{solver}"
+    return [single] if single.is_file() else []
+
+
+def gas_residuals(case_dir: Path, solver: str) -> tuple[list[float], dict[str, list[float]], list[float]]:
+    """(SIMPLE iteration counted over all logs, {field: initial residual}, the iteration where each log starts)."""
+    iterations: list[float] = []
+    residuals: dict[str, list[float]] = {name: [] for name in GAS_FIELDS}
+    starts: list[float] = []
+    for log in solver_logs(case_dir, solver):
+        try:
+            history = analyze_log_file(log).residual_history()
+        except OSError:
+            continue
+        count = len(history["time"])
+        if count == 0:
+            continue
+        offset = len(iterations)
+        starts.append(offset + 1)
+        iterations += [offset + 1 + i for i in range(count)]
+        momentum = [history[name] for name in ("Ux", "Uy", "Uz") if len(history.get(name, [])) == count]
+        for name in GAS_FIELDS:
+            if name == "U":
+                values = [max(column) for column in zip(*momentum)] if momentum else [math.nan] * count
+            else:
+                values = history.get(name, [])
+                values = list(values) if len(values) == count else [math.nan] * count
+            residuals[name] += values
+    return iterations, {name: values for name, values in residuals.items()
+                        if any(math.isfinite(v) for v in values)}, starts
+
+
+def _title(case_dir: Path, status: dict) -> str:
+    state = status["state"] + (f", outer iteration {status['iteration']}, {status['phase']}"
+                               if status["state"] == "running" else "")
+    return f"{case_dir.name}: scene {status['scene']}, {status['coupling_mode']} coupling — {state}"
+
+
+def draw(fig, case_dir: Path, scene, status: dict) -> None:
+    """Redraw ``fig`` (two axes) from the case's logs and history."""
+    from matplotlib.ticker import MaxNLocator
+
+    fig.clear()
+    gas_ax, coupling_ax = fig.subplots(1, 2)
+    iterations, residuals, starts = gas_residuals(case_dir, scene.gas.solver)
+    for name, values in residuals.items():
+        gas_ax.semilogy(iterations, values, label=name, lw=1.2)
+    gas_ax.axhline(scene.gas.tolerance, color="k", ls="--", lw=1, label=f"gas.tolerance {scene.gas.tolerance:g}")
+    for start in starts[1:]:
+        gas_ax.axvline(start, color="0.6", ls=":", lw=0.8)
+    gas_ax.set_xlabel("SIMPLE iteration (all outer iterations; dotted: a new outer iteration)")
+    gas_ax.set_ylabel("initial residual")
+    gas_ax.set_title(f"gas ({scene.gas.solver})")
+    if residuals:
+        gas_ax.legend(fontsize=8)
+    gas_ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+
+    history = read_history(output_dir(case_dir))
+    outer = [int(row["iteration"]) for row in history]
+    for (name, noise), colour in zip(CHANGES, ("C0", "C1", "C2")):
+        values = [row.get(name, math.nan) for row in history]
+        if any(math.isfinite(v) and v > 0 for v in values):
+            coupling_ax.semilogy(outer, values, "o-", color=colour, label=name)
+        noise_values = [row.get(noise, math.nan) for row in history] if noise else []
+        if any(math.isfinite(v) and v > 0 for v in noise_values):
+            coupling_ax.semilogy(outer, noise_values, ":", color=colour, label=f"{name} noise (batch SE)")
+    tolerance = scene.coupling.tolerance
+    coupling_ax.axhline(tolerance, color="k", ls="--", lw=1, label=f"coupling.tolerance {tolerance:g}")
+    coupling_ax.set_yscale("log")
+    coupling_ax.set_xlabel("outer iteration")
+    coupling_ax.set_ylabel("relative change between outer iterations")
+    coupling_ax.set_title("coupling")
+    coupling_ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if outer:
+        coupling_ax.set_xlim(min(outer) - 0.5, max(outer) + 0.5)
+    coupling_ax.legend(fontsize=8)
+    fig.suptitle(_title(case_dir, status), fontsize=10)
+    fig.tight_layout()
+
+
+def table(case_dir: Path, rows: int = 12) -> str:
+    """The terminal view: the status lines and the last ``rows`` outer iterations."""
+    history = read_history(output_dir(case_dir))
+    lines = [format_status(case_status(case_dir)), "",
+             f"{'it':>4} {'gasIt':>6} {'res_p':>9} {'dU':>9} {'dalpha':>9} {'(noise)':>9} {'dsource':>9} {'(noise)':>9}"]
+    for row in history[-rows:]:
+        values = [row.get(k, math.nan) for k in ("res_p", "dU", "dalpha", "dalpha_noise", "dsource", "dsource_noise")]
+        lines.append(f"{int(row['iteration']):4d} {int(row.get('gas_iterations', 0)):6d} "
+                     + " ".join(f"{v:9.2e}" for v in values))
+    return "\n".join(lines)
+
+
+def _running(case_dir: Path) -> bool:
+    return lock_holder(output_dir(case_dir)) is not None
+
+
+def monitor(case_dir: str | Path, *, png: str | Path | None = None, interval: float = 5.0, once: bool = False,
+            window: bool | None = None) -> None:
+    """Draw the case's convergence until its run stops (``once``: one draw). ``window``: a matplotlib window
+    (None: when there is a display and no ``png``)."""
+    case_dir = Path(case_dir)
+    scene = read_case_scene(case_dir)
+    if interval <= 0:
+        raise FoamcoupleError(f"--interval {interval:g} must be > 0 seconds")
+    if window is None:
+        window = png is None and bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    if png is None and not window:
+        _follow_text(case_dir, interval, once)
+        return
+    import matplotlib
+
+    if not window:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(12, 4.8))
+    while True:
+        running = _running(case_dir)
+        draw(fig, case_dir, scene, case_status(case_dir))
+        if png is not None:
+            atomic.write_bytes(Path(png), _png_bytes(fig))
+        if once or not running:
+            break
+        if window:
+            plt.pause(interval)
+        else:
+            time.sleep(interval)
+    if window:
+        plt.show()
+    plt.close(fig)
+
+
+def _png_bytes(fig) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    return buffer.getvalue()
+
+
+def _follow_text(case_dir: Path, interval: float, once: bool) -> None:
+    """The text view: on a terminal, redrawn in place every interval while the run runs; else printed once,
+    then one status line per interval while the run runs (a log or a pipe gets no escape codes)."""
+    if sys.stdout.isatty() and not once and _running(case_dir):
+        from rich.live import Live
+        from rich.text import Text
+
+        with Live(Text(table(case_dir)), refresh_per_second=1) as live:
+            while _running(case_dir):
+                time.sleep(interval)
+                live.update(Text(table(case_dir)))
+        return
+    print(table(case_dir), flush=True)
+    while not once and _running(case_dir):
+        time.sleep(interval)
+        print(one_line(format_status(case_status(case_dir)).splitlines()[1]), flush=True)

@@ -25,7 +25,7 @@ import numpy as np
 from foamcouple.errors import FoamcoupleError
 from foamcouple.resume import read_npz
 
-HISTORY_PLOTTED = ("dU", "dalpha", "dsource")
+HISTORY_PLOTTED = ("dU", "dalpha", "dsource", "dalpha_noise", "dsource_noise")  # the changes and their noise levels
 BOX_PLOTTED = ("t", "T", "Txx", "Tyy", "Tzz", "Trot")
 SERIES = Path("particles") / "particles.vtp.series"
 
@@ -156,7 +156,8 @@ def _rows(path: Path, columns: tuple[str, ...]) -> list[dict]:
 
 
 def read_history(out: Path, case_dir: Path) -> tuple[list[int], dict[str, list[float]]]:
-    """The outer iterations of ``history.csv`` and their dU, dalpha, dsource (nan where not measured)."""
+    """The outer iterations of ``history.csv`` and their dU, dalpha, dsource and the noise levels the alpha and
+    source changes are judged against (dalpha_noise, dsource_noise; nan where not measured)."""
     path = out / "history.csv"
     try:
         rows = _rows(path, ("iteration", *HISTORY_PLOTTED))

@@ -3,7 +3,8 @@
 Per run it records the wall time, the key outputs of ``summary.json`` with their Monte Carlo standard
 errors (batch means), and the error against the finest run of its group (most parcels, smallest Δt,
 same physics keys). Writes ``study.csv``, ``error_vs_time.png`` (log–log) and one
-``sweep_<key>.png`` per swept physics key. Runs whose ``summary.json`` exists and whose case was set up
+``sweep_<key>.png`` per swept physics key (error bars ±2 SE); each plot's title names the study directory, the
+swept keys and the base scene's settings. Runs whose ``summary.json`` exists and whose case was set up
 from the same fully resolved scene are not run again, so an interrupted study resumes, and a study rerun
 with other base overrides reruns every run whose scene changed.
 """
@@ -22,6 +23,7 @@ from pathlib import Path
 from foamcouple import atomic, verbs
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple.foam.casedir import output_dir
+from foamcouple.post import plots
 from foamcouple.scene import load_scene, parse_override, read_case_scene
 
 NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
@@ -75,7 +77,7 @@ def run_study(args: argparse.Namespace) -> list[dict]:
         run["summary"] = run_or_reuse(run, out / run["name"])
     rows = _table(runs)
     write_csv(out / "study.csv", rows)
-    _plots(out, runs, rows)
+    _plots(out, runs, rows, load_scene(args.scene, base))
     print(f"foamcouple: study of {len(runs)} runs in {out}: " + ", ".join(p.name for p in sorted(out.glob("*.csv")) +
                                                                    sorted(out.glob("*.png"))))
     return rows
@@ -154,20 +156,19 @@ def write_csv(path: Path, rows: list[dict]) -> None:
     atomic.write_text(path, buffer.getvalue())
 
 
-def _plots(out: Path, runs: list[dict], rows: list[dict]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def _plots(out: Path, runs: list[dict], rows: list[dict], base) -> None:
+    """The study's plots; ``base``: the scene without the swept keys (its settings go into the titles)."""
+    plt = plots.pyplot()
+    every = list(dict.fromkeys(k for r in runs for k in r["overrides"]))
+    about = f"{len(runs)} runs, swept {', '.join(every) or 'nothing'}; base {plots.settings(base)}"
     if any(k in r["overrides"] for r in runs for k in NUMERICAL_KEYS):
-        _plot_error_vs_time(plt, out, rows)
-    swept = [k for k in dict.fromkeys(k for r in runs for k in r["overrides"]) if k not in NUMERICAL_KEYS]
+        _plot_error_vs_time(plt, out, rows, about)
+    swept = [k for k in every if k not in NUMERICAL_KEYS]
     for key in swept:
-        _plot_sweep(plt, out, runs, rows, key, [k for k in swept if k != key])
+        _plot_sweep(plt, out, runs, rows, key, [k for k in swept if k != key], about)
 
 
-def _plot_error_vs_time(plt, out: Path, rows: list[dict]) -> None:
+def _plot_error_vs_time(plt, out: Path, rows: list[dict], about: str) -> None:
     """Log–log error against the finest run of each group versus wall time, one marker per output."""
     fig, ax = plt.subplots(figsize=(6.5, 4.8))
     for key, marker in zip(OUTPUTS, "osD^v"):
@@ -181,15 +182,14 @@ def _plot_error_vs_time(plt, out: Path, rows: list[dict]) -> None:
     ax.set_xlabel("wall time [s]")
     ax.set_ylabel("relative error vs finest run (filled), MC standard error (open)")
     ax.grid(True, which="both", alpha=0.3)
+    plots.title(ax, "error against the finest run of each group", out, about)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "error_vs_time.png", dpi=120)
-    plt.close(fig)
+    plots.save(plt, fig, out / "error_vs_time.png")
 
 
-def _plot_sweep(plt, out: Path, runs: list[dict], rows: list[dict], key: str, others: list[str]) -> None:
-    """The key outputs against one swept key; one line per combination of the other swept keys."""
+def _plot_sweep(plt, out: Path, runs: list[dict], rows: list[dict], key: str, others: list[str], about: str) -> None:
+    """The key outputs against one swept key, ±2 SE bars; one line per combination of the other swept keys."""
     values = list(dict.fromkeys(r["overrides"][key] for r in runs))
     groups: dict[tuple, list[int]] = {}
     for index, run in enumerate(runs):
@@ -199,15 +199,15 @@ def _plot_sweep(plt, out: Path, runs: list[dict], rows: list[dict], key: str, ot
         for number, (combo, members) in enumerate(groups.items()):
             x = [values.index(runs[i]["overrides"][key]) for i in members]
             y = [rows[i].get(output) if rows[i].get(output) is not None else math.nan for i in members]
-            err = [rows[i].get(f"{output}_se") or 0.0 for i in members]
+            err = [plots.SE_FACTOR * (rows[i].get(f"{output}_se") or 0.0) for i in members]
             label = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in zip(others, combo))
             ax.errorbar(x, y, yerr=err, marker="os^vD"[number % 5], capsize=3, label=label or None,
                         color=plt.cm.tab20(number % 20))
         ax.set_xticks(range(len(values)), [str(v) for v in values])
         ax.set_xlabel(key)
-        ax.set_title(output)
+        ax.set_title(f"{output} (error bars ±2 SE)", fontsize=9)
+        ax.grid(True, alpha=0.3)
     if axes[0].get_legend_handles_labels()[0]:
         axes[-1].legend(fontsize=6, loc="center left", bbox_to_anchor=(1.02, 0.5))
-    fig.tight_layout()
-    fig.savefig(out / f"sweep_{key.replace('.', '_')}.png", dpi=110)
-    plt.close(fig)
+    fig.suptitle(f"{Path(out).resolve().name}: {about}", fontsize=9)
+    plots.save(plt, fig, out / f"sweep_{key.replace('.', '_')}.png")

@@ -26,6 +26,7 @@ from pathlib import Path
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
+from foamcouple.post import plots
 from foamcouple.post.study import run_or_reuse, write_csv
 from foamcouple.scene import load_scene
 
@@ -162,16 +163,14 @@ def markdown_table(rows: list[dict]) -> str:
 
 
 def _plot_profiles(out: Path, runs: list[dict]) -> None:
-    """Per loading: the baseline's gas and particle profiles (±2 SE), the single-phase gas, the data points."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    """Per loading: the baseline's gas and particle profiles (±2 SE band), the single-phase gas, the data points;
+    the title names the output directory and the baseline's settings."""
+    plt = plots.pyplot()
     names = list(dict.fromkeys(r["scene_name"] for r in runs))
     fig, axes = plt.subplots(1, len(names), figsize=(4.6 * len(names), 4.2), squeeze=False)
     for ax, name in zip(axes[0], names):
         ref = REFERENCE[name]
+        band = None
         for run in (r for r in runs if r["scene_name"] == name and r["variant"] in ("baseline", "single-phase")):
             table = _read_profiles(output_dir(out / run["name"]) / "section_profiles.csv")
             r = table["r_over_R"]
@@ -181,22 +180,26 @@ def _plot_profiles(out: Path, runs: list[dict]) -> None:
             ax.plot(r, table["gas_axial_velocity"], "-k", label="gas")
             if "particle_axial_velocity" in table:
                 v, se = table["particle_axial_velocity"], table.get("particle_axial_velocity_se")
-                ax.plot(r, v, "-", color="C1", label="particles")
+                ax.plot(r, v, "-", color="C1", lw=plots.LINE_WIDTH, label="particles")
                 if se is not None:
-                    ax.fill_between(r, [a - 2 * b for a, b in zip(v, se)], [a + 2 * b for a, b in zip(v, se)],
-                                    color="C1", alpha=0.3)
+                    band = (ax.fill_between(r, [a - 2 * b for a, b in zip(v, se)], [a + 2 * b for a, b in zip(v, se)],
+                                            color="C1", alpha=plots.BAND_ALPHA, lw=0), [4 * b for b in se])
         ax.plot([0.0, 0.95], [ref["gas_centre_velocity"], ref["gas_velocity_0.95R"]], "ks", mfc="none",
                 label="gas, Tsuji et al. 1984")
         ax.plot([0.0, 0.93], [ref["particle_centre_velocity"], ref["particle_velocity_0.93R"]], "o", color="C1",
                 mfc="none", label="particles, Tsuji et al. 1984")
-        ax.set_title(f"η = {ref['eta']:g}, U_b = {ref['U_b']:g} m/s")
-        ax.set_xlabel("r / R")
+        ax.set_xlabel("r / R [–]")
         ax.set_xlim(0, 1)
+        ax.grid(True, alpha=0.3)
+        baseline = next(r["scene"] for r in runs if r["scene_name"] == name and r["variant"] == "baseline")
+        plots.title(ax, f"η = {ref['eta']:g}, U_b = {ref['U_b']:g} m/s", out,
+                    f"{name}, baseline {plots.settings(baseline)}")
+        fig.tight_layout()
+        if band is not None:
+            band[0].set_label("particles " + plots.band_label(ax, band[1], "y", plots.LINE_WIDTH))
+        ax.legend(fontsize=6.5, loc="lower left")
     axes[0][0].set_ylabel("axial velocity [m/s]")
-    axes[0][0].legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(out / "validation_profiles.png", dpi=120)
-    plt.close(fig)
+    plots.save(plt, fig, out / "validation_profiles.png")
 
 
 def _read_profiles(path: Path) -> dict[str, list[float]]:

@@ -161,7 +161,8 @@ def plot_history(path: Path, history: tuple[list[int], dict[str, list[float]]], 
     def finite(values):
         return [v if math.isfinite(v) and v > 0 else np.nan for v in values]
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    labels = {"dU": "dU (gas velocity)", "dalpha": "dalpha (axial α profile)", "dsource": "dsource (axial drag source)"}
+    labels = {"dU": "dU (gas velocity)", "dalpha": "dalpha (axial α profile)",
+              "dsource": "dsource (axial drag source)"}
     for key, label in labels.items():
         line = ax.semilogy(iterations, finite(columns[key]), "-o", ms=4, lw=LINE_WIDTH, label=label)[0]
         noise = columns.get(f"{key}_noise")

@@ -24,7 +24,8 @@ directories) and the way out (``foamcouple run ...`` or ``--restart``), and the 
 for what the command documents it writes (post: nothing, it checks every file before writing; run: its
 ``run.lock``, the gas it reads back, ``vtk-read/`` and ``log.foamToVTK``, and ``coupling.json``/``history.csv``
 when writing the other one failed). On success: nothing changed but the command's outputs (post: its
-``summary.json``, a JSON object, and the PNGs; run: ``coupling.json``, ``history.csv`` and the read-back).
+``summary.json``, a JSON object, and the PNGs, a box's summary.json too, with its provenance; run:
+``coupling.json``, ``history.csv`` and the read-back).
 
 Example count: 500 by default, the issue's CI minimum (FOAMCOUPLE_FUZZ_EXAMPLES overrides it). Refused
 examples cost ~20 ms, those that get through draw five plots (~0.5 s) or run foamToVTK (~0.4 s): measured on
@@ -70,7 +71,7 @@ RISER_FILES = [f"{OUT}/checkpoint.npz", f"{OUT}/statistics.npz", f"{OUT}/couplin
 BOX_FILES = [f"{OUT}/box.csv", f"{OUT}/summary.json"]
 POST_WRITES = {"riser": {f"{OUT}/{n}" for n in ("summary.json", "alpha_axial.png", "alpha_radial.png",
                                                  "convergence.png", "particles_snapshot.png")},
-               "box": {f"{OUT}/box_temperature.png"}}
+               "box": {f"{OUT}/box_temperature.png", f"{OUT}/summary.json"}}  # post adds the provenance
 RUN_READ_BACK = re.compile(rf"^({OUT}/run\.lock|{OUT}/vtk-read(/.*)?|log\.foamToVTK)$")
 RUN_WRITES = {f"{OUT}/coupling.json", f"{OUT}/history.csv"}  # a finished run writes both again (checkpoint)
 TEMP = re.compile(r"^\..*\.tmp$|^\.tmp_|^\.foamcouple-(staging|old)-")

@@ -71,7 +71,7 @@ def settings(scene) -> str:
 
 def title(ax, what: str, case: str | Path, text: str) -> None:
     """``what`` over ``case`` (a directory: its name) and ``text`` (e.g. :func:`settings`), wrapped to the axes."""
-    width = max(30, int(ax.get_position().width * ax.figure.get_figwidth() * 13))
+    width = max(30, int(ax.get_position().width * ax.figure.get_figwidth() * 16))
     body = textwrap.fill(f"{Path(case).resolve().name}: {text}", width)
     ax.set_title(f"{what}\n{body}", fontsize=8.5)
 
@@ -210,13 +210,14 @@ def plot_snapshot(path: Path, snapshot: tuple[np.ndarray, np.ndarray], mesh: Axi
                  shrink=0.9)
     fig.suptitle(textwrap.fill(f"last particle snapshot: all {len(r)} parcels at (r, z), coloured by speed (side "
                                f"view: a uniform suspension shows ∝ r parcels per unit r) — "
-                               f"{Path(case).resolve().name}: {settings(scene)}", int(fig.get_figwidth() * 13)),
+                               f"{Path(case).resolve().name}: {settings(scene)}", int(fig.get_figwidth() * 16)),
                  fontsize=8.5)
-    fig.supxlabel(" ")  # room for the label below, whose stretch is measured on the drawn layout
+    label = "r [m] (radius stretched ×{:.1f} against z; panels: consecutive heights)"
+    fig.supxlabel(label.format(0.0), fontsize=8)  # the label's room; its figure is measured on the drawn layout
     fig.canvas.draw()
     box = axes[0][0].get_window_extent()
     stretch = (height / box.height) / (mesh.radius / box.width)  # [m of z per pixel] / [m of r per pixel]
-    fig.supxlabel(f"r [m] (radius stretched ×{stretch:.1f} against z; panels: consecutive heights)", fontsize=8)
+    fig.supxlabel(label.format(stretch), fontsize=8)
     return save(plt, fig, path, layout=False)
 
 

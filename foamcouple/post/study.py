@@ -165,7 +165,7 @@ def _plots(out: Path, runs: list[dict], rows: list[dict], base) -> None:
         _plot_error_vs_time(plt, out, rows, about)
     swept = [k for k in every if k not in NUMERICAL_KEYS]
     for key in swept:
-        _plot_sweep(plt, out, runs, rows, key, [k for k in swept if k != key], about)
+        _plot_sweep(plt, out, runs, rows, key, [k for k in every if k != key], about)  # a line per parcels, dt too
 
 
 def _plot_error_vs_time(plt, out: Path, rows: list[dict], about: str) -> None:
@@ -202,7 +202,7 @@ def _plot_sweep(plt, out: Path, runs: list[dict], rows: list[dict], key: str, ot
             err = [plots.SE_FACTOR * (rows[i].get(f"{output}_se") or 0.0) for i in members]
             label = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in zip(others, combo))
             ax.errorbar(x, y, yerr=err, marker="os^vD"[number % 5], capsize=3, label=label or None,
-                        color=plt.cm.tab20(number % 20))
+                        color=plt.cm.tab10(number % 10))
         ax.set_xticks(range(len(values)), [str(v) for v in values])
         ax.set_xlabel(key)
         ax.set_title(f"{output} (error bars ±2 SE)", fontsize=9)

@@ -185,9 +185,9 @@ def _plot_profiles(out: Path, runs: list[dict]) -> None:
                     band = (ax.fill_between(r, [a - 2 * b for a, b in zip(v, se)], [a + 2 * b for a, b in zip(v, se)],
                                             color="C1", alpha=plots.BAND_ALPHA, lw=0), [4 * b for b in se])
         ax.plot([0.0, 0.95], [ref["gas_centre_velocity"], ref["gas_velocity_0.95R"]], "ks", mfc="none",
-                label="gas, Tsuji et al. 1984")
+                label="gas, Tsuji et al. 1984", clip_on=False)  # the axis point sits on the frame
         ax.plot([0.0, 0.93], [ref["particle_centre_velocity"], ref["particle_velocity_0.93R"]], "o", color="C1",
-                mfc="none", label="particles, Tsuji et al. 1984")
+                mfc="none", label="particles, Tsuji et al. 1984", clip_on=False)
         ax.set_xlabel("r / R [–]")
         ax.set_xlim(0, 1)
         ax.grid(True, alpha=0.3)

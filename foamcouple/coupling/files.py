@@ -51,13 +51,18 @@ class RunFiles:
                  source_batches=window.source_batches, axial_velocity_batches=window.axial_velocity_batches)
         atomic.write_bytes(self.out / "statistics.npz", buffer.getvalue())
 
-    def snapshot(self, tracker: Tracker, index: int) -> None:
+    def snapshot(self, tracker: Tracker, index: int, gas_time: str) -> None:
+        """The parcels at the end of outer iteration ``index``, stamped with ``gas_time``: the gas time directory
+        :meth:`foamcouple.gas_step.GasStep.publish` wrote this iteration's particle fields (``alpha.particles``
+        ...) into, which is also the gas solution the parcels were tracked in (one-way: the one solution of
+        iteration 0). ParaView then plays ``case.foam`` and the particle series on one time axis; the particle
+        time [s] and the outer iteration are the snapshot's field data ``particle_time`` and ``outer_iteration``."""
         cloud = tracker.cloud
         velocity = cloud.live("velocity")
-        write_snapshot(self.out / "particles", index, tracker.time, cloud.live("position"), {
+        write_snapshot(self.out / "particles", index, float(gas_time), cloud.live("position"), {
             "velocity": velocity, "speed": np.linalg.norm(velocity, axis=1),
             "diameter": cloud.live("diameter"), "ident": cloud.live("ident").astype(np.float64),
-        })
+        }, {"particle_time": tracker.time, "outer_iteration": index})
 
     def history(self, rows: list[dict]) -> None:
         buffer = io.StringIO()

@@ -158,7 +158,7 @@ class CoupledRun:
         with timers("write"):
             gas_time = self.gas.publish(particle_fields(window), self._sources() if self.two_way else None)
             self.files.statistics(window)
-            self.files.snapshot(self.tracker, self.iteration)
+            self.files.snapshot(self.tracker, self.iteration, gas_time)
         gas_u = np.column_stack((gas.u_r, gas.u_z)) * np.sqrt(self.volumes)[:, None]
         alpha, source = self._rows(window.alpha, mean=True), self._rows(window.gas_force[:, 1])
         alpha_se = batch_standard_error(np.array([self._rows(a, mean=True) for a in window.alpha_batches]))

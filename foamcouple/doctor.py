@@ -1,11 +1,11 @@
 """``foamcouple doctor``: what a user needs to know before a run, each missing or broken piece with its fix.
 
 Presence first (OpenFOAM, mpirun, pvbatch, the compiled pieces, the package data, the Python packages, each
-imported), then function: in a throw-away riser case of 2 x 2 cells in a temporary directory (removed
+imported), then function: in throw-away riser cases of 2 x 2 cells in a temporary directory (removed
 afterwards, nothing else is written) simpleFoam runs one iteration with the particleSources fvOption loaded
 and active, particleSimpleFoam runs one iteration, and pvbatch reads the case with the case's own
 ``paraview_scene.py --info``. A build whose stamp is current but that does not load (a damaged copy, a changed
-OpenFOAM ABI) is found only so. About 5 s on a 2-core machine.
+OpenFOAM ABI) is found only so. 4–9 s on a 2-core machine (pvbatch takes half).
 """
 
 from __future__ import annotations

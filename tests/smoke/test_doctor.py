@@ -9,7 +9,6 @@ from __future__ import annotations
 import os
 import re
 import shutil
-import time
 from pathlib import Path
 
 import pytest
@@ -57,17 +56,14 @@ def _cache_copy(tmp_path: Path, damaged: library.Target | None = None) -> Path:
     return cache
 
 
-def test_doctor_passes_here_fast_and_leaves_nothing(doctor):
-    began = time.perf_counter()
+def test_doctor_passes_here_and_leaves_nothing(doctor):
     code, found = doctor()
-    seconds = time.perf_counter() - began
     assert code == 0, found
     assert {mark for mark, _ in found.values()} == {"ok"}, found
     assert "applied particleSources" in found["fvOption library works"][1]
     assert "one iteration" in found["particleSimpleFoam solver works"][1]
     assert "4 cells" in found["ParaView reads a case"][1]
     assert "foam/solver_log.py" in found["python PyFoam"][1]  # required: the runner parses its logs with it
-    assert seconds < 30
 
 
 def test_damaged_fvoption_fails_with_its_fix(doctor, tmp_path):

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages foamcouple needs (as root); only checks when they are already there.
 # openfoam (+ openmpi-bin for --np, openfoam-examples for the DPMFoam peer benchmark): the gas solver; g++ + dpkg-dev: build the fvOption library against 'apt-get source openfoam';
-# paraview + python3-paraview: pvbatch opens case.foam and the particle series in the smoke tests.
+# paraview + python3-paraview: pvbatch opens case.foam and the particle series in the smoke tests; xvfb: the
+# X server Debian's ParaView 5.11 needs to render (xvfb-run -a pvbatch paraview_scene.py --screenshot).
 set -euo pipefail
 
 # The deb-src entry 'apt-get source openfoam' needs, derived from the machine's own apt sources: every
@@ -72,7 +73,7 @@ derive_deb_src() {
 if [ "${1:-}" = "--print-deb-src" ]; then derive_deb_src; exit $?; fi
 
 need=()
-for pkg in openfoam openfoam-examples openmpi-bin g++ dpkg-dev paraview python3-paraview; do
+for pkg in openfoam openfoam-examples openmpi-bin g++ dpkg-dev paraview python3-paraview xvfb; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 src_list=/etc/apt/sources.list.d/foamcouple-src.sources

@@ -119,14 +119,12 @@ def _keys(args: argparse.Namespace) -> None:
 
 
 def version_text() -> str:
-    """What ``foamcouple --version`` prints: the package version."""
-    from importlib import metadata
+    """What ``foamcouple --version`` prints: the package version and, in a git checkout, its commit."""
+    from foamcouple.provenance import foamcouple_version, git_state
 
-    try:
-        version = metadata.version("foamcouple")
-    except metadata.PackageNotFoundError:
-        version = "unknown (not installed: 'pip install -e .')"
-    return f"foamcouple {version}"
+    commit, dirty = git_state()
+    where = f" (git {commit[:12]}{', with local changes' if dirty else ''})" if commit else ""
+    return f"foamcouple {foamcouple_version() or 'unknown (not installed: pip install -e .)'}{where}"
 
 
 class _Parser(argparse.ArgumentParser):

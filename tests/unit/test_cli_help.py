@@ -10,6 +10,7 @@ from importlib import metadata
 import pytest
 
 from foamcouple import cli
+from foamcouple.provenance import git_state
 from foamcouple.scene import key_reference, load_scene, reference_markdown
 
 MARKUP = re.compile(r"``|:mod:|:func:|:class:|:data:|\*\*")
@@ -20,9 +21,12 @@ def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentP
     return dict(action.choices)
 
 
-def test_version_prints_the_installed_version(capsys):
+def test_version_prints_the_installed_version_and_the_commit(capsys):
     assert cli.main(["--version"]) == 0
-    assert capsys.readouterr().out.strip() == f"foamcouple {metadata.version('foamcouple')}"
+    out = capsys.readouterr().out.strip()
+    assert out.startswith(f"foamcouple {metadata.version('foamcouple')}")
+    commit, _ = git_state()
+    assert (f"(git {commit[:12]}" in out) if commit else out == f"foamcouple {metadata.version('foamcouple')}"
 
 
 def test_every_verb_and_argument_has_a_help_text_without_markup():

@@ -1,17 +1,256 @@
-"""One look for every progress bar (solver iterations, tracking steps): rich, on stderr, transient,
-and off when stderr is not a terminal (logs and CI stay clean)."""
+"""How a run tells its user where it is (issue 15): the console lines, ``log.foamcouple``, the progress of the
+long phases and the live ``status.json``.
+
+:class:`RunReport` is the one reporter of a ``foamcouple run`` (coupled, gas-only or box; the run opens it
+with ``with``):
+
+* :meth:`RunReport.say` prints a console line (the outer-iteration table, the resume and final lines) and
+  appends it to ``log.foamcouple`` in the case (a header line with the date and the command per run
+  invocation); warnings issued during the run go there too, as the user reads them;
+* :meth:`RunReport.task` is the progress of one long phase (the gas solve, the tracking): on a terminal a
+  transient rich bar on stderr (as foamlib's ``_cases/_run.py`` does); off a terminal (nohup, tee, a batch
+  job, CI) plain lines on stderr, one per phase start and end of an outer iteration (:meth:`RunReport.note`)
+  and during a phase one at most every :data:`PROGRESS_INTERVAL_ENV` seconds (default 10);
+  ``log.foamcouple`` gets those lines either way;
+* :meth:`RunReport.update` and :meth:`RunReport.phase` keep ``postProcessing/foamcouple/status.json``
+  (:data:`STATUS_FILE`, written atomically at every phase change and at most every :data:`STATUS_INTERVAL`
+  seconds in between) for ``foamcouple status`` / ``monitor``; an exception leaving the ``with`` block
+  ends it ``failed`` (or ``interrupted``) with the message, then propagates.
+
+Its keys: ``case, pid, host, command, started, updated`` (ISO-8601 UTC), ``state`` (:data:`STATES`), ``phase``
+(:data:`PHASES`), ``iteration`` (the outer iteration in progress, 0-based; after the run the number done),
+``max_iterations, gas_iterations, gas_max_iterations, residuals`` (latest initial residual per field),
+``gas_tolerance, coupling_tolerance, converged`` (None until known), ``wall_time_s`` (the run's, earlier resumed
+invocations included), ``iteration_wall_times_s`` (one per finished outer iteration) and ``message`` (the
+error line of a failed run, else "").
+
+This module sits below the scene (tests/unit/test_architecture.py): a run hands it the scene's figures.
+"""
 
 from __future__ import annotations
 
+import os
+import shlex
+import socket
 import sys
+import time
+import warnings
+from contextlib import contextmanager
+from datetime import datetime, timezone
+from collections.abc import Iterator
+from pathlib import Path
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.markup import escape
+from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TaskProgressColumn, TextColumn,
+                           TimeElapsedColumn)
+
+from foamcouple import atomic
+from foamcouple.errors import FoamcoupleError, format_warning, one_line
+
+#: foamcouple's own log of a run, in the case directory (next to OpenFOAM's ``log.<application>``).
+LOG_FILE = "log.foamcouple"
+#: The live status of a run, in the case's output directory (``postProcessing/foamcouple/``).
+STATUS_FILE = "status.json"
+STATES = ("running", "finished", "failed", "interrupted")
+PHASES = ("prepare", "gas", "track", "write", "post-iteration", "done")
+#: Seconds between two progress lines of one phase off a terminal (and in log.foamcouple); default 10.
+PROGRESS_INTERVAL_ENV = "FOAMCOUPLE_PROGRESS_INTERVAL"
+DEFAULT_PROGRESS_INTERVAL = 10.0
+#: At most one status.json write per this many seconds within a phase.
+STATUS_INTERVAL = 2.0
 
 
-def progress_bar(label: str, enabled: bool | None = None) -> Progress:
-    """A transient bar ``label ━━━━ n/total elapsed``; ``enabled=None`` means: if stderr is a terminal."""
+def progress_bar(label: str, enabled: bool | None = None, *, counted: bool = True) -> Progress:
+    """A transient bar on stderr, ``label ━━━━ n/total details elapsed`` (``counted=False``: a percentage in
+    place of n/total); ``enabled=None`` means: if stderr is a terminal."""
     if enabled is None:
         enabled = sys.stderr.isatty()
-    return Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                    console=Console(stderr=True), disable=not enabled, transient=True)
+    amount = MofNCompleteColumn() if counted else TaskProgressColumn()
+    return Progress(TextColumn(escape(label)), BarColumn(), amount, TextColumn("{task.fields[details]}", markup=False),
+                    TimeElapsedColumn(), console=Console(stderr=True), disable=not enabled, transient=True)
+
+
+def progress_interval() -> float:
+    """Seconds between progress lines: ``$FOAMCOUPLE_PROGRESS_INTERVAL``, else 10 (a bad value is an error)."""
+    text = os.environ.get(PROGRESS_INTERVAL_ENV)
+    if text is None:
+        return DEFAULT_PROGRESS_INTERVAL
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not value >= 0:
+        raise FoamcoupleError(f"${PROGRESS_INTERVAL_ENV} = {text!r} is not a number of seconds >= 0: "
+                              "unset it or give e.g. 10")
+    return value
+
+
+def utc_now() -> str:
+    """The time now as ISO-8601 UTC, to the second (``2024-05-01T12:00:00+00:00``)."""
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def command_line() -> str:
+    """The command this process runs, as a shell would read it (``foamcouple run runs/riser``)."""
+    program = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "python"
+    if program == "cli.py":  # python -m foamcouple.cli
+        program = "foamcouple"
+    return shlex.join([program, *sys.argv[1:]])
+
+
+class ProgressTask:
+    """The progress of one phase (:meth:`RunReport.task`): :meth:`update` or :meth:`advance` it."""
+
+    def __init__(self, report: "RunReport", label: str, total: float, counted: bool, bar: Progress | None):
+        self.report, self.label, self.total, self.counted = report, label, total, counted
+        self.completed = 0.0
+        self._bar = bar
+        self._handle = bar.add_task(label, total=total, details="") if bar is not None else None
+        self._last_line = time.monotonic()
+
+    def update(self, completed: float, details: str = "") -> None:
+        """Set the amount done (of ``total``) and the details shown beside it (residuals, ...)."""
+        self.completed = completed
+        if self._bar is not None:
+            self._bar.update(self._handle, completed=completed, details=details)
+        now = time.monotonic()
+        if now - self._last_line >= self.report.interval:
+            self._last_line = now
+            self.report.note(f"{self.label}: {self.amount()}  {details}".rstrip(), during=True)
+
+    def advance(self, steps: int = 1) -> None:
+        self.update(self.completed + steps)
+
+    def amount(self) -> str:
+        """``n/total (p %)`` or ``p %``."""
+        percent = 100.0 * self.completed / self.total if self.total else 100.0
+        return f"{self.completed:.0f}/{self.total:.0f} ({percent:.0f} %)" if self.counted else f"{percent:.0f} %"
+
+
+class RunReport:
+    """The reporter of one run (module docstring). Without a ``case_dir`` (a run driven from Python, a test)
+    it writes no file and only prints; ``progress=False`` shows no bars and no progress lines;
+    ``terminal=None``: whether stderr is a terminal."""
+
+    def __init__(self, case_dir: str | Path | None = None, out_dir: str | Path | None = None, *,
+                 progress: bool = True, terminal: bool | None = None) -> None:
+        self.case_dir = Path(case_dir) if case_dir is not None else None
+        self.log_path = self.case_dir / LOG_FILE if self.case_dir is not None else None
+        self.status_path = Path(out_dir) / STATUS_FILE if out_dir is not None else None
+        self.progress = progress
+        self.terminal = sys.stderr.isatty() if terminal is None else terminal
+        self.interval = progress_interval()
+        self.iteration: int | None = None  # the outer iteration in progress (coupled runs; None: no prefix)
+        self._wall_base, self._wall_mark = 0.0, time.monotonic()  # the wall time: base + time since the mark
+        self._status_written = -float("inf")
+        self._show_warning = None
+        self.status: dict = {
+            "case": str(self.case_dir.absolute()) if self.case_dir is not None else "", "pid": os.getpid(),
+            "host": socket.gethostname(), "command": command_line(), "started": utc_now(), "updated": "",
+            "state": "running", "phase": "prepare", "iteration": 0, "max_iterations": 1, "gas_iterations": 0,
+            "gas_max_iterations": 0, "residuals": {}, "gas_tolerance": 0.0, "coupling_tolerance": 0.0,
+            "converged": None, "wall_time_s": 0.0, "iteration_wall_times_s": [], "message": "",
+        }
+
+    @classmethod
+    def for_scene(cls, scene, case_dir: str | Path, out_dir: str | Path, *, max_iterations: int = 1) -> "RunReport":
+        """The report of a run of ``scene`` (a :class:`foamcouple.scene.Scene`) in ``case_dir``, its status in
+        ``out_dir``, ``max_iterations`` outer iterations at most (1: a gas-only or box run)."""
+        report = cls(case_dir, out_dir)
+        report.status.update(max_iterations=int(max_iterations), gas_max_iterations=int(scene.gas.max_iterations),
+                             gas_tolerance=float(scene.gas.tolerance),
+                             coupling_tolerance=float(scene.coupling.tolerance))
+        return report
+
+    # --- the with block: the log's header, warnings into the log, the status's end -------------------------
+    def __enter__(self) -> "RunReport":
+        self._log(f"=== {self.status['started']} {self.status['command']} (pid {self.status['pid']} on "
+                  f"{self.status['host']}) ===")
+        self._show_warning = warnings.showwarning
+        warnings.showwarning = self._warning
+        self._write_status()
+        return self
+
+    def __exit__(self, kind, error, traceback) -> None:
+        warnings.showwarning = self._show_warning
+        wall = self._wall_base + time.monotonic() - self._wall_mark
+        if error is None:
+            self.update(state="finished", phase="done", wall_time_s=wall)
+            return
+        interrupted = isinstance(error, KeyboardInterrupt)
+        message = "interrupted" if interrupted else one_line(str(error) or type(error).__name__)
+        self._log(f"foamcouple: {message}")
+        self.update(state="interrupted" if interrupted else "failed", message=message, wall_time_s=wall)
+
+    def _warning(self, message, category, filename, lineno, file=None, line=None) -> None:
+        self._show_warning(message, category, filename, lineno, file, line)
+        self._log(format_warning(message, category, filename, lineno).rstrip("\n"))
+
+    # --- lines -------------------------------------------------------------------------------------------
+    def say(self, text: str, *, error: bool = False) -> None:
+        """A console line (stdout, or stderr with ``error``), also appended to log.foamcouple."""
+        print(text, file=sys.stderr if error else sys.stdout, flush=True)
+        self._log(text)
+
+    def note(self, text: str, *, during: bool = False) -> None:
+        """A progress line, in log.foamcouple always (time-stamped) and off a terminal (with ``progress``) on
+        stderr: a phase's start or end within an outer iteration (prefixed with it; a gas-only or box run is
+        one phase, which its command line starts and its last line ends), or ``during`` a phase."""
+        line = f"foamcouple: {'' if self.iteration is None else f'iteration {self.iteration}: '}{text}"
+        if self.progress and not self.terminal and (during or self.iteration is not None):
+            print(line, file=sys.stderr, flush=True)
+        self._log(f"{utc_now()} {line}")
+
+    def _log(self, text: str) -> None:
+        if self.log_path is None:
+            return
+        with open(self.log_path, "a") as handle:
+            handle.write(text + "\n")
+
+    @contextmanager
+    def task(self, label: str, total: float, *, counted: bool = True) -> Iterator[ProgressTask]:
+        """The progress of one phase of ``total`` (steps, or 1.0 for a fraction with ``counted=False``): a bar
+        on a terminal, lines at most every :attr:`interval` seconds elsewhere (:class:`ProgressTask`)."""
+        show_bar = self.progress and self.terminal
+        bar = progress_bar(label, True, counted=counted) if show_bar else None
+        if bar is None:
+            yield ProgressTask(self, label, total, counted, None)
+            return
+        with bar:
+            yield ProgressTask(self, label, total, counted, bar)
+
+    # --- status.json -------------------------------------------------------------------------------------
+    def begin_iteration(self, iteration: int) -> None:
+        """Outer iteration ``iteration`` (0-based) starts: the lines name it, the status holds it."""
+        self.iteration = iteration
+        self.update(iteration=int(iteration))
+
+    def phase(self, name: str) -> None:
+        """A phase of :data:`PHASES` starts (status.json written now)."""
+        if name not in PHASES:
+            raise ValueError(f"unknown phase {name!r} (valid: {', '.join(PHASES)})")
+        self.update(phase=name)
+
+    def wall_time(self, seconds: float) -> None:
+        """The run's wall time so far is ``seconds`` (earlier invocations included); it grows from now on."""
+        self._wall_base, self._wall_mark = float(seconds), time.monotonic()
+
+    def update(self, *, throttle: bool = False, **fields) -> None:
+        """Set status fields and write status.json; ``throttle``: only when the last write is
+        :data:`STATUS_INTERVAL` seconds old (the fields are kept either way)."""
+        unknown = set(fields) - set(self.status)
+        if unknown:
+            raise ValueError(f"unknown status keys {sorted(unknown)}")
+        self.status.update(fields)
+        if throttle and time.monotonic() - self._status_written < STATUS_INTERVAL:
+            return
+        self._write_status()
+
+    def _write_status(self) -> None:
+        if self.status["state"] == "running":  # the end's is set by __exit__
+            self.status["wall_time_s"] = self._wall_base + time.monotonic() - self._wall_mark
+        self.status["updated"] = utc_now()
+        self._status_written = time.monotonic()
+        if self.status_path is not None:
+            atomic.write_json(self.status_path, self.status)

@@ -1,0 +1,150 @@
+"""The run's reporter (issue 15, items 2 and the live status): log.foamcouple, progress lines off a terminal,
+status.json's contract and its end on a failure or an interrupt, a box run reporting like the others."""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import pytest
+
+from foamcouple.box import run_box
+from foamcouple.errors import FoamcoupleError, FoamcoupleWarning, warn
+from foamcouple.progress import LOG_FILE, PHASES, PROGRESS_INTERVAL_ENV, STATES, STATUS_FILE, RunReport
+from foamcouple.scene import Scene, load_scene
+
+#: The status.json contract that ``foamcouple status`` / ``monitor`` read (key -> type).
+STATUS_KEYS = {"case": str, "pid": int, "host": str, "command": str, "started": str, "updated": str, "state": str,
+               "phase": str, "iteration": int, "max_iterations": int, "gas_iterations": int,
+               "gas_max_iterations": int, "residuals": dict, "gas_tolerance": float, "coupling_tolerance": float,
+               "converged": (bool, type(None)), "wall_time_s": float, "iteration_wall_times_s": list,
+               "message": str}
+
+
+def _status(out) -> dict:
+    return json.loads((out / STATUS_FILE).read_text())
+
+
+def _assert_contract(status: dict) -> None:
+    assert set(status) == set(STATUS_KEYS)
+    for key, kind in STATUS_KEYS.items():
+        assert isinstance(status[key], kind), (key, status[key])
+    assert status["state"] in STATES and status["phase"] in PHASES
+
+
+def test_the_status_follows_the_phases_and_ends_finished(tmp_path):
+    out = tmp_path / "postProcessing" / "foamcouple"
+    with RunReport.for_scene(Scene(), tmp_path, out, max_iterations=12) as report:
+        assert _status(out)["state"] == "running" and _status(out)["phase"] == "prepare"
+        report.begin_iteration(0)
+        report.phase("gas")
+        running = _status(out)
+        report.update(throttle=True, gas_iterations=7, residuals={"p": 0.5})  # within 2 s of the last write
+        assert _status(out)["gas_iterations"] == 0
+        report.phase("track")
+        assert _status(out)["gas_iterations"] == 7 and _status(out)["residuals"] == {"p": 0.5}
+        report.wall_time(30.0)  # a resumed run's earlier invocations
+    _assert_contract(running)
+    assert running["phase"] == "gas" and running["iteration"] == 0 and running["max_iterations"] == 12
+    assert running["gas_max_iterations"] == 2000 and running["gas_tolerance"] == 1e-4
+    assert running["case"] == str(tmp_path)
+    done = _status(out)
+    _assert_contract(done)
+    assert done["state"] == "finished" and done["phase"] == "done" and done["message"] == ""
+    assert done["wall_time_s"] >= 30.0
+
+
+@pytest.mark.parametrize("error, state, says", [
+    (FoamcoupleError("gas solver simpleFoam failed: bad\nthing"), "failed", "gas solver simpleFoam failed: bad\\nthing"),
+    (KeyboardInterrupt(), "interrupted", "interrupted"),
+])  # fmt: skip
+def test_an_exception_ends_the_status_and_propagates(tmp_path, error, state, says):
+    with pytest.raises(type(error)):
+        with RunReport(tmp_path, tmp_path) as report:
+            report.phase("track")
+            raise error
+    status = _status(tmp_path)
+    _assert_contract(status)
+    assert status["state"] == state and status["message"] == says and status["phase"] == "track"
+    assert (tmp_path / LOG_FILE).read_text().splitlines()[-1] == f"foamcouple: {says}"
+
+
+def test_the_log_gets_a_header_per_invocation_the_lines_and_the_warnings(tmp_path, capsys):
+    for run in range(2):
+        with warnings.catch_warnings(record=True) as caught, RunReport(tmp_path, tmp_path) as report:
+            warnings.simplefilter("always")
+            report.say(f"row {run}")
+            report.say("not converged", error=True)
+            warn("a result to look at")
+        assert [str(w.message) for w in caught] == ["a result to look at"]  # still issued as before
+    lines = (tmp_path / LOG_FILE).read_text().splitlines()
+    assert [line.startswith("=== ") and " (pid " in line for line in lines] == [True, False, False, False] * 2
+    assert lines[1:4] == ["row 0", "not converged", "foamcouple: warning: a result to look at"]
+    assert capsys.readouterr().out == "row 0\nrow 1\n"
+
+
+def test_off_a_terminal_progress_goes_to_stderr_in_lines(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "0")
+    with RunReport(tmp_path, tmp_path, terminal=False) as report:
+        report.begin_iteration(3)
+        report.note("tracking started")
+        with report.task("particles", 4) as task:
+            task.advance()
+            task.update(4)
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["foamcouple: iteration 3: tracking started", "foamcouple: iteration 3: particles: 1/4 (25 %)",
+                   "foamcouple: iteration 3: particles: 4/4 (100 %)"]
+    assert (tmp_path / LOG_FILE).read_text().count("particles: ") == 2  # timestamped there
+
+
+def test_progress_lines_wait_for_the_interval_and_a_quiet_report_prints_none(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "3600")
+    with RunReport(tmp_path, tmp_path, terminal=False) as report, report.task("gas", 1.0, counted=False) as task:
+        task.update(0.5, "p 1e-3")
+    monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "0")
+    quiet = RunReport(progress=False, terminal=False)
+    with quiet.task("gas", 1.0, counted=False) as task:
+        task.update(0.5, "p 1e-3")
+    quiet.note("started")
+    assert capsys.readouterr().err == ""
+
+
+def test_a_bad_interval_is_a_one_line_error(monkeypatch):
+    monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "soon")
+    with pytest.raises(FoamcoupleError, match=PROGRESS_INTERVAL_ENV):
+        RunReport()
+
+
+def test_an_unknown_phase_or_status_key_is_refused():
+    report = RunReport()
+    with pytest.raises(ValueError, match="valid: prepare"):
+        report.phase("meshing")
+    with pytest.raises(ValueError, match="unknown status keys"):
+        report.update(iterations=3)
+
+
+def test_a_box_run_reports_like_the_others(tmp_path, capsys):
+    scene = load_scene("box").replace(**{"box.end_time": 0.01, "particles.parcels": 200})
+    run_box(scene, tmp_path)
+    status = _status(tmp_path / "postProcessing" / "foamcouple")
+    _assert_contract(status)
+    assert status["state"] == "finished" and status["iteration"] == 1 and status["converged"] is None
+    log = (tmp_path / LOG_FILE).read_text()
+    assert "foamcouple: box babovsky_pairs: 200 parcels" in log and "box started" in log
+
+
+def test_a_failed_box_run_ends_failed(tmp_path):
+    scene = load_scene("box").replace(**{"box.end_time": 0.01, "particles.diameter": 0.5})
+    with pytest.raises(FoamcoupleError, match="lower box.cells"):
+        run_box(scene, tmp_path)
+    status = _status(tmp_path / "postProcessing" / "foamcouple")
+    assert status["state"] == "failed" and "lower box.cells" in status["message"]
+
+
+def test_the_box_warnings_reach_the_log(tmp_path):
+    scene = load_scene("box").replace(**{
+        "collisions.scheme": "nanbu_babovsky", "collisions.g0": "CarnahanStarling", "box.volume_fraction": 0.3,
+        "particles.parcels": 1280, "box.cells": 4, "box.end_time": 0.002})  # fmt: skip
+    with pytest.warns(FoamcoupleWarning):
+        run_box(scene, tmp_path)
+    assert "foamcouple: warning: collisions.scheme = 'nanbu_babovsky' undercounts" in (tmp_path / LOG_FILE).read_text()

@@ -26,6 +26,7 @@ from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.fields import write_cell_field
 from foamcouple.foam.library import library_path, solver_dir
 from foamcouple.foam.quoting import foam_comment, foam_number, foam_string, foam_word, shell_comment, shell_quote
+from foamcouple.foam.solver_log import controlled_fields
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.scene import Scene
 
@@ -64,8 +65,8 @@ def inlet_turbulence(scene: Scene) -> tuple[float, float]:
 
 
 def _residual_control(scene: Scene) -> str:
-    fields = ["p", "k", "epsilon"] if scene.gas.model == "kEpsilon" else ["p"]
-    return "\n".join(f"        {foam_word(name):<15} {foam_number(scene.gas.tolerance, 'g')};" for name in fields)
+    return "\n".join(f"        {foam_word(name):<15} {foam_number(scene.gas.tolerance, 'g')};"
+                     for name in controlled_fields(scene.gas.model))
 
 
 def solve_commands(np_ranks: int, solver: str = "simpleFoam") -> str:

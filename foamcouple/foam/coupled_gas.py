@@ -1,13 +1,13 @@
 """The coupled loop's gas step in an OpenFOAM case (:class:`foamcouple.gas_step.GasStep`): the gas solver from the
 latest time with the sources written there, the gas read back, the particle fields and the sources written
-into the latest time directory.
+into the latest time directory. The solve of outer iteration k (the report's
+:attr:`~foamcouple.progress.RunReport.iteration`) logs to ``log.<solver>.k``, ``log.<solver>`` being the latest.
 
 At the top of :mod:`foamcouple.foam` with :mod:`foamcouple.foam.gas` (nothing in ``foam`` imports it).
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,14 +20,17 @@ from foamcouple.foam.summary import kinematic_pressure_drop
 from foamcouple.gas_field import GasField
 from foamcouple.gas_step import Sources
 from foamcouple.mesh import AxisymmetricMesh
+from foamcouple.progress import RunReport
 from foamcouple.scene import Scene
 
 
 class FoamGasStep:
-    """The scene's gas solver (simpleFoam or particleSimpleFoam) in ``case_dir`` for the scene's gas (:class:`foamcouple.gas_step.GasStep`)."""
+    """The scene's gas solver (simpleFoam or particleSimpleFoam) in ``case_dir`` for the scene's gas
+    (:class:`foamcouple.gas_step.GasStep`), its progress told to ``report``."""
 
-    def __init__(self, scene: Scene, case_dir: Path) -> None:
+    def __init__(self, scene: Scene, case_dir: Path, report: RunReport | None = None) -> None:
         self.scene, self.case_dir = scene, Path(case_dir)
+        self.report = report if report is not None else RunReport()
 
     def prepare(self, mesh: AxisymmetricMesh) -> None:
         """Mesh the case (once) and check its mesh is the scene's."""
@@ -38,7 +41,7 @@ class FoamGasStep:
         return latest_time_dir(self.case_dir).name
 
     def solve(self) -> GasRunResult:
-        result = run_gas_solver(self.case_dir, self.scene, progress=sys.stderr.isatty())
+        result = run_gas_solver(self.case_dir, self.scene, report=self.report, log_index=self.report.iteration or 0)
         if not result.converged and result.iterations >= self.scene.gas.max_iterations:
             warn(f"{self.scene.gas.solver} reached gas.max_iterations={self.scene.gas.max_iterations} without meeting "
                  "residualControl")

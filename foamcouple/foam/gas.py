@@ -1,20 +1,22 @@
 """``foamcouple run`` of a gas-only case: mesh, solve the gas to convergence, write its summary.
 
 The top of :mod:`foamcouple.foam` (it uses the runner, the summary and the case layout; nothing in ``foam``
-imports it), so that the runner no longer reaches up into the summary and the fields.
+imports it), so that the runner no longer reaches up into the summary and the fields. The run reports as
+every run does (:class:`foamcouple.progress.RunReport`: ``log.foamcouple``, progress, ``status.json``); the
+solver logs to ``log.<solver>``.
 """
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
-from foamcouple.foam.runner import mesh_case, run_gas_solver
+from foamcouple.foam.runner import mesh_case, openfoam_bin_dir, run_gas_solver
 from foamcouple.foam.summary import gas_summary
+from foamcouple.progress import RunReport
 from foamcouple.scene import Scene
 
 
@@ -28,13 +30,19 @@ def run_gas_case(scene: Scene, case_dir: str | Path) -> dict:
     """Mesh, solve the gas to convergence and write ``postProcessing/foamcouple/summary.json``."""
     case_dir = Path(case_dir)
     _require_case(case_dir)
-    began = time.perf_counter()
-    mesh_case(case_dir)
-    result = run_gas_solver(case_dir, scene, progress=sys.stderr.isatty())
-    summary = gas_summary(scene, case_dir, result)
-    summary["wall_time_s"] = time.perf_counter() - began
-    path = output_dir(case_dir) / "summary.json"
-    atomic.write_json(path, summary)
-    state = "converged" if result.converged else "NOT converged"
-    print(f"foamcouple: gas {state} in {result.iterations} iterations; summary in {path}")
+    openfoam_bin_dir()  # no OpenFOAM: the one-line error before anything is written
+    out = output_dir(case_dir)
+    with RunReport.for_scene(scene, case_dir, out) as report:
+        began = time.perf_counter()
+        mesh_case(case_dir)
+        report.phase("gas")
+        result = run_gas_solver(case_dir, scene, report=report)
+        report.phase("write")
+        summary = gas_summary(scene, case_dir, result)
+        summary["wall_time_s"] = time.perf_counter() - began
+        path = out / "summary.json"
+        atomic.write_json(path, summary)
+        report.update(iteration=1, converged=bool(result.converged))
+        state = "converged" if result.converged else "NOT converged"
+        report.say(f"foamcouple: gas {state} in {result.iterations} iterations; summary in {path}")
     return summary

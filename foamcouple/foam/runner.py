@@ -1,11 +1,17 @@
-"""Run OpenFOAM applications: the right environment, a log per application, a progress bar, failures.
+"""Run OpenFOAM applications: the right environment, a log per application, the progress, failures.
 
 Debian's openfoam 1912 needs only ``WM_PROJECT_DIR`` (DESIGN §2; never source its etc/bashrc). The
 applications are looked up on ``PATH``, or only in ``$FOAMCOUPLE_OPENFOAM_BIN`` when that is set. The
-solver's output goes line by line through PyFoam's log analysers (:mod:`foamcouple.foam.solver_log`): its
-``Time = `` lines drive a rich progress bar (as foamlib's ``_cases/_run.py`` does), its residuals and
-convergence make the :class:`GasRunResult`. A non-zero exit, a floating point exception, NaN residuals or
-exploding continuity errors end the run with a :class:`FoamcoupleError` that quotes the log's last lines.
+solver's output goes line by line through PyFoam's log analysers (:mod:`foamcouple.foam.solver_log`): each
+new SIMPLE iteration moves the run's progress (:class:`foamcouple.progress.RunReport`: a bar with the initial
+residuals whose completion is the way to residualControl, or plain lines off a terminal, and status.json),
+its residuals and convergence make the :class:`GasRunResult`. The gas solve of outer iteration k of a coupled
+run logs to ``log.<solver>.k``, and ``log.<solver>`` is that log too (a hard link while it runs, an
+independent copy once it ended), so every reader of ``log.<solver>`` finds the latest solve.
+
+A non-zero exit, a floating point exception, NaN residuals or exploding continuity errors end the run with a
+one-line :class:`FoamcoupleError`: OpenFOAM's own ``FOAM FATAL (IO) ERROR`` message and where it was raised
+(:func:`foamcouple.foam.solver_log.fatal_error`), or the short reason, and the path of the full log.
 controlDict's ``endTime`` is moved on with PyFoam's ``ParsedParameterFile`` (:mod:`foamcouple.foam.dictionary`).
 """
 
@@ -14,10 +20,12 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import signal
 import subprocess
+import tempfile
 import time
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from string import Template
@@ -31,13 +39,12 @@ from foamcouple.foam.casedir import latest_time_dir
 from foamcouple.foam.dictionary import set_entries
 from foamcouple.foam.library import SOLVER, built_path, library_file, solver_file
 from foamcouple.foam.quoting import foam_comment, foam_number
-from foamcouple.foam.solver_log import SolverLogAnalyzer
-from foamcouple.progress import progress_bar
+from foamcouple.foam.solver_log import SolverLogAnalyzer, controlled_fields, fatal_error
+from foamcouple.progress import RunReport
 from foamcouple.scene import Scene
 
 WM_PROJECT_DIR = "/usr/share/openfoam"
 BIN_ENV = "FOAMCOUPLE_OPENFOAM_BIN"
-_FAILURE_MARKS = ("FOAM FATAL ERROR", "FOAM FATAL IO ERROR")
 #: A continuity error this large means the solution has blown up (the check is in the solver log analyser).
 CONTINUITY_BLOWUP = solver_log.CONTINUITY_BLOWUP
 #: The template :func:`write_decompose_par_dict` fills (the one ``foamcouple setup`` writes the case's from).
@@ -86,9 +93,40 @@ def openfoam_env() -> dict[str, str]:
     return env
 
 
-def _failure(app: str, log: Path, reason: str, tail: deque[str]) -> FoamcoupleError:
-    quoted = " | ".join(line.strip() for line in tail if line.strip())[-600:]
-    return FoamcoupleError(f"{app} {reason} (log {log}): {quoted}")
+#: Lines of a log the failure message is looked for in (the FATAL block is at its end).
+_TAIL = 80
+
+
+def _failure(label: str, log: Path, reason: str, tail: Sequence[str], case_dir: Path) -> FoamcoupleError:
+    """One line: ``<label> failed: <OpenFOAM's FATAL message> (file.C:N); full log: <log>`` when the log ends in
+    a FATAL block, else ``<label> <reason>; full log: <log>``."""
+    message = fatal_error(tail, case_dir)
+    if message is not None:
+        return FoamcoupleError(f"{label} failed: {message}; full log: {log}")
+    return FoamcoupleError(f"{label} {reason}; full log: {log}")
+
+
+def _exit_reason(returncode: int) -> str:
+    """``failed (exit code 1)``, or ``killed by SIGSEGV`` for a signal."""
+    if returncode < 0:
+        try:
+            return f"killed by {signal.Signals(-returncode).name}"
+        except ValueError:
+            return f"killed by signal {-returncode}"
+    return f"failed (exit code {returncode})"
+
+
+def _link_atomically(target: Path, alias: Path) -> None:
+    """``alias`` becomes another name of ``target`` (a hard link, swapped in by rename: never missing)."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{alias.name[:32]}.", suffix=".tmp", dir=alias.parent)
+    os.close(fd)
+    os.unlink(tmp)
+    try:
+        os.link(target, tmp)
+        os.replace(tmp, alias)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def run_app(
@@ -97,15 +135,18 @@ def run_app(
     args: Sequence[str] = (),
     *,
     log_name: str | None = None,
-    progress: bool = False,
-    total: int | None = None,
+    alias: str | None = None,
+    label: str | None = None,
+    progress: Callable[[SolverLogAnalyzer], None] | bool | None = None,
     np_ranks: int = 1,
     analyzer: SolverLogAnalyzer | None = None,
 ) -> list[str]:
     """Run ``app`` in ``case_dir`` (``mpirun -np N app -parallel`` when ``np_ranks`` > 1), log to
-    ``case_dir/log.<app>``; returns the log lines. With an ``analyzer`` (a solver), every line goes through it
-    as it comes: its iterations advance the progress bar, a diverged solve stops the solver. Raises
-    FoamcoupleError on failure or divergence."""
+    ``case_dir/<log_name>`` (default ``log.<app>``; a new file, even where an old one was linked elsewhere) and,
+    with ``alias``, under that name too (linked while it runs, a copy after); returns the log lines. With an
+    ``analyzer`` (a solver), every line goes through it as it comes: ``progress`` (a callable) gets it after
+    each new iteration, a diverged solve stops the solver. Raises FoamcoupleError on failure or divergence,
+    naming the app as ``label`` (default: its name)."""
     case_dir = Path(case_dir)
     env = openfoam_env()
     command = [app, *args]
@@ -116,32 +157,41 @@ def run_app(
         command = [mpirun, "--oversubscribe", "-np", str(np_ranks), app, *args, "-parallel"]
     log = case_dir / (log_name or f"log.{app}")
     lines: list[str] = []
-    tail: deque[str] = deque(maxlen=8)
-    bar = progress_bar(f"{app} [{case_dir.name}]", progress)
-    with open(log, "w") as handle, bar:
-        task = bar.add_task(app, total=total)
-        proc = subprocess.Popen(command, cwd=case_dir, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True)
-        reason = None
-        for line in proc.stdout:
-            handle.write(line)
-            lines.append(line)
-            tail.append(line)
-            if analyzer is not None:
-                before = analyzer.iterations
-                analyzer.analyzeLine(line)
-                if analyzer.iterations > before:
-                    bar.advance(task)
-                reason = reason or analyzer.diverged
-            if "sigFpe::sigHandler" in line:
-                reason = reason or "diverged (floating point exception)"
-            if reason:
-                proc.kill()
-        returncode = proc.wait()
+    tail: deque[str] = deque(maxlen=_TAIL)
+    log.unlink(missing_ok=True)
+    with open(log, "w") as handle:
+        if alias is not None:
+            _link_atomically(log, case_dir / alias)
+        try:
+            proc = subprocess.Popen(command, cwd=case_dir, env=env, stdout=subprocess.PIPE,
+                                    stderr=subprocess.STDOUT, text=True)
+            reason = None
+            for line in proc.stdout:
+                handle.write(line)
+                lines.append(line)
+                tail.append(line)
+                if analyzer is not None:
+                    before = analyzer.iterations
+                    analyzer.analyzeLine(line)
+                    if analyzer.iterations > before and callable(progress):
+                        progress(analyzer)
+                    reason = reason or analyzer.diverged
+                if "sigFpe::sigHandler" in line:
+                    reason = reason or "diverged (floating point exception)"
+                if reason:
+                    proc.kill()
+            returncode = proc.wait()
+        finally:
+            handle.flush()
+            if alias is not None:
+                atomic.write_bytes(case_dir / alias, log.read_bytes())
+    label = label or app
     if reason:
-        raise _failure(app, log, reason, tail)
-    if returncode != 0 or any(mark in line for line in tail for mark in _FAILURE_MARKS):
-        raise _failure(app, log, f"failed (exit code {returncode})", tail)
+        if analyzer is not None:
+            reason += f" after {analyzer.iterations} iterations"
+        raise _failure(label, log, reason, (), case_dir)
+    if returncode != 0 or fatal_error(tail) is not None:
+        raise _failure(label, log, _exit_reason(returncode), tail, case_dir)
     return lines
 
 
@@ -159,36 +209,63 @@ def write_decompose_par_dict(scene: Scene, case_dir: str | Path, np_ranks: int) 
     atomic.write_text(Path(case_dir) / "system" / "decomposeParDict", Template(text).substitute(values))
 
 
-def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True) -> GasRunResult:
-    """The scene's gas solver (``gas.solver``: simpleFoam or particleSimpleFoam, log ``log.<solver>``) from the
-    latest time for up to ``gas.max_iterations`` (until residualControl holds).
+def residual_text(residuals: dict[str, float], fields: Sequence[str]) -> str:
+    """``p 1.2e-03  k 3.4e-04  epsilon 5.6e-04``: the initial residuals of ``fields`` that were solved."""
+    return "  ".join(f"{name} {residuals[name]:.1e}" for name in fields if name in residuals)
+
+
+def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True, report: RunReport | None = None,
+                   log_index: int | None = None) -> GasRunResult:
+    """The scene's gas solver (``gas.solver``: simpleFoam or particleSimpleFoam) from the latest time for up to
+    ``gas.max_iterations`` (until residualControl holds); its log ``log.<solver>``, or ``log.<solver>.<log_index>``
+    (then ``log.<solver>`` is the same log). Its progress goes to ``report`` (default: the console only,
+    ``progress=False``: nothing): start and end lines, a bar or lines with the residuals, and status.json's
+    ``gas_iterations`` and ``residuals``.
 
     The coupling loop calls this once per outer iteration after rewriting the source fields (and
     alpha.particles) in the latest time directory. With ``run.np`` > 1: decomposePar (latest time) + mpirun +
     reconstructPar.
     """
     case_dir = Path(case_dir)
-    solver = scene.gas.solver
+    report = report if report is not None else RunReport(progress=progress)
+    solver, gas = scene.gas.solver, scene.gas
     if solver == "particleSimpleFoam":
         built_path(SOLVER)  # built and current, or the error with its fix
     start = float(latest_time_dir(case_dir).name)
-    _set_end_time(case_dir, start + scene.gas.max_iterations)
+    _set_end_time(case_dir, start + gas.max_iterations)
     np_ranks = scene.run.np
+    fields = controlled_fields(gas.model)
     began = time.perf_counter()
     if np_ranks > 1:
         write_decompose_par_dict(scene, case_dir, np_ranks)
         run_app(case_dir, "decomposePar", ["-force", "-latestTime"])
     log = SolverLogAnalyzer()
+    log_name = f"log.{solver}" if log_index is None else f"log.{solver}.{log_index}"
+    report.note(f"{solver} started from time {start:g} (at most {gas.max_iterations} iterations to residuals "
+                f"{gas.tolerance:g}; log {case_dir / log_name})")
+    report.update(gas_iterations=0, residuals={})
+
+    def advanced(analyzer: SolverLogAnalyzer) -> None:
+        residuals = analyzer.residuals
+        task.update(analyzer.convergence(fields, gas.tolerance),
+                    f"it {analyzer.iterations}  {residual_text(residuals, fields)}")
+        report.update(throttle=True, gas_iterations=analyzer.iterations, residuals=residuals)
+
     try:
-        run_app(case_dir, solver, progress=progress, total=scene.gas.max_iterations, np_ranks=np_ranks,
-                analyzer=log)
+        with report.task(f"{solver} [{case_dir.name}]", 1.0, counted=False) as task:
+            run_app(case_dir, solver, log_name=log_name, alias=None if log_index is None else f"log.{solver}",
+                    label=f"gas solver {solver}", progress=advanced, np_ranks=np_ranks, analyzer=log)
     finally:
         log.close()
+        report.update(gas_iterations=log.iterations, residuals=log.residuals)
     if np_ranks > 1:
         run_app(case_dir, "reconstructPar", ["-latestTime"])
+    wall = time.perf_counter() - began
+    verdict = "converged" if log.converged else "stopped without meeting residualControl"
+    report.note(f"{solver} {verdict} after {log.iterations} iterations ({residual_text(log.residuals, fields)}), "
+                f"{wall:.1f} s")
     return GasRunResult(iterations=log.iterations, converged=log.converged, residuals=log.residuals,
-                        wall_time_s=time.perf_counter() - began, end_time=log.end_time,
-                        residual_history=log.residual_history())
+                        wall_time_s=wall, end_time=log.end_time, residual_history=log.residual_history())
 
 
 _EXECUTABLE = re.compile(r"\bsystemCall\b|#codeStream\b|#calc\b|\bcode(Include|Options|Libs)?\s*#\{|\blibs\s*\(([^)]*)\)")

@@ -11,7 +11,8 @@ binary collisions per unit volume, a2 = (3/5)<c^4>/<c^2>^2 - 1) and ``summary.js
 (one parcel, or a cold box: T = 0) reports ``collision_rate_ratio = None`` and "no collisions", not nan.
 ``summary["warnings"]`` holds the one-line warnings of the run (printed by ``run_box``): for
 ``nanbu_babovsky``, :func:`foamcouple.collider.one_sided_bias_warning` on the box's parcels per cell, cell side,
-nu0 and T0.
+nu0 and T0. ``run_box`` reports as every run does (:class:`foamcouple.progress.RunReport`: ``log.foamcouple``,
+the progress of the steps, ``status.json``).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
 from foamcouple.physics.collision import COLLISION_SCHEMES
 from foamcouple.physics.g0 import check_closure, radial_distribution
+from foamcouple.progress import RunReport
 from foamcouple.scene import Scene
 from foamcouple.timers import PhaseTimers
 
@@ -142,6 +144,11 @@ def _check_flight(cloud: Cloud, dt: float, length: float) -> None:
             "(box.length), which a float position cannot resolve: lower particles.dt (or the box temperatures)")
 
 
+def box_steps(scene: Scene) -> int:
+    """The box's particle steps: box.end_time / particles.dt, at least one (at most MAX_STEPS: the scene checks dt)."""
+    return max(1, int(round(scene.box.end_time / scene.particles.dt)))
+
+
 def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     """Run the box scene in memory; ``progress(step, steps)`` is called after each step if given."""
     _check(scene)
@@ -162,7 +169,7 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     g0 = radial_distribution(col.g0, box.volume_fraction, col.alpha_max)
 
     dt = particles.dt
-    steps = max(1, int(round(box.end_time / dt)))  # >= 1 and <= MAX_STEPS: the scene checks dt (scene._check_steps)
+    steps = box_steps(scene)
     _check_flight(cloud, dt, box.length)
     first = moments(cloud)
     theory_rate = kinetic.collision_rate(number_density, particles.diameter, first["T"], g0)
@@ -266,16 +273,22 @@ def write_csv(path: Path, rows: dict[str, np.ndarray]) -> None:
 def run_box(scene: Scene, case_dir: Path) -> BoxResult:
     """Run the box scene and write ``postProcessing/foamcouple/box.csv`` and ``summary.json`` (atomic)."""
     out = output_dir(case_dir)
-    result = simulate_box(scene)
-    write_csv(out / "box.csv", result.rows)
-    atomic.write_json(out / "summary.json", _json_safe(result.summary))
-    s = result.summary
-    line = f"foamcouple: box {s['scheme']}: {s['parcels']} parcels, {s['steps']} steps, " + _rate_text(s)
-    if "haff_tau_ratio" in s:
-        line += f", Haff tau fit/theory = {s['haff_tau_ratio']:.4f}"
-    print(line + f", wall {s['wall_time']:.1f} s; wrote {out}")
-    for warning in s["warnings"]:
-        warn(warning.removeprefix(WARNING_PREFIX))
+    with RunReport.for_scene(scene, case_dir, out) as report:
+        report.phase("track")
+        report.note(f"box started: {scene.particles.parcels} parcels, {box_steps(scene)} steps")
+        with report.task("box", box_steps(scene)) as task:
+            result = simulate_box(scene, progress=lambda step, steps: task.update(step))
+        report.phase("write")
+        write_csv(out / "box.csv", result.rows)
+        atomic.write_json(out / "summary.json", _json_safe(result.summary))
+        s = result.summary
+        line = f"foamcouple: box {s['scheme']}: {s['parcels']} parcels, {s['steps']} steps, " + _rate_text(s)
+        if "haff_tau_ratio" in s:
+            line += f", Haff tau fit/theory = {s['haff_tau_ratio']:.4f}"
+        report.say(line + f", wall {s['wall_time']:.1f} s; wrote {out}")
+        for warning in s["warnings"]:
+            warn(warning.removeprefix(WARNING_PREFIX))
+        report.update(iteration=1)
     return result
 
 

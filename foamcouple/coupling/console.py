@@ -1,35 +1,41 @@
-"""The coupled run's console: one table row per outer iteration, the resume and the final lines."""
+"""The coupled run's console: one table row per outer iteration (the header before the first row of every
+run invocation), the resume and the final lines; through the run's report, so ``log.foamcouple`` holds
+them too (:class:`foamcouple.progress.RunReport`)."""
 
 from __future__ import annotations
 
-import sys
+from foamcouple.progress import RunReport
 
 HEADER = ("  it  gasIt  res_p     dU        dalpha    (noise)   dsource   (noise)   parcels  collisions"
           "  gas[s] move[s] coll[s] write[s]")
 
 
 class ConsoleTable:
-    """Lines about the coupled run of case ``name``."""
+    """Lines about the coupled run of case ``name``, said by ``report`` (default: printed only)."""
 
-    def __init__(self, name) -> None:
+    def __init__(self, name, report: RunReport | None = None) -> None:
         self.name = name
+        self.report = report if report is not None else RunReport()
+        self._header_said = False
 
-    def row(self, row: dict, *, header: bool) -> None:
-        if header:
-            print(HEADER)
-        print(f"{row['iteration']:4d} {row['gas_iterations']:6d}  {row['res_p']:.2e}  {row['dU']:.2e}  "
-              f"{row['dalpha']:.2e}  {row['dalpha_noise']:.2e}  {row['dsource']:.2e}  {row['dsource_noise']:.2e}  "
-              f"{row['parcels']:7d}  {row['collisions']:10.3g}  {row['t_gas']:6.1f}  {row['t_move']:6.1f}  "
-              f"{row['t_collide']:6.1f}  {row['t_write']:6.1f}", flush=True)
+    def row(self, row: dict) -> None:
+        if not self._header_said:
+            self.report.say(HEADER)
+            self._header_said = True
+        self.report.say(
+            f"{row['iteration']:4d} {row['gas_iterations']:6d}  {row['res_p']:.2e}  {row['dU']:.2e}  "
+            f"{row['dalpha']:.2e}  {row['dalpha_noise']:.2e}  {row['dsource']:.2e}  {row['dsource_noise']:.2e}  "
+            f"{row['parcels']:7d}  {row['collisions']:10.3g}  {row['t_gas']:6.1f}  {row['t_move']:6.1f}  "
+            f"{row['t_collide']:6.1f}  {row['t_write']:6.1f}")
 
     def resumed(self, iteration: int) -> None:
-        print(f"foamcouple: resuming {self.name} after outer iteration {iteration - 1}")
+        self.report.say(f"foamcouple: resuming {self.name} after outer iteration {iteration - 1}")
 
     def finished(self, *, converged: bool, iterations: int, wall_time: float, max_iterations: int,
                  advice: str) -> None:
         if converged:
-            print(f"foamcouple: converged after {iterations} outer iterations, {wall_time:.0f} s; "
-                  f"'foamcouple post {self.name}' makes the plots")
+            self.report.say(f"foamcouple: converged after {iterations} outer iterations, {wall_time:.0f} s; "
+                            f"'foamcouple post {self.name}' makes the plots")
         else:
-            print(f"foamcouple: NOT converged after {iterations} outer iterations (coupling.max_iterations = "
-                  f"{max_iterations}), {wall_time:.0f} s: {advice}", file=sys.stderr)
+            self.report.say(f"foamcouple: NOT converged after {iterations} outer iterations (coupling.max_iterations "
+                            f"= {max_iterations}), {wall_time:.0f} s: {advice}", error=True)

@@ -5,12 +5,14 @@
 iteration (:mod:`foamcouple.coupling.window`), relaxes the sources, judges convergence
 (:mod:`foamcouple.convergence`) and hands the rest to its parts: the files (:mod:`foamcouple.coupling.files`),
 the checkpoint and journal (:mod:`foamcouple.coupling.checkpoint`, optional), the console table
-(:mod:`foamcouple.coupling.console`) and the range guards (:mod:`foamcouple.coupling.guards`).
+(:mod:`foamcouple.coupling.console`) and the range guards (:mod:`foamcouple.coupling.guards`). It tells its
+:class:`foamcouple.progress.RunReport` the outer iteration and phase it is in (status.json, the progress lines).
 """
 
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -33,6 +35,7 @@ from foamcouple.gas_field import GasField
 from foamcouple.gas_step import GasSolve, GasStep, Sources
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.physics.modulation import MODULATION_MODELS
+from foamcouple.progress import RunReport
 from foamcouple.psic import relax, residence_limited_coefficient, semi_implicit_sources, turbulence_sources
 from foamcouple.scene import Scene
 from foamcouple.timers import PhaseTimers
@@ -49,10 +52,11 @@ class CoupledRun:
 
     def __init__(self, scene: Scene, gas: GasStep, *, budget: BudgetFunction, files: RunFiles,
                  checkpoint: Checkpoint | None = None, console: ConsoleTable | None = None,
-                 mesh: AxisymmetricMesh | None = None) -> None:
+                 mesh: AxisymmetricMesh | None = None, report: RunReport | None = None) -> None:
         self.scene, self.gas, self.pressure_budget = scene, gas, budget
         self.files, self.checkpoint = files, checkpoint
-        self.console = console if console is not None else ConsoleTable(scene.scene.name)
+        self.report = report if report is not None else RunReport()
+        self.console = console if console is not None else ConsoleTable(scene.scene.name, self.report)
         self.mesh = mesh if mesh is not None else AxisymmetricMesh.from_geometry(scene.geometry)
         self.volumes = self.mesh.ring_volumes()
         self.two_way = scene.coupling.mode == "two-way"
@@ -101,6 +105,7 @@ class CoupledRun:
     def _solve_gas(self, timers: PhaseTimers) -> GasSolve | None:
         if self.iteration > 0 and not self.two_way:
             return None  # one-way: the gas does not see the particles
+        self.report.phase("gas")
         with timers("gas"):
             result = self.gas.solve()
         if self.iteration == 0:
@@ -137,6 +142,7 @@ class CoupledRun:
     def _iterate(self, restored: dict | None) -> None:
         timers = PhaseTimers()
         began = time.perf_counter()
+        self.report.begin_iteration(self.iteration)
         if self.checkpoint is not None:
             self.checkpoint.begin(self.iteration, self.gas.time_label())
         gas_result = self._solve_gas(timers)
@@ -146,7 +152,9 @@ class CoupledRun:
         shear = gas.wall_shear_force(self.tracker.continuous_fraction if self.tracker.pressure_force else None)
         if self.iteration == 0:
             self.gas_only_shear = shear
-        window = track_window(self.scene, self.tracker, self.collider, self.volumes, self.iteration, timers)
+        self.report.phase("track")
+        window = track_window(self.scene, self.tracker, self.collider, self.volumes, self.iteration, timers,
+                              self.report)
         self.guards.one_sided(window, self.tracker.parcel_weight)
         self.guards.check_range(window)
         rho = self.scene.gas.density
@@ -155,10 +163,12 @@ class CoupledRun:
             self._relax_sources(window, gas)
         if self.collider is not None and self.scene.collisions.g0 != "none":
             self.collider.alpha = window.alpha  # g0 from the window mean, not the noisy instantaneous alpha
+        self.report.phase("write")
         with timers("write"):
             gas_time = self.gas.publish(particle_fields(window), self._sources() if self.two_way else None)
             self.files.statistics(window)
             self.files.snapshot(self.tracker, self.iteration)
+        self.report.phase("post-iteration")
         gas_u = np.column_stack((gas.u_r, gas.u_z)) * np.sqrt(self.volumes)[:, None]
         alpha, source = self._rows(window.alpha, mean=True), self._rows(window.gas_force[:, 1])
         alpha_se = batch_standard_error(np.array([self._rows(a, mean=True) for a in window.alpha_batches]))
@@ -197,7 +207,15 @@ class CoupledRun:
         self.files.history(self.history)
         if self.checkpoint is not None:
             self._save(gas_time)
-        self.console.row(row, header=self.iteration == 1 or len(self.history) == 1)
+        self._report_done()
+        self.console.row(row)
+
+    def _report_done(self) -> None:
+        """The status after the outer iterations done so far: their number, wall times and convergence."""
+        totals = [row["wall_time_s"] for row in self.history]
+        self.report.wall_time(self.wall_time)
+        self.report.update(iteration=self.iteration, converged=bool(self.converged) if self.history else None,
+                           iteration_wall_times_s=[b - a for a, b in zip([0.0, *totals], totals)])
 
     def _rows(self, values: np.ndarray, mean: bool = False) -> np.ndarray:
         """Cross-section integral (or mean) per axial row: the axial profile, far less noisy than cells."""
@@ -235,6 +253,7 @@ class CoupledRun:
         if loaded is not None:
             self._restore(*loaded)
             restored = loaded[1]
+            self._report_done()
             self.console.resumed(self.iteration)
         while not self.converged and self.iteration < self.scene.coupling.max_iterations:
             self._iterate(restored)
@@ -279,19 +298,30 @@ class CoupledRun:
         return summary
 
 
+#: The gas solver's log of one outer iteration (``log.simpleFoam.3``): a restart moves them aside.
+ITERATION_LOG = re.compile(r"log\.\w+\.\d+")
+
+
 def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart: bool = False) -> dict:
     """``foamcouple run`` for a riser with particles in the OpenFOAM case ``case_dir`` (``budget``:
     :func:`foamcouple.post.budget.pressure_budget`, which :func:`foamcouple.verbs.run` passes). ``restart``:
-    move the previous results aside and start over."""
+    move the previous results aside (the gas logs of its outer iterations with them) and start over. Reports
+    through a :class:`~foamcouple.progress.RunReport` (log.foamcouple, progress, status.json)."""
     case_dir = Path(case_dir)
     out = output_dir(case_dir)
     set_threads(scene.run.threads)
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    gas = FoamGasStep(scene, case_dir)
-    run = CoupledRun(scene, gas, budget=budget, files=RunFiles(out), checkpoint=Checkpoint(scene, case_dir, out, mesh),
-                     console=ConsoleTable(case_dir), mesh=mesh)
-    with resume.RunLock(out, case_dir):
+    with resume.RunLock(out, case_dir), RunReport.for_scene(
+            scene, case_dir, out, max_iterations=scene.coupling.max_iterations) as report:
+        gas = FoamGasStep(scene, case_dir, report)
+        run = CoupledRun(scene, gas, budget=budget, files=RunFiles(out),
+                         checkpoint=Checkpoint(scene, case_dir, out, mesh), console=ConsoleTable(case_dir, report),
+                         mesh=mesh, report=report)
         gas.prepare(mesh)
         if restart:
-            resume.restart(case_dir, out)
+            aside = resume.restart(case_dir, out)
+            if aside is not None:
+                for log in sorted(case_dir.glob("log.*")):
+                    if ITERATION_LOG.fullmatch(log.name):
+                        log.rename(aside / log.name)
         return run.run()

@@ -1,14 +1,16 @@
 """One averaging window of the coupled loop: warm-up, then T_avg cut into batches, with collisions when the
-scene has them; the per-cell results and the PSIC sums of the window (DESIGN §6)."""
+scene has them; the per-cell results and the PSIC sums of the window (DESIGN §6). Its progress (a bar of the
+particle steps, or lines off a terminal) goes to the run's report."""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from foamcouple.collider import Collider
-from foamcouple.progress import progress_bar
+from foamcouple.progress import RunReport
 from foamcouple.scene import Scene
 from foamcouple.timers import PhaseTimers
 from foamcouple.tracker import Tracker
@@ -39,9 +41,11 @@ class WindowResult:
 
 
 def track_window(scene: Scene, tracker: Tracker, collider: Collider | None, volumes: np.ndarray, iteration: int,
-                 timers: PhaseTimers) -> WindowResult:
+                 timers: PhaseTimers, report: RunReport | None = None) -> WindowResult:
     """Reseed, warm up (``coupling.warmup_time`` at iteration 0, ``rewarm_time`` later) and average over
-    ``coupling.averaging_time`` in :data:`BATCHES` batches."""
+    ``coupling.averaging_time`` in :data:`BATCHES` batches; the progress told to ``report`` (default: the
+    console)."""
+    report = report if report is not None else RunReport()
     dt = scene.particles.dt
     tracker.reseed(scene.run.seed + 7919 * iteration)
     if collider is not None:
@@ -54,11 +58,13 @@ def track_window(scene: Scene, tracker: Tracker, collider: Collider | None, volu
     per_batch = np.diff(np.linspace(0, steps, BATCHES + 1).round().astype(int))
     statistics, psic = tracker.cell_statistics(), tracker.psic_accumulator()
     alpha_batches, source_batches, velocity_batches = [], [], []
-    with progress_bar(f"particles [iteration {iteration}]") as bar:
-        task = bar.add_task("track", total=warmup_steps + steps)
+    report.note(f"tracking started: {warmup_steps} warm-up and {steps} averaging steps of {dt:g} s, "
+                f"{tracker.cloud.n} parcels resident")
+    began = time.perf_counter()
+    with report.task(f"particles [iteration {iteration}]", warmup_steps + steps) as task:
         for _ in range(warmup_steps):
             tracker.step(dt, collide=collide, timers=timers)
-            bar.advance(task)
+            task.advance()
         if collider is not None:
             collider.reset_counters()
         impulse_before = tracker.balance.as_dict()["wall_axial_impulse"]
@@ -66,7 +72,7 @@ def track_window(scene: Scene, tracker: Tracker, collider: Collider | None, volu
             batch_stats, batch_psic = tracker.cell_statistics(), tracker.psic_accumulator()
             for _ in range(batch_steps):
                 tracker.step(dt, psic=batch_psic, statistics=batch_stats, collide=collide, timers=timers)
-                bar.advance(task)
+                task.advance()
             batch_result = batch_stats.result()
             alpha_batches.append(batch_result["volume_fraction"])
             velocity_batches.append(batch_result["velocity"][:, 2])
@@ -75,6 +81,7 @@ def track_window(scene: Scene, tracker: Tracker, collider: Collider | None, volu
             statistics.merge(batch_stats)
             psic.merge(batch_psic)
     wall_impulse = tracker.balance.as_dict()["wall_axial_impulse"] - impulse_before
+    report.note(f"tracking finished: {tracker.cloud.n} parcels resident, {time.perf_counter() - began:.1f} s")
     result = statistics.result()
     tracker.update_mean_slip(result)
     tracker.update_volume_fraction(result)

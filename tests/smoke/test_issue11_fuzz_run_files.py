@@ -72,7 +72,9 @@ POST_WRITES = {"riser": {f"{OUT}/{n}" for n in ("summary.json", "alpha_axial.png
                                                  "convergence.png", "particles_snapshot.png")},
                "box": {f"{OUT}/box_temperature.png"}}
 RUN_READ_BACK = re.compile(rf"^({OUT}/run\.lock|{OUT}/vtk-read(/.*)?|log\.foamToVTK)$")
-RUN_WRITES = {f"{OUT}/coupling.json", f"{OUT}/history.csv"}  # a finished run writes both again (checkpoint)
+# a finished run writes the first two again (checkpoint); every run, refused ones too, appends to its log and
+# ends its status (issue 15)
+RUN_WRITES = {f"{OUT}/coupling.json", f"{OUT}/history.csv", "log.foamcouple", f"{OUT}/status.json"}
 TEMP = re.compile(r"^\..*\.tmp$|^\.tmp_|^\.foamcouple-(staging|old)-")
 STATS = {"examples": 0, "codes": {}}
 

@@ -66,8 +66,9 @@ def test_log_foamcouple_holds_the_header_the_table_and_the_end(coupled):
 def test_off_a_terminal_each_phase_says_a_line_on_stderr(coupled):
     _, proc = coupled
     err = proc.stderr
-    for line in ("foamcouple: iteration 0: simpleFoam started from time 0", "foamcouple: iteration 0: tracking started",
-                 "foamcouple: iteration 0: tracking finished", "foamcouple: iteration 1: simpleFoam started from time 60",
+    for line in ("foamcouple: iteration 0: simpleFoam started from time 0",
+                 "foamcouple: iteration 0: tracking started", "foamcouple: iteration 0: tracking finished",
+                 "foamcouple: iteration 1: simpleFoam started from time 60",
                  "foamcouple: iteration 1: simpleFoam stopped without meeting residualControl after 60 iterations (p "):
         assert line in err, line
     during = [line for line in err.splitlines() if line.startswith("foamcouple: iteration 1: simpleFoam [two-way]: ")]

@@ -55,7 +55,8 @@ def test_the_status_follows_the_phases_and_ends_finished(tmp_path):
 
 
 @pytest.mark.parametrize("error, state, says", [
-    (FoamcoupleError("gas solver simpleFoam failed: bad\nthing"), "failed", "gas solver simpleFoam failed: bad\\nthing"),
+    (FoamcoupleError("gas solver simpleFoam failed: bad\nthing"), "failed",
+     "gas solver simpleFoam failed: bad\\nthing"),
     (KeyboardInterrupt(), "interrupted", "interrupted"),
 ])  # fmt: skip
 def test_an_exception_ends_the_status_and_propagates(tmp_path, error, state, says):

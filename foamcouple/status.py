@@ -3,7 +3,7 @@ residuals, the coupling changes against their tolerance and noise, converged or 
 is left.
 
 It reads what the run writes as it goes and changes nothing: the live status file
-(:data:`foamcouple.coupling.status_file.STATUS_FILE`, rewritten at every phase), the outer iterations
+(:data:`foamcouple.progress.STATUS_FILE`, rewritten at every phase), the outer iterations
 (``history.csv``), the final summary (``coupling.json``, or ``summary.json`` of a gas-only or box run) and the
 run lock (:func:`foamcouple.resume.lock_holder`: a run whose status says ``running`` but whose lock nobody holds
 was stopped without finishing, and resumes with ``foamcouple run``).
@@ -16,7 +16,7 @@ import json
 import math
 from pathlib import Path
 
-from foamcouple.coupling.status_file import STATUS_FILE
+from foamcouple.progress import STATUS_FILE
 from foamcouple.errors import one_line
 from foamcouple.foam.casedir import output_dir
 from foamcouple.resume import lock_holder

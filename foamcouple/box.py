@@ -37,6 +37,7 @@ from foamcouple.physics import kinetic
 from foamcouple.physics.collision import COLLISION_SCHEMES
 from foamcouple.physics.g0 import check_closure, radial_distribution
 from foamcouple.progress import RunReport
+from foamcouple.provenance import provenance
 from foamcouple.scene import Scene
 from foamcouple.timers import PhaseTimers
 
@@ -280,7 +281,7 @@ def run_box(scene: Scene, case_dir: Path) -> BoxResult:
             result = simulate_box(scene, progress=lambda step, steps: task.update(step))
         report.phase("write")
         write_csv(out / "box.csv", result.rows)
-        atomic.write_json(out / "summary.json", _json_safe(result.summary))
+        atomic.write_json(out / "summary.json", _json_safe(result.summary | {"provenance": provenance(scene, None)}))
         s = result.summary
         line = f"foamcouple: box {s['scheme']}: {s['parcels']} parcels, {s['steps']} steps, " + _rate_text(s)
         if "haff_tau_ratio" in s:

@@ -26,6 +26,7 @@ import io
 import json
 import math
 import os
+import re
 import shutil
 import time
 from pathlib import Path
@@ -273,10 +274,15 @@ def refuse_orphan_results(case_dir: Path) -> None:
                               "(postProcessing/foamcouple/checkpoint.npz): " + RESTART.format(case=case_dir))
 
 
-def restart(case_dir: Path, out_dir: Path) -> Path | None:
-    """Move the time directories after 0, the processor directories and foamcouple's state aside; returns
-    the folder (None when there was nothing to move)."""
+#: The gas solver's log of one outer iteration (``log.simpleFoam.3``): a restart moves them aside.
+ITERATION_LOG = re.compile(r"log\.\w+\.\d+")
+
+
+def restart(case_dir: Path, out_dir: Path, say=print) -> Path | None:
+    """Move the time directories after 0, the processor directories, the gas logs of the outer iterations and
+    foamcouple's state aside, and ``say`` so; returns the folder (None when there was nothing to move)."""
     movable = [d for d in time_dirs(case_dir) if float(d.name) > 0] + sorted(case_dir.glob("processor*"))
+    movable += sorted(log for log in case_dir.glob("log.*") if ITERATION_LOG.fullmatch(log.name))
     post = out_dir.parent  # postProcessing/: the function objects' rows (pressure) and foamcouple's state
     if post.is_dir():
         movable += sorted(p for p in post.iterdir() if p != out_dir)
@@ -290,5 +296,5 @@ def restart(case_dir: Path, out_dir: Path) -> Path | None:
         target = aside / path.relative_to(case_dir)
         target.parent.mkdir(parents=True, exist_ok=True)
         path.rename(target)
-    print(f"foamcouple: --restart moved {len(movable)} time directories and state files to {aside}")
+    say(f"foamcouple: --restart moved {len(movable)} time directories, logs and state files to {aside}")
     return aside

@@ -12,7 +12,6 @@ the checkpoint and journal (:mod:`foamcouple.coupling.checkpoint`, optional), th
 from __future__ import annotations
 
 import math
-import re
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -298,10 +297,6 @@ class CoupledRun:
         return summary
 
 
-#: The gas solver's log of one outer iteration (``log.simpleFoam.3``): a restart moves them aside.
-ITERATION_LOG = re.compile(r"log\.\w+\.\d+")
-
-
 def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart: bool = False) -> dict:
     """``foamcouple run`` for a riser with particles in the OpenFOAM case ``case_dir`` (``budget``:
     :func:`foamcouple.post.budget.pressure_budget`, which :func:`foamcouple.verbs.run` passes). ``restart``:
@@ -319,9 +314,5 @@ def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart
                          mesh=mesh, report=report)
         gas.prepare(mesh)
         if restart:
-            aside = resume.restart(case_dir, out)
-            if aside is not None:
-                for log in sorted(case_dir.glob("log.*")):
-                    if ITERATION_LOG.fullmatch(log.name):
-                        log.rename(aside / log.name)
+            resume.restart(case_dir, out, say=report.say)
         return run.run()

@@ -23,6 +23,7 @@ import numpy as np
 
 from foamcouple import atomic, data, scenes
 from foamcouple.errors import FoamcoupleError
+from foamcouple.foam.casedir import allclean_commands
 from foamcouple.foam.fields import write_cell_field
 from foamcouple.foam.library import library_path, solver_dir
 from foamcouple.foam.quoting import foam_comment, foam_number, foam_string, foam_word, shell_comment, shell_quote
@@ -195,13 +196,17 @@ def _values(scene: Scene) -> dict[str, str]:
     }
 
 
+#: the case's shell scripts (shell-quoted values, executable)
+SCRIPTS = ("Allrun", "Allclean")
+
+
 def _template_files(scene: Scene) -> dict[str, Path]:
     """Case-relative path -> template, the kind's own files overriding the common ones."""
     wanted: dict[str, Path] = {}
     for layer in ("common", *scene.scene_kind.foam_template_layers):
         root = TEMPLATES / layer
         for path in sorted(root.rglob("*")):
-            if path.is_file():
+            if path.is_file() and "__pycache__" not in path.parts:  # an installed package byte-compiles its .py
                 wanted[str(path.relative_to(root))] = path
     if scene.gas.model != "kEpsilon":
         for name in ("0/k", "0/epsilon", "0/nut"):
@@ -229,18 +234,20 @@ def write_foam_case(scene: Scene, case_dir: str | Path) -> None:
         raise FoamcoupleError(f"scene.kind = {scene.scene.kind!r} has no OpenFOAM case (valid: {', '.join(PATCHES)})")
     case_dir = Path(case_dir)
     values = _values(scene)
-    # Allrun is a shell script: its values go through the shell quoting functions, not the OpenFOAM ones
+    # Allrun and Allclean are shell scripts: their values go through the shell quoting functions, not the OpenFOAM ones
     library_env = (LIBRARY_ENV if scene.has_particle_sources else "") + (
         SOLVER_ENV if uses_particle_solver(scene) else "")
     shell_values = {**values, "scene_name": shell_comment(scene.scene.name),
-                    "solve": solve_commands(scene.run.np, scene.gas.solver), "library_env": library_env}
+                    "solve": solve_commands(scene.run.np, scene.gas.solver), "library_env": library_env,
+                    "clean_commands": allclean_commands()}
     for relative, template in _template_files(scene).items():
         try:
-            text = Template(template.read_text()).substitute(shell_values if relative == "Allrun" else values)
+            text = Template(template.read_text()).substitute(shell_values if relative in SCRIPTS else values)
         except (KeyError, ValueError) as exc:
             raise FoamcoupleError(f"template {template}: bad placeholder {exc}") from None
         atomic.write_text(case_dir / relative, text)
-    os.chmod(case_dir / "Allrun", 0o777 & ~atomic.current_umask())
+    for script in SCRIPTS:
+        os.chmod(case_dir / script, 0o777 & ~atomic.current_umask())
     if scene.has_particle_sources:
         write_zero_sources(scene, case_dir / "0")
     if uses_particle_solver(scene):

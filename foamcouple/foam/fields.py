@@ -113,7 +113,7 @@ def _run_foam_to_vtk(case_dir: Path, fields: list[str]) -> Path:
     shutil.rmtree(out, ignore_errors=True)
     run_app(case_dir, "foamToVTK",
             ["-latestTime", "-no-point-data", "-no-boundary", "-no-lagrangian", "-with-ids",
-             "-fields", f"({' '.join(fields)})", "-name", READ_VTK_DIR], log_name="log.foamToVTK", progress=False)
+             "-fields", f"({' '.join(fields)})", "-name", READ_VTK_DIR], log_name="log.foamToVTK")
     files = sorted(out.glob("*/internal.vtu"))
     if len(files) != 1:
         raise FoamcoupleError(f"foamToVTK wrote {len(files)} internal-mesh files under {out}, expected one")

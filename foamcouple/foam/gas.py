@@ -14,9 +14,11 @@ from pathlib import Path
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
+from foamcouple.foam.library import openfoam_version
 from foamcouple.foam.runner import mesh_case, openfoam_bin_dir, run_gas_solver
 from foamcouple.foam.summary import gas_summary
 from foamcouple.progress import RunReport
+from foamcouple.provenance import provenance
 from foamcouple.scene import Scene
 
 
@@ -40,6 +42,7 @@ def run_gas_case(scene: Scene, case_dir: str | Path) -> dict:
         report.phase("write")
         summary = gas_summary(scene, case_dir, result)
         summary["wall_time_s"] = time.perf_counter() - began
+        summary["provenance"] = provenance(scene, openfoam_version())
         path = out / "summary.json"
         atomic.write_json(path, summary)
         report.update(iteration=1, converged=bool(result.converged))

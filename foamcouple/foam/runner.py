@@ -137,7 +137,7 @@ def run_app(
     log_name: str | None = None,
     alias: str | None = None,
     label: str | None = None,
-    progress: Callable[[SolverLogAnalyzer], None] | bool | None = None,
+    progress: Callable[[SolverLogAnalyzer], None] | None = None,
     np_ranks: int = 1,
     analyzer: SolverLogAnalyzer | None = None,
 ) -> list[str]:
@@ -173,7 +173,7 @@ def run_app(
                 if analyzer is not None:
                     before = analyzer.iterations
                     analyzer.analyzeLine(line)
-                    if analyzer.iterations > before and callable(progress):
+                    if analyzer.iterations > before and progress is not None:
                         progress(analyzer)
                     reason = reason or analyzer.diverged
                 if "sigFpe::sigHandler" in line:

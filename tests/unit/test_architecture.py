@@ -251,5 +251,5 @@ def test_a_deliberately_bad_graph_fails_every_check():
     bad.add_import(importer="foamcouple.errors", imported="foamcouple.errors")
     problems = layer_violations(bad, LAYERS)
     assert "foamcouple.stray is in no layer: place it in tests/unit/test_architecture.py" in problems
-    assert any(line.startswith("foamcouple.verbs (layer 4) imports foamcouple.cli (layer 1") for line in problems)
+    assert any(line.startswith("foamcouple.verbs (layer 5) imports foamcouple.cli (layer 1") for line in problems)
     assert cycles(bad) == [["foamcouple.cli", "foamcouple.verbs"], ["foamcouple.errors"]]

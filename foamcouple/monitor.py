@@ -3,7 +3,7 @@
 Two panels, redrawn every ``--interval`` seconds while the case's run holds its lock (once, for a run that is
 not running, or with ``--once``):
 
-- the gas solver's initial residuals against the SIMPLE iterations of all outer iterations (its logs:
+- the gas solver's initial residuals (of the fields residualControl holds to ``gas.tolerance``) against the SIMPLE iterations of all outer iterations (its logs:
   ``log.<solver>.<outer iteration>``, else ``log.<solver>``), with ``gas.tolerance`` and a dotted line where
   each outer iteration's solve starts;
 - the coupling changes of every outer iteration (``history.csv``: dU, dalpha, dsource) against
@@ -27,14 +27,13 @@ from pathlib import Path
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple.foam.casedir import output_dir
-from foamcouple.foam.solver_log import analyze_log_file
+from foamcouple.foam.solver_log import analyze_log_file, controlled_fields
 from foamcouple.resume import lock_holder
 from foamcouple.scene import read_case_scene
-from foamcouple.status import CHANGES, case_status, format_status, read_history
-
-#: the gas residuals drawn (the momentum components are drawn as one, their largest)
-GAS_FIELDS = ("p", "U", "k", "epsilon")
-
+from foamcouple.post.inputs import HISTORY_PLOTTED, read_history
+from foamcouple.post.plots import draw_convergence
+from foamcouple.status import case_status, format_status
+from foamcouple.status import read_history as history_rows
 
 def solver_logs(case_dir: Path, solver: str) -> list[Path]:
     """The gas solver's logs in outer-iteration order: ``log.<solver>.<n>`` by n, else ``log.<solver>``."""
@@ -49,11 +48,13 @@ def solver_logs(case_dir: Path, solver: str) -> list[Path]:
     return [single] if single.is_file() else []
 
 
-def gas_residuals(case_dir: Path, solver: str) -> tuple[list[float], dict[str, list[float]], list[float]]:
-    """(SIMPLE iteration counted over all logs, {field: initial residual}, the iteration where each log starts)."""
-    iterations: list[float] = []
-    residuals: dict[str, list[float]] = {name: [] for name in GAS_FIELDS}
-    starts: list[float] = []
+def gas_residuals(case_dir: Path, solver: str, fields: tuple[str, ...]) -> tuple[list[int], dict[str, list[float]],
+                                                                              list[int]]:
+    """(SIMPLE iteration counted over all logs, {field: initial residual} of ``fields``, the iteration where each
+    log starts)."""
+    iterations: list[int] = []
+    residuals: dict[str, list[float]] = {name: [] for name in fields}
+    starts: list[int] = []
     for log in solver_logs(case_dir, solver):
         try:
             history = analyze_log_file(log).residual_history()
@@ -62,17 +63,11 @@ def gas_residuals(case_dir: Path, solver: str) -> tuple[list[float], dict[str, l
         count = len(history["time"])
         if count == 0:
             continue
-        offset = len(iterations)
-        starts.append(offset + 1)
-        iterations += [offset + 1 + i for i in range(count)]
-        momentum = [history[name] for name in ("Ux", "Uy", "Uz") if len(history.get(name, [])) == count]
-        for name in GAS_FIELDS:
-            if name == "U":
-                values = [max(column) for column in zip(*momentum)] if momentum else [math.nan] * count
-            else:
-                values = history.get(name, [])
-                values = list(values) if len(values) == count else [math.nan] * count
-            residuals[name] += values
+        starts.append(len(iterations) + 1)
+        iterations += [starts[-1] + i for i in range(count)]
+        for name in fields:
+            values = history.get(name, [])
+            residuals[name] += list(values) if len(values) == count else [math.nan] * count
     return iterations, {name: values for name, values in residuals.items()
                         if any(math.isfinite(v) for v in values)}, starts
 
@@ -89,7 +84,7 @@ def draw(fig, case_dir: Path, scene, status: dict) -> None:
 
     fig.clear()
     gas_ax, coupling_ax = fig.subplots(1, 2)
-    iterations, residuals, starts = gas_residuals(case_dir, scene.gas.solver)
+    iterations, residuals, starts = gas_residuals(case_dir, scene.gas.solver, controlled_fields(scene.gas.model))
     for name, values in residuals.items():
         gas_ax.semilogy(iterations, values, label=name, lw=1.2)
     gas_ax.axhline(scene.gas.tolerance, color="k", ls="--", lw=1, label=f"gas.tolerance {scene.gas.tolerance:g}")
@@ -97,37 +92,26 @@ def draw(fig, case_dir: Path, scene, status: dict) -> None:
         gas_ax.axvline(start, color="0.6", ls=":", lw=0.8)
     gas_ax.set_xlabel("SIMPLE iteration (all outer iterations; dotted: a new outer iteration)")
     gas_ax.set_ylabel("initial residual")
-    gas_ax.set_title(f"gas ({scene.gas.solver})")
+    gas_ax.set_title(f"gas ({scene.gas.solver}): the residuals residualControl holds to gas.tolerance", fontsize=10)
     if residuals:
         gas_ax.legend(fontsize=8)
     gas_ax.xaxis.set_major_locator(MaxNLocator(integer=True))
 
-    history = read_history(output_dir(case_dir))
-    outer = [int(row["iteration"]) for row in history]
-    for (name, noise), colour in zip(CHANGES, ("C0", "C1", "C2")):
-        values = [row.get(name, math.nan) for row in history]
-        if any(math.isfinite(v) and v > 0 for v in values):
-            coupling_ax.semilogy(outer, values, "o-", color=colour, label=name)
-        noise_values = [row.get(noise, math.nan) for row in history] if noise else []
-        if any(math.isfinite(v) and v > 0 for v in noise_values):
-            coupling_ax.semilogy(outer, noise_values, ":", color=colour, label=f"{name} noise (batch SE)")
-    tolerance = scene.coupling.tolerance
-    coupling_ax.axhline(tolerance, color="k", ls="--", lw=1, label=f"coupling.tolerance {tolerance:g}")
-    coupling_ax.set_yscale("log")
-    coupling_ax.set_xlabel("outer iteration")
-    coupling_ax.set_ylabel("relative change between outer iterations")
-    coupling_ax.set_title("coupling")
-    coupling_ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    if outer:
-        coupling_ax.set_xlim(min(outer) - 0.5, max(outer) + 0.5)
-    coupling_ax.legend(fontsize=8)
+    try:
+        history = read_history(output_dir(case_dir), case_dir)
+    except FoamcoupleError:  # no outer iteration finished yet
+        history = ([], {key: [] for key in HISTORY_PLOTTED})
+    draw_convergence(coupling_ax, history, scene.coupling.tolerance)
+    coupling_ax.set_title("coupling: the changes the convergence test holds to coupling.tolerance", fontsize=10)
+    if history[0]:
+        coupling_ax.set_xlim(min(history[0]) - 0.5, max(history[0]) + 0.5)
     fig.suptitle(_title(case_dir, status), fontsize=10)
     fig.tight_layout()
 
 
 def table(case_dir: Path, rows: int = 12) -> str:
     """The terminal view: the status lines and the last ``rows`` outer iterations."""
-    history = read_history(output_dir(case_dir))
+    history = history_rows(output_dir(case_dir))
     lines = [format_status(case_status(case_dir)), "",
              f"{'it':>4} {'gasIt':>6} {'res_p':>9} {'dU':>9} {'dalpha':>9} {'(noise)':>9} {'dsource':>9} {'(noise)':>9}"]
     for row in history[-rows:]:

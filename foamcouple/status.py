@@ -19,6 +19,7 @@ from pathlib import Path
 from foamcouple.progress import STATUS_FILE
 from foamcouple.errors import one_line
 from foamcouple.foam.casedir import output_dir
+from foamcouple.foam.solver_log import controlled_fields
 from foamcouple.resume import lock_holder
 from foamcouple.scene import read_case_scene
 
@@ -84,8 +85,10 @@ def case_status(case_dir: str | Path) -> dict:
         walls = [row.get("wall_time_s", math.nan) for row in history]
         times = [b - a for a, b in zip([0.0, *walls[:-1]], walls)]
     wall = live.get("wall_time_s", history[-1].get("wall_time_s") if history else None)
+    if final is not None and state == "finished":
+        wall = final.get("wall_time_s", wall)  # the run's own figure (status.json's includes writing the summary)
     converged = final.get("converged") if final is not None and state != "running" else live.get("converged")
-    left = 0 if converged or state in ("finished",) and converged is not False else max(max_iterations - done, 0)
+    left = 0 if converged else max(max_iterations - done, 0)
     mean_time = sum(times) / len(times) if times else None
     return {
         "case": str(case_dir), "scene": scene.scene.name, "kind": scene.scene.kind,
@@ -94,7 +97,7 @@ def case_status(case_dir: str | Path) -> dict:
         "iteration": live.get("iteration", done) if state == "running" else done,
         "iterations_done": done, "max_iterations": max_iterations,
         "gas_iterations": live.get("gas_iterations"), "gas_max_iterations": live.get("gas_max_iterations"),
-        "residuals": live.get("residuals") or _history_residuals(history),
+        "residuals": _controlled(live.get("residuals") or _history_residuals(history), scene.gas.model),
         "gas_tolerance": live.get("gas_tolerance", scene.gas.tolerance),
         "coupling_tolerance": live.get("coupling_tolerance", scene.coupling.tolerance),
         "changes": _last_changes(history),
@@ -105,6 +108,11 @@ def case_status(case_dir: str | Path) -> dict:
         "message": live.get("message") or "",
         "updated": live.get("updated"),
     }
+
+
+def _controlled(residuals: dict, model: str) -> dict[str, float]:
+    """The residuals residualControl holds to gas.tolerance (a wedge's Uy, say, is not)."""
+    return {name: residuals[name] for name in controlled_fields(model) if name in residuals}
 
 
 def _history_residuals(history: list[dict]) -> dict[str, float]:
@@ -145,7 +153,7 @@ def format_status(status: dict) -> str:
                      + (f": {one_line(status['message'])}" if status["message"] else ""))
     if status["residuals"]:
         shown = "  ".join(f"{name} {value:.2e}" for name, value in status["residuals"].items())
-        lines.append(f"residuals  {shown}  (gas.tolerance {status['gas_tolerance']:g})")
+        lines.append(f"residuals  {shown}  (initial, of the last SIMPLE iteration; gas.tolerance {status['gas_tolerance']:g})")
     if status["changes"]:
         changes = status["changes"]
         shown = ", ".join(f"{name} {changes[name]:.2e}" + (f" (noise {changes[noise]:.2e})" if noise in changes else "")

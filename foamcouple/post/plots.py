@@ -149,18 +149,17 @@ def plot_radial(path: Path, mesh: AxisymmetricMesh, alpha: np.ndarray, alpha_bat
     return save(plt, fig, path)
 
 
-def plot_history(path: Path, history: tuple[list[int], dict[str, list[float]]], tolerance: float, case: Path,
-                 scene, verdict: str) -> Path:
-    """convergence.png: the relative changes per outer iteration against ``coupling.tolerance`` and the noise
-    levels of the alpha and source changes (a change within its noise counts as converged), integer ticks."""
+def draw_convergence(ax, history: tuple[list[int], dict[str, list[float]]], tolerance: float) -> None:
+    """The relative changes per outer iteration (``history``: :func:`foamcouple.post.inputs.read_history`, nan
+    where an iteration has no such figure) against ``coupling.tolerance`` and the noise levels of the alpha and
+    source changes (a change within its noise counts as converged) on ``ax``, integer ticks; convergence.png's
+    and ``foamcouple monitor``'s."""
     from matplotlib.ticker import MaxNLocator
 
-    plt = pyplot()
-    iterations, columns = history  # inputs.read_history: nan where an iteration has no such figure
+    iterations, columns = history
 
     def finite(values):
         return [v if math.isfinite(v) and v > 0 else np.nan for v in values]
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
     labels = {"dU": "dU (gas velocity)", "dalpha": "dalpha (axial α profile)",
               "dsource": "dsource (axial drag source)"}
     for key, label in labels.items():
@@ -174,6 +173,15 @@ def plot_history(path: Path, history: tuple[list[int], dict[str, list[float]]], 
     ax.set_xlabel("outer iteration")
     ax.set_ylabel("relative L2 change [–]")
     ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+
+
+def plot_history(path: Path, history: tuple[list[int], dict[str, list[float]]], tolerance: float, case: Path,
+                 scene, verdict: str) -> Path:
+    """convergence.png: :func:`draw_convergence`, titled with the case, its settings and the verdict."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    draw_convergence(ax, history, tolerance)
     title(ax, f"convergence of the outer iterations: {verdict}", case, settings(scene))
     ax.legend(fontsize=7, loc="best")
     return save(plt, fig, path)

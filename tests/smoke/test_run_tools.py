@@ -72,6 +72,25 @@ def test_clean_leaves_exactly_what_setup_wrote_and_the_case_runs_again(ran, tmp_
     assert (copy / "postProcessing" / "foamcouple" / "coupling.json").is_file()
 
 
+def test_allclean_removes_the_same_outputs_as_foamcouple_clean(ran, tmp_path):
+    case, fresh = ran
+    by_script, by_verb = tmp_path / "script", tmp_path / "verb"
+    for copy in (by_script, by_verb):
+        shutil.copytree(case, copy, symlinks=True)
+    (by_script / "7.5e+02").mkdir()  # a time directory in OpenFOAM's scientific format
+    (by_verb / "7.5e+02").mkdir()
+    (by_script / "0.orig").mkdir()  # not a time directory: both keep it
+    (by_verb / "0.orig").mkdir()
+    proc = subprocess.run(["sh", str(by_script / "Allclean")], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    _cli_ok("clean", str(by_verb))
+    script, verb, set_up = _files(by_script), _files(by_verb), _files(fresh)
+    assert set(script) == set(verb) == set(set_up)
+    assert {k: v for k, v in script.items() if k != "system/controlDict"} == \
+        {k: v for k, v in set_up.items() if k != "system/controlDict"}
+    assert (by_script / "0.orig").is_dir() and not (by_script / "7.5e+02").exists()
+
+
 def test_clean_keeps_a_users_own_controldict_edits(ran, tmp_path):
     case, fresh = ran
     copy = tmp_path / "edited"

@@ -9,6 +9,8 @@ Outputs (``run_box``): ``postProcessing/foamcouple/box.csv`` with ``t,T,Txx,Tyy,
 (mass-weighted moments of the peculiar velocity, Trot per unit mass, collisions = cumulative real
 binary collisions per unit volume, a2 = (3/5)<c^4>/<c^2>^2 - 1) and ``summary.json``. A box that cannot collide
 (one parcel, or a cold box: T = 0) reports ``collision_rate_ratio = None`` and "no collisions", not nan.
+``summary["standard_errors"]["collision_rate_measured"]`` is the rate's batch-means Monte Carlo SE
+(:func:`rate_standard_error`, None with fewer than two rows after the first).
 ``summary["warnings"]`` holds the one-line warnings of the run (printed by ``run_box``): for
 ``nanbu_babovsky``, :func:`foamcouple.collider.one_sided_bias_warning` on the box's parcels per cell, cell side,
 nu0 and T0.
@@ -26,6 +28,7 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.backends.numba import set_threads
+from foamcouple.batch_means import batch_standard_error
 from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import Cloud
 from foamcouple.collider import MAX_SUB_CYCLES, Collider, CollisionCounters, one_sided_bias_warning
@@ -234,6 +237,7 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
         collision_rate_measured=measured_rate,
         collision_rate_theory=theory_rate,
         collision_rate_ratio=measured_rate / theory_rate if can_collide else None,
+        standard_errors={"collision_rate_measured": rate_standard_error(arrays["t"], arrays["collisions"])},
         parcel_collisions=totals.collisions,
         collision_rate_tolerance=(4.0 / math.sqrt(totals.collisions) + 0.005) if totals.collisions > 0 else None,
         counters=totals.as_dict(),
@@ -253,6 +257,20 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
         if col.friction > 0.0 or box.Trot > 0.0:
             summary["haff_note"] = "Haff's law is for smooth spheres (friction = 0, Trot = 0): tau is indicative only"
     return BoxResult(rows=arrays, summary=summary, counters=totals)
+
+
+#: batches of box.csv's intervals for the collision rate's standard error (fewer when there are fewer rows)
+RATE_BATCHES = 10
+
+
+def rate_standard_error(t: np.ndarray, collisions: np.ndarray, batches: int = RATE_BATCHES) -> float:
+    """Batch-means SE of the measured collision rate (:mod:`foamcouple.batch_means`): box.csv's intervals
+    (cumulative collisions per volume at the times ``t``) in up to ``batches`` consecutive groups, one rate
+    per group; nan with fewer than two intervals. The Monte Carlo noise of the box's rate, as the riser's
+    summary gives its figures' (``standard_errors``), for a study's or a sensitivity's noise share."""
+    groups = np.array_split(np.arange(1, t.size), min(batches, t.size - 1)) if t.size > 2 else []
+    rates = [(collisions[g[-1]] - collisions[g[0] - 1]) / (t[g[-1]] - t[g[0] - 1]) for g in groups if g.size]
+    return float(batch_standard_error(np.array(rates)[:, None])[0]) if len(rates) >= 2 else math.nan
 
 
 def write_csv(path: Path, rows: dict[str, np.ndarray]) -> None:

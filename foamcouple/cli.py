@@ -1,4 +1,4 @@
-"""``foamcouple setup | run | post | study | validate | doctor`` — the command line.
+"""``foamcouple setup | run | post | study | sensitivity | validate | doctor`` — the command line.
 
 Every error a user can cause ends as one line ``foamcouple: <what and how to fix it>`` with exit code 2.
 This module parses the arguments, calls the verbs (:mod:`foamcouple.verbs`, :mod:`foamcouple.post.study`,
@@ -42,6 +42,12 @@ def _study(args: argparse.Namespace) -> None:
     run_study(args)
 
 
+def _sensitivity(args: argparse.Namespace) -> None:
+    from foamcouple.post.sensitivity import run_sensitivity
+
+    run_sensitivity(args)
+
+
 def _validate(args: argparse.Namespace) -> None:
     from foamcouple.post.validation import validate
 
@@ -50,6 +56,15 @@ def _validate(args: argparse.Namespace) -> None:
 
 def _names(text: str) -> list[str]:
     return [item.strip() for item in text.split(",") if item.strip()]
+
+
+def _add_engine(parser: argparse.ArgumentParser) -> None:
+    """--workers / --scheduler: where the runs execute (foamcouple.post.executor)."""
+    parser.add_argument("--workers", type=int, default=0, metavar="N",
+                        help="run the runs on a local Dask cluster of N single-threaded worker processes")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run the runs on the Dask scheduler at ADDRESS (tcp://HOST:8786), whose workers have "
+                             "foamcouple and OpenFOAM and see the output directory (default: in this process)")
 
 
 def _libdir(args: argparse.Namespace) -> None:
@@ -109,8 +124,30 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--parcels", default=None, help="comma-separated parcel counts")
     study.add_argument("--dt", default=None, help="comma-separated time steps [s]")
     study.add_argument("--vary", action="append", default=[], metavar="section.key=v1,v2")
+    _add_engine(study)
     study.add_argument("overrides", nargs="*", metavar="section.key=value")
     study.set_defaults(func=_study)
+
+    sensitivity = verbs.add_parser("sensitivity", help="Sobol' indices of a scene's results to input ranges, "
+                                                       "with bootstrap confidence intervals and the run noise")
+    sensitivity.add_argument("scene", help=f"built-in scene ({', '.join(builtin_scenes())}) or a TOML file")
+    sensitivity.add_argument("-o", "--output", default=None, help="output directory (default: sensitivity-SCENE)")
+    sensitivity.add_argument("--vary", action="append", default=[], metavar="section.key=LOW:HIGH",
+                             help="an uncertain input, uniform on LOW to HIGH (repeat for each input)")
+    sensitivity.add_argument("--outputs", type=_names, default=None, metavar="NAME,NAME",
+                             help="comma-separated summary.json figures (default: the study's figures; "
+                                  "collision_rate_measured for a box)")
+    sensitivity.add_argument("--samples", type=int, default=64, metavar="N",
+                             help="base sample size N, a power of two: N (inputs + 2) runs (default: 64)")
+    sensitivity.add_argument("--seed", type=int, default=1, help="seed of the sample and the bootstrap (default: 1)")
+    sensitivity.add_argument("--resamples", type=int, default=1000,
+                             help="bootstrap resamples of the confidence intervals (default: 1000)")
+    sensitivity.add_argument("--confidence", type=float, default=0.95,
+                             help="confidence level of the intervals (default: 0.95)")
+    _add_engine(sensitivity)
+    sensitivity.add_argument("overrides", nargs="*", metavar="section.key=value",
+                             help="scene keys of every run (the base the inputs vary from)")
+    sensitivity.set_defaults(func=_sensitivity)
 
     validate = verbs.add_parser("validate", help="run the Tsuji et al. (1984) pipe flows against the paper's data")
     validate.add_argument("-o", "--output", default="validation", help="validation directory (default: validation)")
@@ -120,6 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help="scenes that also run every physics switch (default: tsuji-eta4)")
     validate.add_argument("--switches", type=_names, default=None,
                           help="comma-separated switches to run (default: all; 'none' for none)")
+    _add_engine(validate)
     validate.add_argument("overrides", nargs="*", metavar="section.key=value")
     validate.set_defaults(func=_validate)
 

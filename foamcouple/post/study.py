@@ -5,7 +5,10 @@ errors (batch means), and the error against the finest run of its group (most pa
 same physics keys). Writes ``study.csv``, ``error_vs_time.png`` (log–log) and one
 ``sweep_<key>.png`` per swept physics key. Runs whose ``summary.json`` exists and whose case was set up
 from the same fully resolved scene are not run again, so an interrupted study resumes, and a study rerun
-with other base overrides reruns every run whose scene changed.
+with other base overrides reruns every run whose scene changed; a run interrupted mid-way (a killed worker)
+resumes from its checkpoint. The runs execute in this process, on a local Dask cluster (``--workers N``) or
+on a Dask scheduler (``--scheduler ADDRESS``): :mod:`foamcouple.post.executor`; a failed run is reported (with
+its log on Dask) and does not stop the others.
 """
 
 from __future__ import annotations
@@ -17,14 +20,18 @@ import itertools
 import json
 import math
 import sys
+import warnings
+from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 from foamcouple import atomic, verbs
-from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.errors import FoamcoupleError, format_warning, one_line
 from foamcouple.foam.casedir import output_dir
+from foamcouple.post.executor import Engine, execute
 from foamcouple.scene import load_scene, parse_override, read_case_scene
 
 NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
+LOG_LINES = 10  # the last lines of a failed run's log that the study prints
 OUTPUTS = ("alpha_bottom_over_top", "alpha_wall_over_core_2.5", "alpha_wall_over_core_4",
            "dp_total_Pa", "solids_holdup_mean_kg")
 
@@ -71,14 +78,63 @@ def run_study(args: argparse.Namespace) -> list[dict]:
         texts = base + [f"{k}={json.dumps(v) if isinstance(v, str) else v}" for k, v in overrides.items()]
         scene = load_scene(args.scene, texts)  # validate every run before running any
         runs.append({"name": _run_name(index, overrides), "overrides": overrides, "texts": texts, "scene": scene})
-    for run in runs:
-        run["summary"] = run_or_reuse(run, out / run["name"])
+    run_cases(runs, out, engine_of(args), what="study")
     rows = _table(runs)
     write_csv(out / "study.csv", rows)
     _plots(out, runs, rows)
     print(f"foamcouple: study of {len(runs)} runs in {out}: " + ", ".join(p.name for p in sorted(out.glob("*.csv")) +
                                                                    sorted(out.glob("*.png"))))
     return rows
+
+
+def engine_of(args: argparse.Namespace) -> Engine:
+    """The executor of ``--workers`` / ``--scheduler`` (neither: this process)."""
+    return Engine(workers=getattr(args, "workers", None) or 0, scheduler=getattr(args, "scheduler", None))
+
+
+def run_cases(runs: list[dict], out: Path, engine: Engine, *, what: str) -> None:
+    """Run (or reuse) every run in ``out/<name>`` on ``engine`` and set ``run["summary"]``. Every run is tried;
+    the failed ones are then said with the end of their logs and are one error naming them all (a rerun
+    reuses the finished runs and resumes the others)."""
+    out = out.absolute()  # a Dask worker's current directory is not ours
+    if engine.distributed:
+        threaded = [r["name"] for r in runs if r["scene"].run.threads != 1]
+        if threaded:
+            raise FoamcoupleError(f"run.threads = {runs[0]['scene'].run.threads} in {threaded[0]}: on --workers or "
+                                  "--scheduler every run has one thread (one run per worker process): drop run.threads")
+    for run in runs:
+        run["case"] = str(out / run["name"])
+        run["log"] = str(out / "logs" / f"{run['name']}.log") if engine.distributed else None
+    outcomes = execute(run_case, runs, [r["name"] for r in runs], engine, what=what)
+    for run, outcome in zip(runs, outcomes):
+        run["summary"] = outcome.result
+        if outcome.failed:
+            print(f"foamcouple: {what} run {run['name']} failed: {outcome.error}", file=sys.stderr)
+            if run["log"] and Path(run["log"]).is_file():
+                tail = Path(run["log"]).read_text(errors="replace").splitlines()[-LOG_LINES:]
+                print(f"foamcouple: the end of its log {run['log']}:", *("    " + line for line in tail), sep="\n",
+                      file=sys.stderr)
+    failed = [o.name for o in outcomes if o.failed]
+    if failed:
+        raise FoamcoupleError(f"{len(failed)} of {len(runs)} {what} runs failed ({', '.join(failed)}; see above): fix "
+                              f"the cause and rerun the {what} (finished runs are reused, interrupted ones resumed)")
+
+
+def run_case(run: dict) -> dict:
+    """One run wherever it executes (the executor's per-run function: picklable, a plain dict in and out):
+    :func:`run_or_reuse` of ``run["case"]``, its output into ``run["log"]`` when given (a Dask worker's)."""
+    case = Path(run["case"])
+    if not run.get("log"):
+        return run_or_reuse(run, case)
+    log = Path(run["log"])
+    log.parent.mkdir(parents=True, exist_ok=True)
+    formatting = warnings.formatwarning
+    warnings.formatwarning = format_warning  # one line per warning, as the CLI prints them
+    try:
+        with open(log, "a", encoding="utf-8") as handle, redirect_stdout(handle), redirect_stderr(handle):
+            return run_or_reuse(run, case)
+    finally:
+        warnings.formatwarning = formatting
 
 
 def run_or_reuse(run: dict, case: Path) -> dict:
@@ -91,22 +147,21 @@ def run_or_reuse(run: dict, case: Path) -> dict:
 
 
 def run_one(run: dict, case: Path) -> None:
-    """setup (from the run's validated scene), run, post: a step's error is its one line, then the study stops
-    naming the run and the step; a run that did not converge is said and kept (its row says converged = 0)."""
+    """setup (from the run's validated scene), run, post: a step's error is printed, then the run fails
+    naming the step, the case and the cause; a run that did not converge is said and kept (its row says converged = 0).
+    A case set up from the run's very scene that holds a checkpoint (a run killed with its worker) is not set
+    up again: ``run`` resumes it from the checkpoint."""
+    resumable = (output_dir(case) / "checkpoint.npz").is_file() and same_scene(case, run["scene"])
     steps = (("setup", lambda: verbs.setup(run["scene"], case, force=True)), ("run", lambda: verbs.run(case)),
              ("post", lambda: verbs.post(case)))
-    for step, call in steps:
+    for step, call in steps[1:] if resumable else steps:
         try:
             result = call()
-        except FoamcoupleError as exc:
+        except FoamcoupleError as exc:  # Ctrl-C is not caught: it stops the study (the CLI says how to resume)
             print(f"foamcouple: {one_line(str(exc))}", file=sys.stderr)
-        except KeyboardInterrupt:
-            print(f"foamcouple: {verbs.INTERRUPTED}", file=sys.stderr)
-        else:
-            if step == "run" and result is False:
-                print(f"foamcouple: study run {run['name']} did NOT converge; its row says so (converged = 0)")
-            continue
-        raise FoamcoupleError(f"study run {run['name']} failed at '{step}' (see its case directory)")
+            raise FoamcoupleError(f"at '{step}' of {case}: {one_line(str(exc))}") from None
+        if step == "run" and result is False:
+            print(f"foamcouple: study run {run['name']} did NOT converge; its row says so (converged = 0)")
 
 
 def same_scene(case: Path, scene) -> bool:

@@ -5,10 +5,10 @@ Runs the built-in scenes ``tsuji-eta1``, ``tsuji-eta2`` and ``tsuji-eta4`` (200 
 the gas alone (``single-phase``), and, at the loadings asked for (default: the highest, where the profile
 flattens most), one run per physics switch: each switch changes one key of the baseline
 (:data:`SWITCHES`). A run is set up, run and post-processed like a ``foamcouple study`` run
-(:func:`foamcouple.post.study.run_or_reuse`; a run whose summary exists and whose case holds the same resolved
-scene is not run again). Writes ``validation.csv`` (every run's section figures, their Monte Carlo
-standard errors, the data and the differences), ``validation.md`` (the README's table) and
-``validation_profiles.png`` (the baseline's profiles and the data points).
+(:func:`foamcouple.post.study.run_cases`; a run whose summary exists and whose case holds the same resolved
+scene is not run again; ``--workers`` / ``--scheduler`` run them on Dask). Writes ``validation.csv`` (every
+run's section figures, their Monte Carlo standard errors, the data and the differences), ``validation.md``
+(the README's table) and ``validation_profiles.png`` (the baseline's profiles and the data points).
 
 The reference figures are digitised from the paper's Figs. 7 and 9 (gas and particle axial velocity at
 the centre and near the wall; U_c/U_b); the published k-ε + stochastic-collision Euler–Lagrange code's
@@ -26,7 +26,7 @@ from pathlib import Path
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
-from foamcouple.post.study import run_or_reuse, write_csv
+from foamcouple.post.study import engine_of, run_cases, write_csv
 from foamcouple.scene import load_scene
 
 #: scene -> η, U_b [m/s] and the paper's figures: gas centre velocity, U_c/U_b, gas at r/R = 0.95, particle
@@ -111,10 +111,8 @@ def validate(args: argparse.Namespace) -> list[dict]:
             raise FoamcoupleError(f"validation scene {name!r}: valid are {', '.join(REFERENCE)}")
     out = Path(args.output)
     runs = validation_runs(args.loadings, args.switch_loadings, args.switches, [str(o) for o in args.overrides])
-    rows = []
-    for run in runs:
-        run["summary"] = run_or_reuse(run, out / run["name"])
-        rows.append(_row(run, run["summary"]))
+    run_cases(runs, out, engine_of(args), what="validation")
+    rows = [_row(run, run["summary"]) for run in runs]
     write_csv(out / "validation.csv", rows)
     atomic.write_text(out / "validation.md", markdown_table(rows))
     _plot_profiles(out, runs)

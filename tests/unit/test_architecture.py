@@ -5,7 +5,11 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
 
     0  foamcouple                    the package's __init__ (re-exports Scene, load_scene, ... for users)
     1  cli                           argument parsing, printing, exit codes
-    2  post.study                    a study drives the verbs per run
+       post.validation | post.sensitivity
+                                     the Tsuji validation; Sobol' indices (issue 14): both run their cases
+                                     through the study's run loop (its own layer between cli and post.study)
+    2  post.study                    a study drives the verbs per run (on post.executor, layer 5: in-process
+                                     or Dask)
     3  verbs | doctor                setup / run / post as plain functions; the environment check
     4  scenes.*                      the scene kinds' plug-ins (riser, pipe, box, the wedge scenes' common
                                      part): their write_case / run / post call the layers below; the verbs
@@ -54,7 +58,7 @@ PACKAGE = "foamcouple"
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple",),
     ("foamcouple.cli",),
-    ("foamcouple.post.validation",),
+    ("foamcouple.post.validation", "foamcouple.post.sensitivity"),
     ("foamcouple.post.study",),
     ("foamcouple.verbs", "foamcouple.doctor"),
     ("foamcouple.scenes.*",),

@@ -7,7 +7,8 @@ from importlib import metadata
 
 from foamcouple.errors import FoamcoupleError
 
-PYTHON_PACKAGES = ("numpy", "numba", "meshio", "pyvista", "PyFoam", "rich", "matplotlib", "tomli-w")
+PYTHON_PACKAGES = ("numpy", "numba", "meshio", "pyvista", "PyFoam", "rich", "matplotlib", "tomli-w", "dask",
+                   "distributed", "bokeh", "SALib")
 
 
 def _line(ok: bool, what: str, detail: str) -> bool:

@@ -13,9 +13,12 @@ sample in ``<dir>/sample<NNNN>``. Any picklable function of a parameter dict ret
 be analysed the same way (:func:`sobol_of_function`; the tests use Ishigami's function).
 
 **Run noise.** Every run's output carries its Monte Carlo standard error (``summary.json``'s
-``standard_errors``, batch means). For each output the *noise share* is mean(SE²) / Var(Y): the part of the
-output's variance across the sample that is run noise, not the inputs. An index whose confidence interval
-lies below the noise share (S + CI < share) cannot be told from noise and is marked ``below noise``.
+``standard_errors``, batch means). For each output the *noise share* is s = mean(SE²) / Var(Y): the part of
+the output's variance across the sample that is run noise, not the inputs. Noise independent from run to run
+leaves the first-order estimator unbiased but scaled, S1 = (1 − s) S1_f, and lifts every total index,
+ST = (1 − s) ST_f + s (Jansen's estimator averages (Y_A − Y_AB)², whose noise is 2 SE²). So an S1 whose
+interval lies below the share (S1 + CI < s: the input explains less than the noise does) and an ST whose
+interval reaches down to it (ST − CI ≤ s: noise alone gives that much) are marked ``below noise``.
 
 Writes ``sensitivity.csv`` (output, input, S1, S1_conf, ST, ST_conf, noise_share, below-noise flags),
 ``samples.csv`` (each run's inputs, outputs and SEs), ``sensitivity.md`` (the table) and ``sensitivity.png``
@@ -33,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
-from foamcouple.errors import FoamcoupleError
+from foamcouple.errors import FoamcoupleError, warn
 from foamcouple.post.executor import Engine, execute
 from foamcouple.post.study import OUTPUTS, _flat, engine_of, run_cases, write_csv
 from foamcouple.scene import load_scene, parse_override
@@ -85,7 +88,7 @@ def saltelli_sample(inputs: Sequence[Input], samples: int, seed: int) -> np.ndar
 
 def noise_share(values: np.ndarray, errors: np.ndarray) -> float:
     """mean(SE²) / Var(Y) over the sample: the share of the output's variance that is run noise (nan when a
-    run has no SE, 0 for a function without noise, nan when the output does not vary)."""
+    run has no SE, as summary.json gives none for dp_total_Pa, or when the output does not vary)."""
     variance = float(np.var(values, ddof=1))
     return float(np.mean(errors**2)) / variance if variance > 0 else math.nan
 
@@ -93,16 +96,18 @@ def noise_share(values: np.ndarray, errors: np.ndarray) -> float:
 def analyse(inputs: Sequence[Input], outputs: Sequence[str], results: Sequence[dict], *, resamples: int = 1000,
             confidence: float = 0.95, seed: int = 1) -> list[dict]:
     """Sobol' S1 and ST with their bootstrap CI half-widths per (output, input), from one result dict per
-    sample row (``NAME`` and, where known, ``NAME_se``), with the noise share and the below-noise flags."""
+    sample row (``NAME`` and, where known, ``NAME_se``), with the noise share and the below-noise flags. An
+    output that some run has no finite value of (no parcel near the wall at 4 m, say) is left out, warned."""
     from SALib.analyze import sobol
 
     rows = []
     for output in outputs:
         values = np.array([_number(r.get(output)) for r in results])
-        errors = np.array([_number(r.get(f"{output}_se", 0.0)) for r in results])
+        errors = np.array([_number(r.get(f"{output}_se")) for r in results])  # unknown: nan, the share n/a
         if not np.all(np.isfinite(values)):
-            raise FoamcoupleError(f"output {output}: {int(np.sum(~np.isfinite(values)))} of {values.size} runs have no "
-                                  "finite value (see samples.csv): choose another output (--outputs)")
+            warn(f"output {output}: {int(np.sum(~np.isfinite(values)))} of {values.size} runs have no finite value "
+                 "(see samples.csv): left out of the indices; more parcels or another output (--outputs)")
+            continue
         indices = sobol.analyze(problem_of(inputs), values, calc_second_order=False, num_resamples=resamples,
                                 conf_level=confidence, seed=seed)
         share = noise_share(values, errors)
@@ -110,9 +115,13 @@ def analyse(inputs: Sequence[Input], outputs: Sequence[str], results: Sequence[d
             row = {"output": output, "input": item.key, "low": item.low, "high": item.high}
             for kind in ("S1", "ST"):
                 value, half = float(indices[kind][index]), float(indices[f"{kind}_conf"][index])
-                row |= {kind: value, f"{kind}_conf": half, f"{kind}_below_noise": bool(value + half < share)}
+                below = value + half < share if kind == "S1" else value - half <= share  # module docstring
+                row |= {kind: value, f"{kind}_conf": half, f"{kind}_below_noise": bool(below)}
             rows.append(row | {"noise_share": share, "output_mean": float(np.mean(values)),
                                "output_std": float(np.std(values, ddof=1)), "runs": values.size})
+    if not rows:
+        raise FoamcoupleError(f"no output with a finite value in every run ({', '.join(outputs)}): see samples.csv; "
+                              "more parcels or other outputs (--outputs)")
     return rows
 
 

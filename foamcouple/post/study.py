@@ -19,6 +19,7 @@ import io
 import itertools
 import json
 import math
+import os
 import sys
 import warnings
 from contextlib import redirect_stderr, redirect_stdout
@@ -105,8 +106,12 @@ def run_cases(runs: list[dict], out: Path, engine: Engine, *, what: str) -> None
     for run in runs:
         run["case"] = str(out / run["name"])
         run["log"] = str(out / "logs" / f"{run['name']}.log") if engine.distributed else None
-    outcomes = execute(run_case, runs, [r["name"] for r in runs], engine, what=what)
-    for run, outcome in zip(runs, outcomes):
+        run["summary"] = reused_summary(run, Path(run["case"]))
+    todo = [run for run in runs if run["summary"] is None]
+    if len(todo) < len(runs):
+        print(f"foamcouple: {what}: {len(runs) - len(todo)} of {len(runs)} runs reused (their cases hold their scenes)")
+    outcomes = execute(run_case, todo, [r["name"] for r in todo], engine, what=what) if todo else []
+    for run, outcome in zip(todo, outcomes):
         run["summary"] = outcome.result
         if outcome.failed:
             print(f"foamcouple: {what} run {run['name']} failed: {outcome.error}", file=sys.stderr)
@@ -122,7 +127,8 @@ def run_cases(runs: list[dict], out: Path, engine: Engine, *, what: str) -> None
 
 def run_case(run: dict) -> dict:
     """One run wherever it executes (the executor's per-run function: picklable, a plain dict in and out):
-    :func:`run_or_reuse` of ``run["case"]``, its output into ``run["log"]`` when given (a Dask worker's)."""
+    :func:`run_or_reuse` of ``run["case"]``, with everything it prints (Python's and the C libraries' file
+    descriptors 1 and 2 alike: VTK writes there) appended to ``run["log"]`` when given (a Dask worker's)."""
     case = Path(run["case"])
     if not run.get("log"):
         return run_or_reuse(run, case)
@@ -130,20 +136,39 @@ def run_case(run: dict) -> dict:
     log.parent.mkdir(parents=True, exist_ok=True)
     formatting = warnings.formatwarning
     warnings.formatwarning = format_warning  # one line per warning, as the CLI prints them
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = (os.dup(1), os.dup(2))
     try:
         with open(log, "a", encoding="utf-8") as handle, redirect_stdout(handle), redirect_stderr(handle):
-            return run_or_reuse(run, case)
+            os.dup2(handle.fileno(), 1)
+            os.dup2(handle.fileno(), 2)
+            try:
+                return run_or_reuse(run, case)
+            finally:
+                handle.flush()
     finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved:
+            os.close(fd)
         warnings.formatwarning = formatting
 
 
-def run_or_reuse(run: dict, case: Path) -> dict:
-    """The run's summary.json: the one in ``case`` when the case was set up from the run's very scene, else
-    after :func:`run_one` (so an interrupted study or validation resumes)."""
+def reused_summary(run: dict, case: Path) -> dict | None:
+    """The summary.json in ``case`` when the case was set up from the run's very scene (else None)."""
     summary = output_dir(case) / "summary.json"
-    if not (summary.is_file() and same_scene(case, run["scene"])):
+    return json.loads(summary.read_text()) if summary.is_file() and same_scene(case, run["scene"]) else None
+
+
+def run_or_reuse(run: dict, case: Path) -> dict:
+    """The run's summary.json: :func:`reused_summary`, else the one :func:`run_one` writes (so an interrupted
+    study or validation resumes)."""
+    found = reused_summary(run, case)
+    if found is None:
         run_one(run, case)
-    return json.loads(summary.read_text())
+        found = json.loads((output_dir(case) / "summary.json").read_text())
+    return found
 
 
 def run_one(run: dict, case: Path) -> None:

@@ -184,8 +184,9 @@ def _connect(engine: Engine):
     try:
         return Client(engine.scheduler, timeout=CONNECT_TIMEOUT), None
     except (OSError, TimeoutError, ValueError) as exc:
-        raise FoamcoupleError(f"--scheduler {engine.scheduler}: no Dask scheduler answers there ({one_line(str(exc))}): "
-                              "start one with 'dask scheduler' or give its address (tcp://HOST:8786)") from None
+        raise FoamcoupleError(f"--scheduler {engine.scheduler}: no Dask scheduler answers there "
+                              f"({one_line(str(exc))}): start one with 'dask scheduler' or give its address "
+                              "(tcp://HOST:8786)") from None
 
 
 def _execute_on_dask(function: Callable[[Any], Any], arguments: Sequence[Any], names: Sequence[str],
@@ -215,8 +216,9 @@ def _execute_on_dask(function: Callable[[Any], Any], arguments: Sequence[Any], n
             except Exception as exc:  # a worker's exception (or a lost worker): this call's outcome, not the study's
                 outcome = Outcome(names[index], error=one_line(f"{type(exc).__name__}: {exc}"))
             else:
-                failure = isinstance(result, _Failure)
-                outcome = Outcome(names[index], result=None if failure else result, error=result.error if failure else None)
+                failed = isinstance(result, _Failure)
+                outcome = (Outcome(names[index], error=result.error) if failed
+                           else Outcome(names[index], result=result))
             progress.finished(names[index], outcome.error)
             outcomes[index] = outcome
         client.unsubscribe_topic(topic)

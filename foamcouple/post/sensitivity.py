@@ -165,7 +165,8 @@ def _scene_runs(args: argparse.Namespace, inputs: Sequence[Input], rows: np.ndar
         for item, value in zip(inputs, row):
             section, key = item.key.split(".", 1)
             current = template.get(section, {}).get(key)
-            values[item.key] = round(value) if isinstance(current, int) and not isinstance(current, bool) else float(value)
+            integer = isinstance(current, int) and not isinstance(current, bool)
+            values[item.key] = round(value) if integer else float(value)
         texts = base + [f"{k}={v!r}" for k, v in values.items()]
         runs.append({"name": f"sample{number:04d}", "overrides": values, "texts": texts,
                      "scene": load_scene(args.scene, texts)})
@@ -221,8 +222,8 @@ def markdown_table(table: list[dict], confidence: float = 0.95) -> str:
              "|---|---|---|---|---|---|"]
     for row in table:
         share = "n/a" if not math.isfinite(row["noise_share"]) else f"{row['noise_share']:.3f}"
-        lines.append(f"| {row['output']} | {row['input']} | {row['low']:g}–{row['high']:g} | {_index_text(row, 'S1')} "
-                     f"| {_index_text(row, 'ST')} | {share} |")
+        lines.append(f"| {row['output']} | {row['input']} | {row['low']:g}–{row['high']:g} "
+                     f"| {_index_text(row, 'S1')} | {_index_text(row, 'ST')} | {share} |")
     return "\n".join(lines) + "\n"
 
 

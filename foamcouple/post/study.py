@@ -99,10 +99,11 @@ def run_cases(runs: list[dict], out: Path, engine: Engine, *, what: str) -> None
     reuses the finished runs and resumes the others)."""
     out = out.absolute()  # a Dask worker's current directory is not ours
     if engine.distributed:
-        threaded = [r["name"] for r in runs if r["scene"].run.threads != 1]
+        threaded = [r for r in runs if r["scene"].run.threads != 1]
         if threaded:
-            raise FoamcoupleError(f"run.threads = {runs[0]['scene'].run.threads} in {threaded[0]}: on --workers or "
-                                  "--scheduler every run has one thread (one run per worker process): drop run.threads")
+            raise FoamcoupleError(f"run.threads = {threaded[0]['scene'].run.threads} in {threaded[0]['name']}: on "
+                                  "--workers or --scheduler every run has one thread (one run per worker process): "
+                                  "drop run.threads")
     for run in runs:
         run["case"] = str(out / run["name"])
         run["log"] = str(out / "logs" / f"{run['name']}.log") if engine.distributed else None
@@ -140,7 +141,7 @@ def run_case(run: dict) -> dict:
     sys.stderr.flush()
     saved = (os.dup(1), os.dup(2))
     try:
-        with open(log, "a", encoding="utf-8") as handle, redirect_stdout(handle), redirect_stderr(handle):
+        with open(log, "a", encoding="utf-8", buffering=1) as handle, redirect_stdout(handle), redirect_stderr(handle):
             os.dup2(handle.fileno(), 1)
             os.dup2(handle.fileno(), 2)
             try:
@@ -173,9 +174,9 @@ def run_or_reuse(run: dict, case: Path) -> dict:
 
 def run_one(run: dict, case: Path) -> None:
     """setup (from the run's validated scene), run, post: a step's error is printed, then the run fails
-    naming the step, the case and the cause; a run that did not converge is said and kept (its row says converged = 0).
-    A case set up from the run's very scene that holds a checkpoint (a run killed with its worker) is not set
-    up again: ``run`` resumes it from the checkpoint."""
+    naming the step, the case and the cause; a run that did not converge is said and kept (its row says
+    converged = 0). A case set up from the run's very scene that holds a checkpoint (a run killed with its
+    worker) is not set up again: ``run`` resumes it from the checkpoint."""
     resumable = (output_dir(case) / "checkpoint.npz").is_file() and same_scene(case, run["scene"])
     steps = (("setup", lambda: verbs.setup(run["scene"], case, force=True)), ("run", lambda: verbs.run(case)),
              ("post", lambda: verbs.post(case)))

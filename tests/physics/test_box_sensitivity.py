@@ -45,6 +45,7 @@ def test_volume_fraction_dominates_the_collision_rate_and_friction_is_nil(tmp_pa
     assert restitution["ST_below_noise"] == "True" and friction["ST_below_noise"] == "True"
     assert alpha["ST_below_noise"] == "False"
     assert 0.0 < alpha["noise_share"] < 0.1  # the runs' batch SEs are known and small against Var(Z)
-    assert (out / "sensitivity.png").stat().st_size > 0 and "box.volume_fraction" in (out / "sensitivity.md").read_text()
+    assert (out / "sensitivity.png").stat().st_size > 0
+    assert "| collision_rate_measured | box.volume_fraction |" in (out / "sensitivity.md").read_text()
     with open(out / "samples.csv") as handle:
         assert len(list(csv.DictReader(handle))) == SAMPLES * 5

@@ -31,6 +31,10 @@ PYTHON_PACKAGES = (
     ("rich", "rich", "progress bars"),
     ("matplotlib", "matplotlib", "post's plots"),
     ("tomli-w", "tomli_w", "writes scene.toml"),
+    ("dask", "dask", "study, validate and sensitivity on --workers / --scheduler"),
+    ("distributed", "distributed", "the Dask cluster those run on"),
+    ("bokeh", "bokeh", "the Dask dashboard"),
+    ("SALib", "SALib", "Saltelli sampling and Sobol' indices (foamcouple sensitivity)"),
 )
 #: what the fvOption prints when OpenFOAM has constructed it (the library loaded and the type was found)
 FVOPTION_CONSTRUCTED = "Selecting finite volume options type particleSources"

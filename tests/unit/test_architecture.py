@@ -6,7 +6,11 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
     0  foamcouple                    the package's __init__ (re-exports Scene, load_scene, ... for users)
     1  cli                           argument parsing, printing, exit codes
        monitor                       the live convergence view (it draws what status reads)
-    2  post.study                    a study drives the verbs per run (post.validation above it)
+       post.validation | post.sensitivity
+                                     the Tsuji validation; Sobol' indices (issue 14): both run their cases
+                                     through the study's run loop (its own layer between cli and post.study)
+    2  post.study                    a study drives the verbs per run (on post.executor, layer 5: in-process
+                                     or Dask)
     3  verbs | doctor | status | clean
                                      setup / run / post as plain functions; the environment check; where a
                                      run stands; removing a run's outputs
@@ -59,7 +63,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple",),
     ("foamcouple.cli",),
     ("foamcouple.monitor",),
-    ("foamcouple.post.validation",),
+    ("foamcouple.post.validation", "foamcouple.post.sensitivity"),
     ("foamcouple.post.study",),
     ("foamcouple.verbs", "foamcouple.doctor", "foamcouple.status", "foamcouple.clean"),
     ("foamcouple.scenes.*",),

@@ -38,7 +38,7 @@ import numpy as np
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, warn
 from foamcouple.post.executor import Engine, execute
-from foamcouple.post.study import OUTPUTS, _flat, engine_of, run_cases, write_csv
+from foamcouple.post.study import OUTPUTS, engine_of, flat_figures, run_cases, write_csv
 from foamcouple.scene import load_scene, parse_override
 
 #: default outputs per scene kind (any other kind: the study's figures)
@@ -150,7 +150,7 @@ def summary_outputs(summary: dict) -> dict[str, float]:
     (``alpha_wall_over_core_4`` ...), each with ``NAME_se`` where ``standard_errors`` holds one."""
     errors = summary.get("standard_errors") or {}
     found = {k: v for k, v in summary.items() if not isinstance(v, bool) and isinstance(v, (int, float))}
-    found |= {k: v for k, v in _flat(summary).items() if not k.endswith("_se") and v is not None}
+    found |= {k: v for k, v in flat_figures(summary).items() if not k.endswith("_se") and v is not None}
     return found | {f"{k}_se": errors[k] for k in list(found) if math.isfinite(_number(errors.get(k)))}
 
 

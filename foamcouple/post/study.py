@@ -201,7 +201,9 @@ def same_scene(case: Path, scene) -> bool:
         return False
 
 
-def _flat(summary: dict) -> dict[str, float]:
+def flat_figures(summary: dict) -> dict[str, float]:
+    """A run's figures as one flat dict: the study's outputs (``alpha_wall_over_core_<z>`` per height) and their
+    standard errors (``<output>_se``)."""
     flat = {k: summary.get(k) for k in ("alpha_bottom_over_top", "dp_total_Pa", "solids_holdup_mean_kg")}
     for height, value in (summary.get("alpha_wall_over_core") or {}).items():
         flat[f"alpha_wall_over_core_{float(height):g}"] = value
@@ -213,8 +215,8 @@ def _flat(summary: dict) -> dict[str, float]:
 def _table(runs: list[dict]) -> list[dict]:
     rows = []
     for run in runs:
-        ref = _flat(_finest(runs, run)["summary"])
-        values = _flat(run["summary"])
+        ref = flat_figures(_finest(runs, run)["summary"])
+        values = flat_figures(run["summary"])
         row = {"run": run["name"], **{k: v for k, v in run["overrides"].items()},
                "parcels": run["scene"].particles.parcels, "dt": run["scene"].particles.dt,
                "wall_time_s": run["summary"].get("wall_time_s"), "converged": run["summary"].get("converged")}

@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 from hypothesis import settings
+
+# No periodic progress lines in tests (their own tests set a short interval): an assertion that an error is one
+# line must not depend on how long a phase took on a loaded machine. Subprocesses inherit it.
+os.environ.setdefault("FOAMCOUPLE_PROGRESS_INTERVAL", "3600")
 
 # Fixed seeds everywhere: property-based tests draw the same examples on every run (CI included).
 settings.register_profile("foamcouple", derandomize=True)

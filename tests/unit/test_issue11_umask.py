@@ -1,5 +1,5 @@
 """Files and directories follow the umask (issue 11, shared machines): the case directory (once 0700 from
-mkdtemp) and every file written atomically (once 0600 from mkstemp) get 0777/0666 & ~umask; Allrun is
+mkdtemp) and every file written atomically (once 0600 from mkstemp) get 0777/0666 & ~umask; Allrun and Allclean are
 executable as far as the umask allows; rewriting a file keeps the mode it has.
 """
 
@@ -11,6 +11,7 @@ import stat
 import pytest
 
 from foamcouple import atomic
+from foamcouple.foam.case import SCRIPTS
 from foamcouple.cli import main
 
 
@@ -37,10 +38,10 @@ def test_case_follows_the_umask(tmp_path, capsys, umask, mask):
     case = tmp_path / "shared" / "case"
     assert main(["setup", "riser", "-o", str(case), "coupling.mode=off", "geometry.cells_axial=8"]) == 0
     dirs = [case, case.parent, *(p for p in case.rglob("*") if p.is_dir())]
-    files = [p for p in case.rglob("*") if p.is_file() and p.name != "Allrun"]
+    files = [p for p in case.rglob("*") if p.is_file() and p.name not in SCRIPTS]
     assert {_mode(p) for p in dirs} == {0o777 & ~mask}
     assert {_mode(p) for p in files} == {0o666 & ~mask}
-    assert _mode(case / "Allrun") == 0o777 & ~mask
+    assert {_mode(case / script) for script in SCRIPTS} == {0o777 & ~mask}
 
 
 def test_rewrite_keeps_the_files_mode(tmp_path, umask):

@@ -27,8 +27,8 @@ BOX = ["--vary", "run.seed=1,2,3,4", "box.end_time=0.01", "box.cells=2", "partic
 RISER = ["--vary", "run.seed=1,2,3", "particles.parcels=300", "coupling.max_iterations=3", "gas.max_iterations=60",
          "geometry.cells_axial=40", "geometry.cells_radial=6", "coupling.warmup_time=0.2", "coupling.rewarm_time=0.1",
          "coupling.averaging_time=0.2"]
-#: summary.json keys that time the run (they differ between any two runs)
-TIMING = ("wall_time", "wall_time_s", "wall_time_phases", "parcel_steps_per_second_collide")
+#: summary.json keys that time the run or say where and when it ran (they differ between any two runs)
+TIMING = ("wall_time", "wall_time_s", "wall_time_phases", "parcel_steps_per_second_collide", "provenance")
 
 
 def _summaries(out: Path) -> dict[str, dict]:

@@ -19,6 +19,7 @@ foamcouple run resumes from its checkpoint, :func:`foamcouple.post.study.run_cas
 from __future__ import annotations
 
 import logging
+import os
 import threading
 import time
 import uuid
@@ -193,6 +194,7 @@ def _execute_on_dask(function: Callable[[Any], Any], arguments: Sequence[Any], n
                      engine: Engine, progress: Progress) -> list[Outcome]:
     from distributed import as_completed
 
+    kept = {key: os.environ.get(key) for key in WORKER_ENVIRONMENT}
     client, cluster = _connect(engine)
     try:
         info = client.scheduler_info()
@@ -227,3 +229,10 @@ def _execute_on_dask(function: Callable[[Any], Any], arguments: Sequence[Any], n
         client.close()
         if cluster is not None:
             cluster.close()
+        # a LocalCluster's nannies live in this process and set pre-spawn-environ in its os.environ: put ours
+        # back (Numba refuses a changed NUMBA_NUM_THREADS once its threads run)
+        for key, value in kept.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value

@@ -160,7 +160,8 @@ def test_status_and_monitor_follow_a_running_run_and_see_it_killed_and_resumed(t
         png = tmp_path / "live.png"
         monitor = subprocess.Popen([sys.executable, "-m", "foamcouple.cli", "monitor", str(case), "--png", str(png),
                                     "--interval", "0.5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        _wait(lambda: (case / "postProcessing" / "foamcouple" / "history.csv").is_file(), proc)
+        # the resume point: a run killed before its first checkpoint has nothing to resume from
+        _wait(lambda: (case / "postProcessing" / "foamcouple" / "checkpoint.npz").is_file(), proc)
         _wait(png.is_file, proc)
         assert monitor.poll() is None  # it follows the run while the run runs
         proc.kill()  # as a crash or a killed batch job would

@@ -11,13 +11,14 @@ intervals are 0.03–0.09 wide there.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
 
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
-from foamcouple.post.executor import Engine
+from foamcouple.post.executor import WORKER_ENVIRONMENT, Engine
 from foamcouple.post.sensitivity import Input, analyse, noise_share, parse_input, saltelli_sample, sobol_of_function
 
 A, B = 7.0, 0.1
@@ -44,9 +45,13 @@ def test_ishigami_indices_lie_within_their_bootstrap_intervals():
 
 
 def test_ishigami_on_a_local_cluster_gives_the_in_process_indices():
+    environment = dict(os.environ)
     here = sobol_of_function(ishigami, INPUTS, ["y"], 32, Engine(), seed=3, resamples=100)
     there = sobol_of_function(ishigami, INPUTS, ["y"], 32, Engine(workers=2), seed=3, resamples=100)
     assert there == here
+    # the cluster's nannies set the workers' one-thread environment in this process: it is put back (a changed
+    # NUMBA_NUM_THREADS makes Numba refuse to compile once its threads run)
+    assert {k: os.environ.get(k) for k in WORKER_ENVIRONMENT} == {k: environment.get(k) for k in WORKER_ENVIRONMENT}
 
 
 def test_an_unknown_standard_error_gives_no_noise_share():

@@ -253,48 +253,56 @@ def _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitut
     return state, min(w_i, w_j)
 
 
+# A cell's counters live in registers while its sub-cycles run (one write per cell, :func:`_collide_cell`): the
+# tally (candidates, accepted, collisions, real collisions, largest probability, probabilities above 1, invalid).
+# Slots of a counters row updated per candidate cost the collide stage ~30 % (bench/bench_collide.py).
+_NO_TALLY = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
 @numba.njit(**JIT_FLAGS, inline="always")
-def _tally_probability(row, q):
-    """Count a candidate's acceptance probability q in the cell's counter row (largest, above 1); False,
-    counted as invalid, when q is negative or not finite."""
+def _tally_candidate(tally, q):
+    """Count a candidate and its acceptance probability q (largest, above 1); (False, tally) with q counted
+    invalid when q is negative or not finite."""
+    cand, acc, coll, real, p_max, above, invalid = tally
+    cand += 1.0
     if not (q >= 0.0 and q < 1e300):
-        row[_INVALID] += 1.0
-        return False
-    if q > row[_PMAX]:
-        row[_PMAX] = q
+        return False, (cand, acc, coll, real, p_max, above, invalid + 1.0)
+    if q > p_max:
+        p_max = q
     if q > 1.0 + 1e-12:  # beyond round-off
-        row[_ABOVE] += 1.0
-    return True
+        above += 1.0
+    return True, (cand, acc, coll, real, p_max, above, invalid)
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _count_collision(row, collisions, real):
-    row[_ACC] += 1.0
-    row[_COLL] += collisions
-    row[_REAL] += real
+def _tally_collision(tally, collisions, real_collisions):
+    cand, acc, coll, real, p_max, above, invalid = tally
+    return cand, acc + 1.0, coll + collisions, real + real_collisions, p_max, above, invalid
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction, state, row):
-    """SPARTA's test and perform stages for a symmetric candidate pair: accept with probability P."""
-    row[_CAND] += 1.0
-    if not _tally_probability(row, P):
-        return state
+def _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction, state, tally):
+    """SPARTA's test and perform stages for a symmetric candidate pair: accept with probability P.
+    Returns (state, tally)."""
+    valid, tally = _tally_candidate(tally, P)
+    if not valid:
+        return state, tally
     state, R = next_uniform(state)
     if R < P:
         state, w_min = _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitution, friction,
                                          state)
-        _count_collision(row, 1.0, w_min)
-    return state
+        tally = _tally_collision(tally, 1.0, w_min)
+    return state, tally
 
 
 # --- one cell's sub-cycles: the selection (and test and perform) stage of each scheme ----------------------
 @numba.njit(**JIT_FLAGS, inline="always")
 def _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
-                           restitution, friction, state, old, row):
+                           restitution, friction, state, old):
     """nanbu_babovsky, ``sub_cycles`` times: each parcel i tests one candidate k = floor(R N) against its
-    start-of-sub-cycle state (Nanbu 1980); one-sided updates of i. Returns the stream state."""
+    start-of-sub-cycle state (Nanbu 1980); one-sided updates of i. Returns (stream state, tally)."""
     count = end - start
+    tally = _NO_TALLY
     for _cycle in range(sub_cycles):
         for p in range(start, end):
             for a in range(3):
@@ -305,30 +313,32 @@ def _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, de
             lk = int(R * count)
             if lk >= count:
                 lk = count - 1
-            row[_CAND] += 1.0
-            if lk == li:
+            if lk == li:  # no partner: a candidate of probability 0
+                _, tally = _tally_candidate(tally, 0.0)
                 continue
             i = start + li
             k = start + lk
             sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
             P = weight[k] * sigma * _relative_speed(old, i, k) * coefficient
-            if not _tally_probability(row, count * P):  # the bound of Babovsky's selection is N P <= 1
+            valid, tally = _tally_candidate(tally, count * P)  # the bound of Babovsky's selection is N P <= 1
+            if not valid:
                 continue
             if R >= (lk + 1) / count - P:
                 state, u_theta = next_uniform(state)
                 state, u_phi = next_uniform(state)
                 collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta,
                                   u_phi)
-                _count_collision(row, 0.5, 0.5 * weight[i])  # a one-sided update is half a collision
-    return state
+                tally = _tally_collision(tally, 0.5, 0.5 * weight[i])  # a one-sided update is half a collision
+    return state, tally
 
 
 @numba.njit(**JIT_FLAGS)  # not inlined: measured ~5-10 % faster than inline="always" (bench/bench_collide.py)
 def _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
-                           restitution, friction, state, perm, row):
+                           restitution, friction, state, perm):
     """babovsky_pairs, ``sub_cycles`` times: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count
-    factor. Returns the stream state."""
+    factor. Returns (stream state, tally)."""
     count = end - start
+    tally = _NO_TALLY
     for _cycle in range(sub_cycles):
         for a in range(count):
             perm[start + a] = a
@@ -348,19 +358,20 @@ def _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, de
             sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
             w_pair = max(weight[i], weight[j])
             P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
-            state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction,
-                                      state, row)
-    return state
+            state, tally = _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution,
+                                             friction, state, tally)
+    return state, tally
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
 def _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
-                friction, sigma_max, g_max, w_max, state, row):
+                friction, sigma_max, g_max, w_max, state):
     """ntc, ``sub_cycles`` times: (1/2) N (N-1) W_max (sigma g)_max dt g0/V candidate pairs (stochastic
     rounding), each accepted with sigma g W_pair/((sigma g)_max W_max); g_max and W_max (those of the cell at the
-    start of the step) are refreshed from the parcels after the first sub-cycle, as speeds spread. Returns the
-    stream state."""
+    start of the step) are refreshed from the parcels after the first sub-cycle, as speeds spread. Returns
+    (stream state, tally)."""
     count = end - start
+    tally = _NO_TALLY
     for cycle in range(sub_cycles):
         if cycle > 0:
             g_max, _d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
@@ -382,9 +393,9 @@ def _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weig
             j = start + lj
             sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
             ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
-            state = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
-                                      friction, state, row)
-    return state
+            state, tally = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
+                                             friction, state, tally)
+    return state, tally
 
 
 # --- the generic per-cell loop -------------------------------------------------------------------------
@@ -410,17 +421,25 @@ def _collide_cell(
     sub_cycles = int(math.ceil(needed))
     counters[c, _NEEDED] = sub_cycles
     coefficient = (dt / sub_cycles) * g0 / volume  # P per unit W sigma g
-    row = counters[c]
+    tally = _NO_TALLY
     if scheme == NANBU_BABOVSKY:
-        _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
-                               restitution, friction, state, old, row)
+        state, tally = _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, density, weight,
+                                              coefficient, restitution, friction, state, old)
     elif scheme == BABOVSKY_PAIRS:
-        _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
-                               restitution, friction, state, perm, row)
+        state, tally = _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, density, weight,
+                                              coefficient, restitution, friction, state, perm)
     elif scheme == NTC:
-        _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
-                    friction, sigma_max, g_max, w_max, state, row)
-    row[_SUB] = sub_cycles
+        state, tally = _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
+                                   restitution, friction, sigma_max, g_max, w_max, state)
+    cand, acc, coll, real, p_max, above, invalid = tally
+    counters[c, _CAND] = cand
+    counters[c, _ACC] = acc
+    counters[c, _COLL] = coll
+    counters[c, _REAL] = real
+    counters[c, _PMAX] = p_max
+    counters[c, _ABOVE] = above
+    counters[c, _INVALID] = invalid
+    counters[c, _SUB] = sub_cycles
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)

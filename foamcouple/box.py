@@ -30,8 +30,9 @@ import numpy as np
 from foamcouple import atomic
 from foamcouple.backends.numba import set_threads
 from foamcouple.batch_means import batch_standard_error
+from foamcouple.backends.numba.moments import SUM_C4, SUM_CXX, SUM_CZZ, SUM_ROT, peculiar_moments
 from foamcouple.backends.numba.periodic import free_flight_periodic
-from foamcouple.cloud import Cloud
+from foamcouple.cloud import DISPERSION_STATE, SCALARS, VECTORS, Cloud
 from foamcouple.collider import MAX_SUB_CYCLES, Collider, CollisionCounters, one_sided_bias_warning
 from foamcouple.errors import WARNING_PREFIX, FoamcoupleError, warn
 from foamcouple.foam.casedir import output_dir
@@ -57,19 +58,15 @@ class BoxResult:
 
 
 def moments(cloud: Cloud) -> dict[str, float]:
-    """Mass-weighted T, Txx, Tyy, Tzz, Trot (per unit mass) and a2 of the live parcels."""
-    v = cloud.live("velocity")
-    d = cloud.live("diameter")
-    mass = cloud.live("weight") * cloud.mass
-    total = mass.sum()
-    c = v - (mass @ v) / total
-    tii = (mass @ (c * c)) / total
-    c2 = np.einsum("ij,ij->i", c, c)
-    mean_c2 = (mass @ c2) / total
-    mean_c4 = (mass @ (c2 * c2)) / total
-    omega = cloud.live("omega")
+    """Mass-weighted T, Txx, Tyy, Tzz, Trot (per unit mass) and a2 of the live parcels (one parallel Numba
+    reduction, :func:`foamcouple.backends.numba.moments.peculiar_moments`: no BLAS in the stepping loop)."""
+    total, _mean, sums = peculiar_moments(cloud.velocity, cloud.omega, cloud.weight, cloud.diameter, cloud.density,
+                                          cloud.n)
+    tii = sums[SUM_CXX : SUM_CZZ + 1] / total
+    mean_c2 = float(tii.sum())
+    mean_c4 = sums[SUM_C4] / total
     # I/m = d^2/10: Trot = sum(W I w^2) / (3 sum(W m))
-    trot = (mass @ (0.1 * d * d * np.einsum("ij,ij->i", omega, omega))) / (3.0 * total)
+    trot = sums[SUM_ROT] / (3.0 * total)
     a2 = 0.6 * mean_c4 / mean_c2**2 - 1.0 if mean_c2 > 0 else 0.0
     return dict(T=float(tii.mean()), Txx=float(tii[0]), Tyy=float(tii[1]), Tzz=float(tii[2]), Trot=float(trot), a2=float(a2))
 
@@ -87,7 +84,9 @@ def haff_fit(t: np.ndarray, temperature: np.ndarray) -> float:
 def _initial_cloud(scene: Scene, mesh: PeriodicBoxMesh, parcel_weight: float, rng: np.random.Generator) -> Cloud:
     box, particles = scene.box, scene.particles
     n = particles.parcels
-    cloud = Cloud(n_cells=mesh.n_cells, capacity=n)
+    # no gas: the dispersion state is not used, and the sort does not move it
+    cloud = Cloud(n_cells=mesh.n_cells, capacity=n, carried=tuple(name for name in VECTORS + SCALARS
+                                                                  if name not in DISPERSION_STATE))
     slots = cloud.add(n)
     cloud.position[slots] = rng.uniform(0.0, box.length, size=(n, 3))
     sigma = np.sqrt([box.Txx, box.Tyy, box.Tzz])
@@ -253,6 +252,7 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
         wall_time=time.perf_counter() - wall_start,
         threads=threads,
         wall_time_phases=timers.as_dict(),
+        cpu_time_phases=timers.cpu_as_dict(),
         parcel_steps_per_second_collide=(cloud.n * steps / timers.seconds["collide"] if timers.seconds["collide"] > 0
                                          else math.inf),
         warnings=warnings,

@@ -7,6 +7,9 @@ domain) is dropped by the next :meth:`Cloud.sort`.
 State per parcel (bytes): position 24, velocity 24, angular velocity 24, weight 8, diameter 8,
 density 8, cell 4, eddy velocity 24, eddy age 8, eddy lifetime 8 (the interaction time of the current
 eddy: it expires when ``eddy_age >= eddy_lifetime``), id 8 — 148 bytes (``Cloud.BYTES_PER_PARCEL``).
+
+A run that does not use an array (the eddy state without dispersion, in the box) builds its cloud with
+``carried`` leaving it out: the sort then does not move it (its slots stop matching the parcels; nothing reads it).
 """
 
 from __future__ import annotations
@@ -16,10 +19,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from foamcouple.backends.numba import sort as _sort
+from foamcouple.backends.numba import thread_count
 
 VECTORS = ("position", "velocity", "omega", "eddy_velocity")
 SCALARS = ("weight", "diameter", "density", "eddy_age", "eddy_lifetime")
 INTEGERS = ("cell", "ident")
+#: what the eddy or Langevin dispersion model alone reads and writes
+DISPERSION_STATE = ("eddy_velocity", "eddy_age", "eddy_lifetime")
 
 
 def _zeros(capacity: int) -> dict[str, np.ndarray]:
@@ -50,20 +56,29 @@ class Cloud:
     eddy_lifetime: np.ndarray = field(init=False)
     cell: np.ndarray = field(init=False)
     ident: np.ndarray = field(init=False)
+    carried: tuple[str, ...] = VECTORS + SCALARS  # the float arrays the sort moves with their parcels
 
     BYTES_PER_PARCEL = 3 * 8 * len(VECTORS) + 8 * len(SCALARS) + 4 + 8
 
     def __post_init__(self) -> None:
+        unknown = set(self.carried) - set(VECTORS + SCALARS)
+        if unknown or not {"position", "velocity", "weight", "diameter", "density"} <= set(self.carried):
+            raise ValueError(f"Cloud.carried: {sorted(self.carried)} must hold position, velocity, weight, diameter, "
+                             f"density and only names of {VECTORS + SCALARS}")
+        self._carried_vectors = tuple(name for name in VECTORS if name in self.carried)
+        self._carried_scalars = tuple(name for name in SCALARS if name in self.carried)
         for name, array in _zeros(self.capacity).items():
             setattr(self, name, array)
         self.cell_start = _sort.empty_offsets(self.n_cells)
         self._sort_buffers(self.capacity)
 
     def _sort_buffers(self, capacity: int) -> None:
-        """The sort's order and one spare array per kind: each gathered array is swapped with its spare."""
+        """The sort's order and one spare per carried array (and ident): each gathered array is swapped with
+        its spare."""
         self._order = np.zeros(capacity, dtype=np.int64)
-        self._spare = {"vector": np.zeros((capacity, 3)), "scalar": np.zeros(capacity),
-                       "cell": np.full(capacity, -1, dtype=np.int32), "ident": np.zeros(capacity, dtype=np.int64)}
+        self._spare = {name: np.zeros((capacity, 3)) for name in self._carried_vectors}
+        self._spare |= {name: np.zeros(capacity) for name in self._carried_scalars}
+        self._spare["ident"] = np.zeros(capacity, dtype=np.int64)
 
     # --- capacity ----------------------------------------------------------------------------
     def reserve(self, capacity: int) -> None:
@@ -123,19 +138,21 @@ class Cloud:
     def sort(self) -> int:
         """Counting sort by cell, dropping parcels with cell < 0; returns how many were dropped.
 
-        Each array is gathered into a spare of its kind that then takes its place (one pass per array,
-        no copy back): hold no reference to a Cloud array across a sort."""
-        kept = _sort.counting_sort_order(self.cell, self.n, self.n_cells, self._order, self.cell_start)
+        One parallel gather moves every carried array into its spare, which then takes its place (no copy
+        back; the cells are written from the offsets): hold no reference to a Cloud array across a sort."""
         order = self._order
-        for names, kind, gather in ((VECTORS, "vector", _sort.gather_rows), (SCALARS, "scalar", _sort.gather),
-                                    (("cell",), "cell", _sort.gather), (("ident",), "ident", _sort.gather)):
-            for name in names:
-                spare = self._spare[kind]
-                gather(getattr(self, name), order, kept, spare)
-                self._spare[kind] = getattr(self, name)
-                setattr(self, name, spare)
+        kept = _sort.counting_sort_order(self.cell, self.n, self.n_cells, order, self.cell_start, thread_count())
+        names = (*self._carried_vectors, *self._carried_scalars, "ident")
+        _sort.gather_parcels(tuple(getattr(self, name) for name in self._carried_vectors),
+                             tuple(self._spare[name] for name in self._carried_vectors),
+                             tuple(getattr(self, name) for name in self._carried_scalars),
+                             tuple(self._spare[name] for name in self._carried_scalars),
+                             self.ident, self._spare["ident"], order, kept)
+        for name in names:
+            self._spare[name], sorted_array = getattr(self, name), self._spare[name]
+            setattr(self, name, sorted_array)
+        _sort.fill_cells(self.cell, self.cell_start, self.n_cells)
         dropped = self.n - int(kept)
         self.cell[kept : self.n] = -1
         self.n = int(kept)
         return dropped
-

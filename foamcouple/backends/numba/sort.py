@@ -1,50 +1,69 @@
 """Counting sort of parcels by cell (PySDM's counting sort), dropping parcels whose cell is < 0.
 
-After a sort the parcels of cell c are the contiguous slots ``cell_start[c] : cell_start[c + 1]``.
+After a sort the parcels of cell c are the contiguous slots ``cell_start[c] : cell_start[c + 1]``. Both passes run
+in parallel over fixed slices of the slots and give the serial sort's order exactly (stable within a cell, the
+same for any number of threads): each slice counts its parcels per cell, a prefix over (cell, slice) gives every
+slice its own cursor in each cell, and each slice scatters its parcels in order. The gather then reads the
+permutation once per sorted slot and moves every carried array in the same pass.
 """
 
 import numba
 import numpy as np
 
-from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
-
-
-@numba.njit(**JIT_FLAGS)
-def counting_sort_order(cell, n, n_cells, order, cell_start):
-    """Fill ``order`` (the source slot of each sorted slot) and ``cell_start`` (n_cells + 1 offsets);
-    return the number of parcels kept (those with cell >= 0), stable within a cell."""
-    cell_start[:] = 0
-    for i in range(n):
-        c = cell[i]
-        if c >= 0:
-            cell_start[c + 1] += 1
-    for c in range(n_cells):
-        cell_start[c + 1] += cell_start[c]
-    cursor = cell_start[:-1].copy()
-    for i in range(n):
-        c = cell[i]
-        if c >= 0:
-            order[cursor[c]] = i
-            cursor[c] += 1
-    return cell_start[n_cells]
+from foamcouple.backends.numba.conf import PARALLEL_JIT_FLAGS
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)
-def gather_rows(values, order, kept, out):
-    """out[:kept] = values[order[:kept]] for 2-D arrays (out is the caller's spare array, swapped in after).
-    A copy: the result does not depend on the number of threads."""
-    width = values.shape[1]
+def counting_sort_order(cell, n, n_cells, order, cell_start, slices):
+    """Fill ``order`` (the source slot of each sorted slot) and ``cell_start`` (n_cells + 1 offsets) using
+    ``slices`` slices of the slots; return the number of parcels kept (those with cell >= 0)."""
+    counts = np.zeros((slices, n_cells), dtype=np.int64)
+    for s in numba.prange(slices):
+        for i in range(s * n // slices, (s + 1) * n // slices):
+            c = cell[i]
+            if c >= 0:
+                counts[s, c] += 1
+    total = 0
+    for c in range(n_cells):  # serial prefix over (cell, slice): n_cells x slices, small beside n
+        cell_start[c] = total
+        for s in range(slices):
+            here = counts[s, c]
+            counts[s, c] = total
+            total += here
+    cell_start[n_cells] = total
+    for s in numba.prange(slices):
+        for i in range(s * n // slices, (s + 1) * n // slices):
+            c = cell[i]
+            if c >= 0:
+                order[counts[s, c]] = i
+                counts[s, c] += 1
+    return total
+
+
+@numba.njit(**PARALLEL_JIT_FLAGS)
+def gather_parcels(vectors, vector_spares, scalars, scalar_spares, ident, ident_spare, order, kept):
+    """spare[j] = source[order[j]] for j < kept, for every array of the tuples ``vectors`` ((capacity, 3)
+    float64) and ``scalars`` (float64) and for ``ident``, in one pass (the caller swaps the spares in). A copy:
+    the result does not depend on the number of threads."""
     for j in numba.prange(kept):
         src = order[j]
-        for d in range(width):
-            out[j, d] = values[src, d]
+        for a in range(len(vectors)):
+            source = vectors[a]
+            out = vector_spares[a]
+            out[j, 0] = source[src, 0]
+            out[j, 1] = source[src, 1]
+            out[j, 2] = source[src, 2]
+        for a in range(len(scalars)):
+            scalar_spares[a][j] = scalars[a][src]
+        ident_spare[j] = ident[src]
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)
-def gather(values, order, kept, out):
-    """out[:kept] = values[order[:kept]] for 1-D arrays."""
-    for j in numba.prange(kept):
-        out[j] = values[order[j]]
+def fill_cells(cell, cell_start, n_cells):
+    """cell[j] = c on the sorted slots of every cell (written from the offsets: nothing to gather)."""
+    for c in numba.prange(n_cells):
+        for j in range(cell_start[c], cell_start[c + 1]):
+            cell[j] = c
 
 
 def empty_offsets(n_cells: int) -> np.ndarray:

@@ -221,8 +221,8 @@ def plot_snapshot(path: Path, snapshot: tuple[np.ndarray, np.ndarray], mesh: Axi
                                f"{Path(case).resolve().name}: {settings(scene)}", int(fig.get_figwidth() * 16)),
                  fontsize=8.5)
     label = "r [m] (radius stretched ×{:.1f} against z; panels: consecutive heights)"
-    fig.supxlabel(label.format(0.0), fontsize=8)  # the label's room; its figure is measured on the drawn layout
-    fig.canvas.draw()
+    fig.supxlabel(label.format(0.0), fontsize=8)  # the label's room; its figure is measured on the laid-out axes
+    fig.get_layout_engine().execute(fig)  # the constrained layout alone, without rendering the figure
     box = axes[0][0].get_window_extent()
     stretch = (height / box.height) / (mesh.radius / box.width)  # [m of z per pixel] / [m of r per pixel]
     fig.supxlabel(label.format(stretch), fontsize=8)

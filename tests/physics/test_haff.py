@@ -13,6 +13,7 @@ q (Y + Y^2/2) with q = nu0 tau/(6 N), and the least-squares slope through the or
 has Var(tau_fit/tau) = q int_0^Y (1 + u)((Y^2 - u^2)/2)^2 du / (Y^3/3)^2 = 0.975 q (an upper bound:
 measured spreads are smaller). For sigma <= 1/3 % (a third of the acceptance): N >= 0.975 nu0 tau/(6 (1/300)^2)
 = 2.5e5 at e = 0.8 (nu0 tau = 6/(1 - e^2) = 16.7, ~7 s) and 7.6e5 (run: 8e5) at e = 0.94 (nu0 tau = 51.5, ~1 min).
+CI runs e = 0.8 (the same bound at a third of the cost); FOAMCOUPLE_FULL=1 adds e = 0.94.
 
 Measured (nu0 dt = 0.1, ~20 parcels per cell unless said). Before the fix, partners were read
 in place (updated earlier in the same sub-cycle): tau_fit/tau = 0.9823 (e = 0.94, 1e6 parcels),
@@ -26,7 +27,7 @@ import math
 
 import pytest
 
-from tests.physics.box_common import box_scene, nu0
+from tests.physics.box_common import FULL, box_scene, nu0
 
 Y = 2.0
 
@@ -56,7 +57,7 @@ NANBU_PARCELS = {0.8: 250_000, 0.94: 800_000}  # sigma(tau_fit/tau) <= 1/3 % (do
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("restitution", [0.94, 0.8])
+@pytest.mark.parametrize("restitution", [0.94, 0.8] if FULL else [0.8])  # CI: e = 0.8 (~30 s; 0.94 takes ~2 min)
 def test_haff_nanbu_babovsky(restitution):
     parcels = NANBU_PARCELS[restitution]
     tau_nu0 = 6.0 / (1.0 - restitution**2)

@@ -5,7 +5,8 @@ with exit code 3 and says which test failed. Wave 1 reported "converged" at -478
 ~ +1500 Pa, exit code 0.
 
 Measured at 5000 parcels, 2 s windows: converged after 8 outer iterations, dp_total 1531 Pa against a balance
-of 1498 Pa (+2.2 %). CI runs 3000 parcels and 1 s windows (``slow``: FOAMCOUPLE_FULL=1 runs 5000 and 2 s).
+of 1498 Pa (+2.2 %). CI runs 3000 parcels and 1 s windows and the first seed (``slow``: FOAMCOUPLE_FULL=1 runs
+5000 and 2 s, and both seeds; each run is ~5 min of CI on the 2-core machine).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ SIZE = (("particles.parcels=5000",) if FULL else
         ("particles.parcels=3000", "coupling.warmup_time=1.0", "coupling.averaging_time=1.0"))
 
 
-@pytest.mark.parametrize("seed", [12345, 1])
+@pytest.mark.parametrize("seed", [12345, 1] if FULL else [12345])
 def test_stiff_two_way_converges_on_the_balance_or_says_not_converged(tmp_path, seed):
     case = tmp_path / "stiff"
     setup = foamcouple_cli("setup", "riser", "-o", str(case), "particles.diameter=1e-6", "particles.mass_flux=100",

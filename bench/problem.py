@@ -5,15 +5,18 @@ made taller with the parcel count so that there are ~20 parcels per cell at ever
 ``cells_axial = parcels / (20 * 20)``, ``length = 0.025 m * cells_axial`` (each parcel does the same work at
 every size, so the O(N) check compares like with like). Parcels of the seed (406 um, 1038 kg/m^3, weight from
 the seed's 30 kg/m^2 s), uniform over the volume, rising at u_g - v_t with a 0.1 m/s spread (so collisions
-happen); dt = 2 ms, the default wall and collision models, no injection. The timing loop
-(``bench/measure.py``) shuffles the parcels before timing (SPARTA's habit).
+happen); dt = 2 ms, the default wall, dispersion (DISPERSION, ``langevin``) and collision (FULL_STEP_SCHEME,
+``babovsky_pairs``) models, read from ``Scene()`` so that the bench follows the scene's defaults; no
+injection. The timing loop (``bench/measure.py``) shuffles the parcels before timing (SPARTA's habit).
 
 Gas: an analytic surrogate of the seed riser's k-epsilon solution (fitted to the radial profiles at mid-height
 of a converged coupled seed-riser run): u_z = 8.3 (1 - 0.2 x^12), k = 0.095 + 0.41 (x/0.983)^80,
 epsilon = 0.21 + 0.6 x^4 + 60 (x/0.983)^60 with x = r/R. Its interaction time min(t_e, t_r) at the terminal
 slip (1.69 m/s) is 14 ms on the axis, falls below dt = 2 ms for r/R > 0.92 (as in that run's field) and is
-~0.55 ms in the two wall cells; the move counts ~1.73 sub-steps and ~0.73 new eddies per parcel-step (a
-seed-riser run counted 1.57 and 0.65).
+~0.55 ms in the two wall cells. Pieces of the move per parcel-step (the kernel's SUBSTEPS counter, measured at
+1e5 parcels on the code of issue 13's start): ``langevin`` 4.43 (its pieces are capped by fractions of T_L +
+tau_p and T_perp, short near the wall), no eddies; ``eddy`` 2.45, with 0.73 new eddies; ``off`` (drag
+only) cuts only at faces and walls.
 """
 
 from __future__ import annotations
@@ -36,10 +39,12 @@ DT = 0.002  # s
 VELOCITY_SPREAD = 0.1  # m/s, the granular fluctuation given to every parcel
 #: the collision schemes that run a kernel, in their kernel-code order (nanbu_babovsky, babovsky_pairs, ntc)
 SCHEMES = tuple(sorted(COLLISION_SCHEMES.codes(), key=COLLISION_SCHEMES.codes().get))
-FULL_STEP_SCHEME = "nanbu_babovsky"
+#: the full step's models: the scene's defaults (what ``foamcouple run`` takes unless told otherwise)
+DISPERSION = Scene().dispersion.model
+FULL_STEP_SCHEME = Scene().collisions.scheme
 
 
-def scaled_scene(parcels: int, threads: int, *, dispersion: str = "eddy", scheme: str = FULL_STEP_SCHEME) -> Scene:
+def scaled_scene(parcels: int, threads: int, *, dispersion: str = DISPERSION, scheme: str = FULL_STEP_SCHEME) -> Scene:
     """The seed scene on a riser ``parcels / 400`` cells tall (module docstring)."""
     cells_axial = max(1, round(parcels / (PARCELS_PER_CELL * Scene().geometry.cells_radial)))
     return Scene().replace(**{
@@ -59,7 +64,7 @@ def surrogate_gas(mesh: AxisymmetricMesh, gas_density: float, viscosity: float) 
     return GasField(mesh, np.zeros_like(r), u_z, k, epsilon, 0.09 * k**2 / epsilon, gas_density, viscosity)
 
 
-def build(parcels: int, threads: int, *, dispersion: str = "eddy", scheme: str = FULL_STEP_SCHEME,
+def build(parcels: int, threads: int, *, dispersion: str = DISPERSION, scheme: str = FULL_STEP_SCHEME,
           seed: int = 1) -> tuple[Tracker, Collider]:
     """Tracker (``parcels`` placed, no injection) and collider on the scaled seed riser (module docstring)."""
     scene = scaled_scene(parcels, threads, dispersion=dispersion, scheme=scheme)

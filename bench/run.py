@@ -1,4 +1,5 @@
-"""``make bench``: our kernels per phase, the O(N) check, memory, the peer (DPMFoam) and the bandwidth limit.
+"""``make bench``: our kernels per phase, the 2-thread speed-up, the box against SPARTA, the O(N) check, memory,
+the peer (DPMFoam) and the bandwidth limit.
 
 A benchmark, not a test (STYLE point 10): it prints a table and writes ``bench/results.json``; nothing here
 asserts on speed. Sections (each skipped with its reason when a piece is missing):
@@ -6,21 +7,35 @@ asserts on speed. Sections (each skipped with its reason when a piece is missing
 1. **kernels** — per size (default 1e4, 1e5, 1e6, 1e7 parcels) and thread count (1, 2), on the one problem
    of ``bench/problem.py`` (the seed riser made taller with the parcel count, ~20 parcels per 25 mm cell, the
    surrogate of its converged k-epsilon field, Δt = 2 ms), timed by ``bench/measure.py`` (``Tracker.step`` and
-   its PhaseTimers — the timers ``foamcouple run`` prints). Phases, in parcel-steps/s: ``full_step`` (move +
-   eddy + PSIC + path-integrated statistics + sort + ``nanbu_babovsky``) with its own split (``move_eddy_psic``,
-   ``sort``, ``collide_nanbu_babovsky``); ``collide_<scheme>`` of the full step with each other scheme;
-   ``move_drag`` (drag + gravity + walls) and ``move_eddy`` (+ eddy dispersion) of the step without
-   collisions; ``dispersion`` and ``psic_accumulation``, the marginal rates between two move figures.
-2. **O(N)** — cost per parcel-step of the full step at 1e7 parcels over that at 1e5 (1 thread).
-3. **memory** — ``Cloud.BYTES_PER_PARCEL`` and the peak RSS of the kernel sections (getrusage).
-4. **peer** — ``bench/peer_dpmfoam.py``: DPMFoam's particle part without and with DEM pair collisions; our
+   its PhaseTimers — the timers ``foamcouple run`` prints). Phases, in parcel-steps/s: ``full_step`` with the
+   scene's default models (move + ``langevin`` + PSIC + path-integrated statistics + sort + ``babovsky_pairs``;
+   ``full_step_cpu`` the same in process CPU time) with its own split (``move_langevin_psic``, ``sort``,
+   ``collide_babovsky_pairs``); ``collide_<scheme>`` of the full step with each other scheme; of the step
+   without collisions or statistics, ``move_drag`` (drag + gravity + walls), ``move_eddy`` (+ eddy dispersion),
+   ``move_eddy_psic`` (+ eddy + PSIC) and ``move_langevin`` (+ Langevin dispersion); the marginal rates between
+   two move figures, ``dispersion`` (eddy), ``dispersion_langevin``, ``psic_accumulation`` (with eddy) and
+   ``psic_statistics_langevin`` (what PSIC and the statistics add to the full step's move).
+2. **2 threads** — ``full_step_2threads`` and ``speedup_2threads``: medians of PAIRS interleaved (1-thread,
+   2-thread) full-step measurements at the headline size (1e6, or the largest), so that a slow spell of a shared
+   machine falls on both members of a pair; ``speedup_2threads_spread`` the pairs' [min, max] ratio.
+3. **box** — ``bench/box_problem.py``: the periodic DSMC box matched to SPARTA's bench ``in.collide`` (10
+   parcels per cell, ν·Δt = 0.14, elastic hard spheres, statistics every 10th step) at 1e5 and 1e6 parcels,
+   every scheme and thread count; ns per parcel-step by phase (CPU and wall), parcel-steps/s, collisions per
+   parcel-step; ``box_1e5_1thread``, ``box_1e6_1thread`` (the default scheme) and their ratios to SPARTA's
+   figures of issue 13 (``box_ratio_vs_sparta_1e5``, ``_1e6``: at 1e6 its ``reorder 10`` figure).
+4. **O(N)** — cost per parcel-step of the full step at 1e7 parcels over that at 1e5 (1 thread).
+5. **memory** — ``Cloud.BYTES_PER_PARCEL`` and the peak RSS of the kernel sections (getrusage).
+6. **peer** — ``bench/peer_dpmfoam.py``: DPMFoam's particle part without and with DEM pair collisions; our
    figures at the same parcel and cell counts (1 thread, as DPMFoam runs serially) give the ratios.
-5. **limit** — ``bench/stream.py`` bandwidth (numba triad, STREAM convention) and the move kernel's bytes
+7. **limit** — ``bench/stream.py`` bandwidth (numba triad, STREAM convention) and the move kernel's bytes
    per parcel-step (every state array read, the updated ones written: :func:`move_bytes_per_parcel_step`);
    ``move_bandwidth_fraction`` = move_drag rate × bytes ÷ bandwidth (1 thread, 1e6 or the largest size).
 
-Options: ``--sizes 1e4,1e5``, ``--threads 1,2``, ``--quick`` (1e4 and 3e4, few steps, small STREAM arrays,
-small peer), ``--no-peer``, ``--no-stream``, ``--output PATH``.
+The targets printed at the end are issue 13's acceptance and the issue-6 ones still meaningful (TARGETS).
+
+Options: ``--sizes 1e4,1e5``, ``--threads 1,2``, ``--quick`` (1e4 and 3e4, few steps, QUICK_PAIRS pairs, the
+box at 4^3 and 6^3 cells for QUICK_STEPS steps, small STREAM arrays, small peer), ``--no-peer``, ``--no-stream``,
+``--output PATH``.
 """
 
 from __future__ import annotations
@@ -68,21 +83,22 @@ def kernel_section(sizes, threads_list, quick: bool) -> dict:
     """Every phase at every size and thread count: ``{'1e4': {'1': {phase: rate}}}`` plus skip reasons."""
     try:
         import measure
-        from problem import FULL_STEP_SCHEME, SCHEMES
+        from problem import DISPERSION, FULL_STEP_SCHEME, SCHEMES
     except Exception as error:  # a kernel module that fails to import mid-edit
         return {"table": {}, "schemes": [], "skipped": {"kernels": f"{type(error).__name__}: {error}"}}
     table: dict = {}
     skipped: dict[str, str] = {}
     for parcels in sizes:
-        steps = measure.steps_for(parcels, max_steps=6 if quick else 100)
+        steps = _kernel_steps(measure, parcels, quick)
         for threads in threads_list:
             row: dict[str, float] = {}
             label = f"{parcels:.0e} parcels, {threads} thread(s)"
-            # the full step's own PhaseTimers split, under the table's names (its move is move + eddy + PSIC)
-            full_step_names = {"full_step": "full_step", "move": "move_eddy_psic", "sort": "sort",
+            # the full step's own PhaseTimers split, under the table's names (its move is move + the default
+            # dispersion + PSIC + the cell statistics, integrated along the paths)
+            full_step_names = {"full_step": "full_step", "step_cpu": "full_step_cpu",
+                               "move": f"move_{DISPERSION}_psic", "sort": "sort",
                                "collide": f"collide_{FULL_STEP_SCHEME}",
-                               "substeps_per_parcel_step": "eddy_substeps_per_parcel",
-                               "eddies_per_parcel_step": "eddies_per_parcel",
+                               "substeps_per_parcel_step": f"{DISPERSION}_substeps_per_parcel",
                                "accepted_per_parcel_step": "accepted_per_parcel"}
             _try(row, skipped, f"full_step {label}", full_step_names, measure.measure_full_step, parcels, threads,
                  steps=steps)
@@ -90,26 +106,118 @@ def kernel_section(sizes, threads_list, quick: bool) -> dict:
                 if scheme != FULL_STEP_SCHEME:
                     _try(row, skipped, f"collide_{scheme} {label}", {"collide": f"collide_{scheme}"},
                          measure.measure_collide, scheme, parcels, threads, steps=steps)
-            for dispersion, name in (("off", "move_drag"), ("eddy", "move_eddy")):
-                _try(row, skipped, f"{name} {label}", {"move": name}, measure.measure_move, parcels, threads,
-                     dispersion=dispersion, steps=steps)
-            row["dispersion"] = _marginal(row.get("move_eddy"), row.get("move_drag"))
-            row["psic_accumulation"] = _marginal(row.get("move_eddy_psic"), row.get("move_eddy"))
+            for name, dispersion, psic, names in MOVE_ROWS:
+                _try(row, skipped, f"{name} {label}", {"move": name, **names}, measure.measure_move, parcels,
+                     threads, dispersion=dispersion, psic=psic, steps=steps)
+            for name, (with_it, without_it) in _marginals(DISPERSION).items():
+                row[name] = _marginal(row.get(with_it), row.get(without_it))
             table.setdefault(_size_key(parcels), {})[str(threads)] = row
             print(f"  {label}: " + ", ".join(f"{k} {v:.3g}" for k, v in row.items() if v is not None), flush=True)
-    return {"table": table, "schemes": list(SCHEMES), "skipped": skipped}
+    return {"table": table, "schemes": list(SCHEMES), "skipped": skipped, "dispersion": DISPERSION,
+            "scheme": FULL_STEP_SCHEME}
 
 
-def _try(row: dict, skipped: dict, name: str, names: dict[str, str], measurement, *args, **options) -> None:
-    """Run ``measurement(*args, **options)`` and copy its figures into ``row`` as ``names`` renames them;
-    a failure goes to ``skipped[name]`` and the harness goes on."""
+#: The move measurements (the step without collisions or statistics): (row, dispersion model, PSIC, the
+#: measurement's other figures the row keeps, renamed).
+MOVE_ROWS = (("move_drag", "off", False, {}),
+             ("move_eddy", "eddy", False, {"substeps_per_parcel_step": "eddy_substeps_per_parcel",
+                                           "eddies_per_parcel_step": "eddies_per_parcel"}),
+             ("move_eddy_psic", "eddy", True, {}),
+             ("move_langevin", "langevin", False, {"substeps_per_parcel_step": "langevin_substeps_per_parcel"}))
+
+
+def _marginals(dispersion: str) -> dict[str, tuple[str, str]]:
+    """The marginal rates, row: (with it, without it); the last is what PSIC and the cell statistics add to the
+    full step's move (``dispersion``, problem.DISPERSION)."""
+    return {"dispersion": ("move_eddy", "move_drag"), "dispersion_langevin": ("move_langevin", "move_drag"),
+            "psic_accumulation": ("move_eddy_psic", "move_eddy"),
+            f"psic_statistics_{dispersion}": (f"move_{dispersion}_psic", f"move_{dispersion}")}
+
+
+PAIRS, QUICK_PAIRS = 5, 2  # interleaved (1-thread, 2-thread) full-step pairs behind the 2-thread figures
+
+
+def _kernel_steps(measure, parcels: int, quick: bool) -> int:
+    """Timed steps of one kernel measurement at ``parcels`` (few in --quick)."""
+    return measure.steps_for(parcels, max_steps=3 if quick else 100)
+
+
+def thread_pairs_section(headline: int, threads_list, quick: bool) -> dict:
+    """The 2-thread figures from interleaved (1-thread, 2-thread) pairs of full steps at the headline size
+    (``measure.measure_thread_pairs``): ``full_step_2threads`` and ``speedup_2threads`` their medians,
+    ``speedup_2threads_spread`` the pairs' [min, max] ratio; ``{'skipped': ...}`` without 1 and 2 threads."""
+    if not {1, 2} <= set(threads_list):
+        return {"skipped": f"needs threads 1 and 2 (threads run: {list(threads_list)})"}
+    try:
+        import measure
+
+        pairs = measure.measure_thread_pairs(headline, QUICK_PAIRS if quick else PAIRS, 2,
+                                             steps=_kernel_steps(measure, headline, quick))
+    except Exception as error:  # a kernel mid-edit: report the section, keep the harness going
+        return {"skipped": _why(error)}
+    print(f"  {pairs['pairs']} interleaved pairs at {headline:.0e} parcels: speed-ups "
+          + ", ".join(f"{r:.2f}" for r in pairs["speedups"]), flush=True)
+    return pairs
+
+
+def box_section(threads_list, quick: bool) -> dict:
+    """The box matched to SPARTA's ``in.collide`` (``bench/box_problem.py``), every scheme and thread count at
+    both sizes: ``{'1e5': {scheme: {'1': figures}}}`` plus skip reasons."""
+    try:
+        import box_problem
+        from problem import FULL_STEP_SCHEME, SCHEMES
+    except Exception as error:  # a kernel module that fails to import mid-edit
+        return {"table": {}, "skipped": {"box": f"{type(error).__name__}: {error}"}}
+    table: dict = {}
+    skipped: dict[str, str] = {}
+    for size, cells in (box_problem.QUICK_CELLS if quick else box_problem.CELLS).items():
+        for scheme in SCHEMES:
+            for threads in threads_list:
+                figures: dict = {}
+                _try(figures, skipped, f"box {size} {scheme} {threads} thread(s)", None, box_problem.measure_box,
+                     cells, scheme, threads, steps=box_problem.QUICK_STEPS if quick else None)
+                if figures:
+                    table.setdefault(size, {}).setdefault(scheme, {})[str(threads)] = figures
+                    print(f"  box {size} ({figures['parcels']} parcels, {figures['steps']} steps) {scheme} x{threads}: "
+                          f"{figures['rate']:.3g} parcel-steps/s ({figures['time_basis']}), "
+                          f"{figures['collisions_per_parcel_step']:.4f} collisions per parcel-step", flush=True)
+    return {"table": table, "skipped": skipped, "scheme": FULL_STEP_SCHEME, "reference": box_problem.SPARTA_REFERENCE}
+
+
+def _box_headlines(results: dict, scheme: str, reference: dict) -> None:
+    """``box_<size>_1thread`` (the default scheme's parcel-steps/s, 1 thread, CPU time where the box gives it)
+    and ``box_ratio_vs_sparta_<size>`` (that over SPARTA's; at 1e6 over its faster ``reorder 10`` figure, and
+    ``box_ratio_vs_sparta_1e6_no_reorder`` over its plain one)."""
+    results["sparta_reference"] = reference
+    for size, sparta in reference.items():
+        figures = results["box"].get(size, {}).get(scheme, {}).get("1")
+        rate = figures["rate"] if figures else None
+        results[f"box_{size}_1thread"] = rate
+        results[f"box_{size}_1thread_time_basis"] = figures["time_basis"] if figures else None
+        results[f"box_ratio_vs_sparta_{size}"] = rate / sparta.get("rate_reorder", sparta["rate"]) if rate else None
+        if "rate_reorder" in sparta:
+            results[f"box_ratio_vs_sparta_{size}_no_reorder"] = rate / sparta["rate"] if rate else None
+        if figures and figures["time_basis"] != "cpu":
+            results["skipped"][f"box_{size}_cpu_time"] = ("foamcouple.box.simulate_box gives no "
+                                                          "summary['cpu_time_phases']: wall time used")
+
+
+def _try(row: dict, skipped: dict, name: str, names: dict[str, str] | None, measurement, *args, **options) -> None:
+    """Run ``measurement(*args, **options)`` and copy its figures into ``row`` as ``names`` renames them (None:
+    all, as they are); a failure goes to ``skipped[name]`` and the harness goes on."""
     try:
         result = measurement(*args, **options)
-        row.update({new: result[old] for old, new in names.items()})
+        row.update(result if names is None else {new: result[old] for old, new in names.items()})
     except Skipped as why:
         skipped[name] = str(why)
     except Exception as error:  # a kernel mid-edit: report the section, keep the harness going
-        skipped[name] = f"{type(error).__name__}: {str(error).strip().splitlines()[0][:300]}"
+        skipped[name] = _why(error)
+
+
+def _why(error: Exception) -> str:
+    """A failed measurement's one-line reason for ``results['skipped']``."""
+    lines = str(error).strip().splitlines()
+    return f"{type(error).__name__}: {lines[0][:300] if lines else ''}"
 
 
 def _marginal(with_it: float | None, without_it: float | None) -> float | None:
@@ -179,15 +287,28 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, s
     kernels = kernel_section(sizes, threads_list, quick)
     table = results["kernels"] = kernels["table"]
     results["schemes"] = kernels["schemes"]
+    results["full_step_dispersion"], results["full_step_scheme"] = kernels.get("dispersion"), kernels.get("scheme")
     skipped.update(kernels["skipped"])
     results["peak_rss_mib_kernels"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
     headline = 1_000_000 if 1_000_000 in sizes else sizes[-1]
     results["headline_parcels"] = headline
     results["full_step_1thread"] = _rate(table, headline, 1, "full_step")
-    results["full_step_2threads"] = _rate(table, headline, 2, "full_step")
-    one, two = results["full_step_1thread"], results["full_step_2threads"]
-    results["speedup_2threads"] = two / one if one and two else None
+    results["full_step_1thread_cpu"] = _rate(table, headline, 1, "full_step_cpu")
+    print(f"2 threads: interleaved (1-thread, 2-thread) pairs of full steps at {headline:.0e} parcels", flush=True)
+    pairs = results["thread_pairs"] = thread_pairs_section(headline, threads_list, quick)
+    for key, figure in (("full_step_2threads", "full_step_threaded"), ("speedup_2threads", "speedup"),
+                        ("speedup_2threads_spread", "speedup_spread")):
+        results[key] = pairs.get(figure)
+        if "skipped" in pairs:
+            skipped[key] = pairs["skipped"]
+
+    print("box matched to SPARTA's in.collide", flush=True)
+    box = box_section(threads_list, quick)
+    results["box"] = box["table"]
+    skipped.update(box["skipped"])
+    if "reference" in box:
+        _box_headlines(results, box["scheme"], box["reference"])
 
     # O(N): cost per parcel-step at 1e7 over 1e5 (1 thread)
     big, small = _rate(table, 10_000_000, 1, "full_step"), _rate(table, 100_000, 1, "full_step")
@@ -239,11 +360,17 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, s
     return results
 
 
-#: The keys scripts read (issue 6); each is a finite number or has its reason in ``results['skipped']``.
-REQUIRED_KEYS = ("full_step_1thread", "full_step_2threads", "ratio_vs_dpmfoam", "ratio_vs_dpmfoam_collisions",
-                 "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5", "bytes_per_parcel", "nproc", "cpu_model", "date")
-_SECTION_OF = {"full_step_1thread": "full_step", "full_step_2threads": "full_step", "ratio_vs_dpmfoam": "peer",
-               "ratio_vs_dpmfoam_collisions": "peer", "move_bandwidth_fraction": "move_drag"}
+#: The keys scripts read (issues 6 and 13); each is a finite number or has its reason in ``results['skipped']``.
+REQUIRED_KEYS = ("full_step_1thread", "full_step_1thread_cpu", "full_step_2threads", "speedup_2threads",
+                 "ratio_vs_dpmfoam",
+                 "ratio_vs_dpmfoam_collisions", "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5", "bytes_per_parcel",
+                 "box_1e5_1thread", "box_1e6_1thread", "box_ratio_vs_sparta_1e5", "box_ratio_vs_sparta_1e6",
+                 "nproc", "cpu_model", "date")
+_SECTION_OF = {"full_step_1thread": "full_step", "full_step_1thread_cpu": "full_step",
+               "full_step_2threads": "full_step", "speedup_2threads": "full_step",
+               "ratio_vs_dpmfoam": "peer", "ratio_vs_dpmfoam_collisions": "peer",
+               "move_bandwidth_fraction": "move_drag", "box_1e5_1thread": "box", "box_1e6_1thread": "box",
+               "box_ratio_vs_sparta_1e5": "box", "box_ratio_vs_sparta_1e6": "box"}
 
 
 def _explain_missing(results: dict) -> None:
@@ -304,13 +431,17 @@ def _peer_section(results: dict, quick: bool) -> None:
 
 
 # --- the table --------------------------------------------------------------------------------------
-def _phases(schemes) -> tuple[tuple[str, str], ...]:
-    """(key, label) of the table's rows, in step order."""
+def _phases(schemes, dispersion: str, scheme: str) -> tuple[tuple[str, str], ...]:
+    """(key, label) of the table's rows, in step order; † marks the full step's own PhaseTimers."""
     return (("move_drag", "move: drag+gravity+walls"), ("move_eddy", "move: + eddy dispersion"),
-            ("move_eddy_psic", "move: + eddy + PSIC"), ("dispersion", "  eddy dispersion alone*"),
-            ("psic_accumulation", "  PSIC accumulation alone*"), ("sort", "sort"),
-            *((f"collide_{s}", f"collide {s}") for s in schemes),
-            ("full_step", "FULL STEP"))
+            ("move_eddy_psic", "move: + eddy + PSIC"), ("move_langevin", "move: + langevin dispersion"),
+            (f"move_{dispersion}_psic", f"move: + {dispersion} + PSIC + stat†"),
+            ("dispersion", "  eddy dispersion alone*"), ("dispersion_langevin", "  langevin dispersion alone*"),
+            ("psic_accumulation", "  PSIC accumulation alone*"),
+            (f"psic_statistics_{dispersion}", f"  PSIC + statistics ({dispersion})*"), ("sort", "sort†"),
+            (f"collide_{scheme}", f"collide {scheme}†"),
+            *((f"collide_{s}", f"collide {s}") for s in schemes if s != scheme),
+            ("full_step", "FULL STEP†"), ("full_step_cpu", "FULL STEP, CPU time†"))
 
 
 def print_table(results: dict) -> None:
@@ -319,22 +450,25 @@ def print_table(results: dict) -> None:
     print("problem: bench/problem.py (seed riser scaled to ~20 parcels per cell, surrogate k-epsilon gas, dt 2 ms);"
           " timing: bench/measure.py (Tracker.step + PhaseTimers)")
     threads_list = results["threads"]
-    header = f"{'phase [parcel-steps/s]':<28}" + "".join(
+    header = f"{'phase [parcel-steps/s]':<34}" + "".join(
         f"{f'{_size_key(size)} ×{t}':>11}" for size in results["sizes"] for t in threads_list)
     print(header)
     print("-" * len(header))
-    for key, label in _phases(results.get("schemes", [])):
+    dispersion, scheme = results.get("full_step_dispersion"), results.get("full_step_scheme")
+    print(f"full step: {dispersion} dispersion + PSIC + cell statistics + sort + {scheme} (the scene's defaults)")
+    for key, label in _phases(results.get("schemes", []), dispersion, scheme):
         cells = []
         for size in results["sizes"]:
             for t in threads_list:
                 value = _rate(results["kernels"], size, t, key)
                 cells.append(f"{value:>11.3e}" if value is not None else f"{'—':>11}")
-        print(f"{label:<28}" + "".join(cells))
+        print(f"{label:<34}" + "".join(cells))
     print("* marginal rate: 1 / (extra seconds per parcel-step) between two move measurements (— : within noise)")
-    print("  collide nanbu_babovsky, sort and move: + eddy + PSIC are the full step's own PhaseTimers (the cell"
-          " statistics are integrated in the move);"
-          " the other schemes' collide, the full step with that scheme")
+    print("† the full step's own PhaseTimers (the cell statistics are integrated in the move; CPU time: every thread"
+          " of the process); the other schemes' collide: the full step with that scheme; the other moves: the step"
+          " without collisions or statistics")
     print()
+    print_box_table(results)
 
     def show(label: str, key: str, fmt: str = ".3g", unit: str = "") -> None:
         value = results.get(key)
@@ -345,7 +479,17 @@ def print_table(results: dict) -> None:
     print(f"headline size {results['headline_parcels']:.0e} parcels")
     show("full step, 1 thread [parcel-steps/s]", "full_step_1thread", ".3e")
     show("full step, 2 threads [parcel-steps/s]", "full_step_2threads", ".3e")
-    show("2-thread speed-up", "speedup_2threads", ".2f", "×")
+    show("full step, 1 thread, CPU time [parcel-steps/s]", "full_step_1thread_cpu", ".3e")
+    show("2-thread speed-up (median of interleaved pairs)", "speedup_2threads", ".2f", "×")
+    spread = results.get("speedup_2threads_spread")
+    if spread:
+        print(f"  {'  spread of the pairs (min-max)':<56}{spread[0]:.2f}–{spread[1]:.2f}×"
+              f" ({results['thread_pairs']['pairs']} pairs)")
+    show("box 1e5, default scheme, 1 thread [parcel-steps/s]", "box_1e5_1thread", ".3e")
+    show("box 1e6, default scheme, 1 thread [parcel-steps/s]", "box_1e6_1thread", ".3e")
+    show("box 1e5 over SPARTA", "box_ratio_vs_sparta_1e5", ".2f", "×")
+    show("box 1e6 over SPARTA (its reorder 10 figure)", "box_ratio_vs_sparta_1e6", ".2f", "×")
+    show("box 1e6 over SPARTA (without reorder)", "box_ratio_vs_sparta_1e6_no_reorder", ".2f", "×")
     show("O(N): cost per parcel-step 1e7 / 1e5 (1 thread)", "cost_ratio_1e7_vs_1e5", ".2f")
     show("cost per parcel-step largest / smallest size", "cost_ratio_largest_vs_smallest", ".2f")
     show("bytes of state per parcel", "bytes_per_parcel", "d", " B")
@@ -386,27 +530,68 @@ def print_table(results: dict) -> None:
             print(f"  {name}: {why}")
 
 
-#: Issue 6's targets: (label, key, bound, True when the figure must be at least the bound).
-TARGETS = (("full step, 1 thread >= 1e7 parcel-steps/s", "full_step_1thread", 1e7, True),
-           ("full step, 2 threads >= 1.7x 1 thread", "speedup_2threads", 1.7, True),
-           (">= 20x DPMFoam, drag", "ratio_vs_dpmfoam", 20.0, True),
-           (">= 20x DPMFoam, collisions (per parcel-step)", "ratio_vs_dpmfoam_collisions", 20.0, True),
-           ("cost per parcel-step 1e7 / 1e5 <= 1.5", "cost_ratio_1e7_vs_1e5", 1.5, False),
-           ("bytes of state per parcel <= 160", "bytes_per_parcel", 160, False))
+def print_box_table(results: dict) -> None:
+    """The box against SPARTA's ``in.collide``: per size, SPARTA's row, then each scheme and thread count: ns
+    per parcel-step by phase in CPU time (wall time in brackets; wall only where the box gives no CPU time),
+    parcel-steps/s, that over SPARTA's (at 1e6 its ``reorder 10`` figure) and collisions per parcel-step."""
+    reference = results.get("sparta_reference")
+    if not reference or not results.get("box"):
+        return
+    phases = ("move", "sort", "collide", "statistics")
+    print("box matched to SPARTA's in.collide (bench/box_problem.py: 10 parcels per cell, nu dt = 0.14, elastic hard"
+          " spheres, statistics every 10th step)")
+    header = (f"{'ns per parcel-step, CPU (wall)':<34}" + "".join(f"{phase:>14}" for phase in phases)
+              + f"{'parcel-steps/s':>16}{'/SPARTA':>9}{'coll/p-step':>13}")
+    print(header)
+    print("-" * len(header))
+    for size, sparta in reference.items():
+        best = sparta.get("rate_reorder", sparta["rate"])
+        print(f"{size + ' SPARTA in.collide':<34}" + "".join(f"{sparta[phase]:>14.1f}" for phase in phases)
+              + f"{sparta['rate']:>16.3e}" + (f"   ({best:.3e} with reorder 10)" if best != sparta["rate"] else ""))
+        for scheme, by_threads in results["box"].get(size, {}).items():
+            for threads, r in by_threads.items():
+                cells = "".join(f"{_cpu_and_wall(r, phase):>14}" for phase in phases)
+                label = f"{size} {scheme} x{threads} ({r['parcels']})"
+                print(f"{label:<34}{cells}{r['rate']:>16.3e}{r['rate'] / best:>8.2f}x"
+                      f"{r['collisions_per_parcel_step']:>13.4f}")
+    print("  (1e5: 22^3 cells, 106 480 parcels, 100 steps; 1e6: 46^3 cells, 973 360 parcels, 10 steps; --quick: 4^3"
+          " and 6^3 cells; collisions per parcel-step expected nu dt / 2 = 0.070)")
+    print()
+
+
+def _cpu_and_wall(figures: dict, phase: str) -> str:
+    """'CPU (wall)' ns per parcel-step of a box phase, '(wall)' where there is no CPU time."""
+    wall = f"({figures['ns_wall'][phase]:.1f})"
+    return f"{figures['ns_cpu'][phase]:.1f} {wall}" if figures["ns_cpu"] else wall
+
+
+#: The targets: (label, key, bound, True when the figure must be at least the bound), by the issue that set
+#: them: issue 13's acceptance, and issue 6's that it keeps.
+TARGETS = {
+    "issue 13": (("full step, 1 thread >= 1e7 parcel-steps/s", "full_step_1thread", 1e7, True),
+                 ("full step, 2 threads >= 1.8x 1 thread", "speedup_2threads", 1.8, True),
+                 ("box 1e5, default scheme >= 1.5x SPARTA", "box_ratio_vs_sparta_1e5", 1.5, True),
+                 ("box 1e6, default scheme >= 1.5x SPARTA (reorder 10)", "box_ratio_vs_sparta_1e6", 1.5, True),
+                 (">= 20x DPMFoam, drag", "ratio_vs_dpmfoam", 20.0, True)),
+    "issue 6, kept": ((">= 20x DPMFoam, collisions (per parcel-step)", "ratio_vs_dpmfoam_collisions", 20.0, True),
+                      ("cost per parcel-step 1e7 / 1e5 <= 1.5", "cost_ratio_1e7_vs_1e5", 1.5, False),
+                      ("bytes of state per parcel <= 160", "bytes_per_parcel", 160, False)),
+}
 
 
 def print_targets(results: dict) -> None:
     """Each target: met, or missed by what factor (figure over bound, or bound over figure)."""
-    print("targets (issue 6):")
-    for label, key, bound, at_least in TARGETS:
-        value = results.get(key)
-        if not isinstance(value, (int, float)):
-            verdict = "not measured"
-        elif (value >= bound) if at_least else (value <= bound):
-            verdict = f"met ({value:.3g})"
-        else:
-            verdict = f"missed ({value:.3g}: {bound / value if at_least else value / bound:.2f}x short)"
-        print(f"  {label:<56}{verdict}")
+    for issue, targets in TARGETS.items():
+        print(f"targets ({issue}):")
+        for label, key, bound, at_least in targets:
+            value = results.get(key)
+            if not isinstance(value, (int, float)):
+                verdict = "not measured"
+            elif (value >= bound) if at_least else (value <= bound):
+                verdict = f"met ({value:.3g})"
+            else:
+                verdict = f"missed ({value:.3g}: {bound / value if at_least else value / bound:.2f}x short)"
+            print(f"  {label:<56}{verdict}")
 
 
 def _json_safe(value):

@@ -12,19 +12,31 @@ from pathlib import Path
 import pytest
 
 BENCH = Path(__file__).resolve().parents[2] / "bench"
-REQUIRED_KEYS = ("full_step_1thread", "full_step_2threads", "ratio_vs_dpmfoam", "ratio_vs_dpmfoam_collisions",
-                 "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5", "bytes_per_parcel", "nproc", "cpu_model", "date")
+REQUIRED_KEYS = ("full_step_1thread", "full_step_1thread_cpu", "full_step_2threads", "speedup_2threads",
+                 "ratio_vs_dpmfoam", "ratio_vs_dpmfoam_collisions", "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5",
+                 "bytes_per_parcel", "box_1e5_1thread", "box_1e6_1thread", "box_ratio_vs_sparta_1e5",
+                 "box_ratio_vs_sparta_1e6", "nproc", "cpu_model", "date")
+NU_DT = 0.14  # the box's collisions per parcel per step, as SPARTA's in.collide
+#: schemes that conserve momentum and energy in every collision, so the elastic box keeps its temperature and its
+#: rate stays nu dt / 2 (nanbu_babovsky conserves them on average only: at 640 parcels its box cools, -20 % in 100
+#: steps, and its rate follows the temperature, not the initial nu)
+CONSERVING_SCHEMES = ("babovsky_pairs", "ntc")
 
 
-def test_quick_bench_writes_every_key_finite_or_explained(tmp_path):
-    # Arrange
-    output = tmp_path / "results.json"
-    # Act
+@pytest.fixture(scope="module")
+def quick_bench(tmp_path_factory) -> tuple[subprocess.CompletedProcess, dict]:
+    """``bench/run.py --quick --no-peer`` once for the module: (its process, its results.json)."""
+    output = tmp_path_factory.mktemp("bench") / "results.json"
     proc = subprocess.run([sys.executable, str(BENCH / "run.py"), "--quick", "--no-peer", "--output", str(output)],
                           capture_output=True, text=True, timeout=120, check=False)
-    # Assert
     assert proc.returncode == 0, proc.stderr[-2000:]
-    results = json.loads(output.read_text())
+    return proc, json.loads(output.read_text())
+
+
+def test_quick_bench_writes_every_key_finite_or_explained(quick_bench):
+    # Act
+    proc, results = quick_bench
+    # Assert
     for key in REQUIRED_KEYS:
         assert key in results, key
         value = results[key]
@@ -38,7 +50,46 @@ def test_quick_bench_writes_every_key_finite_or_explained(tmp_path):
     assert results["bytes_per_parcel"] == 148
     assert results["full_step_1thread"] is not None, results["skipped"].get("full_step_1thread")
     assert all(v > 0 for v in results["bandwidth_GBps"].values())
-    assert "full step" in proc.stdout
+    assert "full step" in proc.stdout and "SPARTA in.collide" in proc.stdout and "targets (issue 13)" in proc.stdout
+    # the 2-thread figure: the median of the interleaved pairs, inside their spread
+    low, high = results["speedup_2threads_spread"]
+    assert results["thread_pairs"]["pairs"] >= 2 and low <= results["speedup_2threads"] <= high
+
+
+def test_quick_box_measures_every_scheme_and_phase(quick_bench):
+    # Act
+    _, results = quick_bench
+    # Assert
+    for size in ("1e5", "1e6"):
+        for scheme in results["schemes"]:
+            for threads in map(str, results["threads"]):
+                figures = results["box"][size][scheme][threads]
+                assert figures["parcels"] == 10 * figures["cells"] ** 3
+                assert figures["steps"] % 10 == 0 and figures["threads"] == int(threads)
+                assert all(math.isfinite(ns) and ns > 0 for ns in figures["ns_wall"].values()), figures
+                assert figures["rate"] > 0 and figures["time_basis"] in ("cpu", "wall")
+
+
+@pytest.mark.parametrize("scheme", CONSERVING_SCHEMES)
+def test_quick_box_collides_nu_dt_over_two_per_parcel_step(quick_bench, scheme):
+    # Act
+    _, results = quick_bench
+    # Assert
+    for size, by_scheme in results["box"].items():
+        figures = by_scheme[scheme]["1"]
+        parcels, parcel_steps = figures["parcels"], figures["parcels"] * figures["steps"]
+        # dt = 0.14 / nu at the scene's T; the box's nu dt is at its sampled T: 3N degrees of freedom give T a
+        # relative SD of sqrt(2 / 3N), nu ~ sqrt(T) half of it; 4 SD
+        assert abs(figures["nu_dt"] / NU_DT - 1.0) <= 4.0 * 0.5 * math.sqrt(2.0 / (3.0 * parcels)), (size, figures)
+        # the count of binary collisions is a sum of many weakly dependent Bernoulli trials: its SD is at most
+        # sqrt(count) (binomial <= Poisson), so 4 SD is 4/sqrt(count) relative (false alarm ~6e-5); + 0.5 % for
+        # the scheme's own bias at nu dt = 0.14 (below 0.1 % at 1e5 parcels) — the box's collision_rate_tolerance
+        collisions = figures["collisions_per_parcel_step"] * parcel_steps
+        tolerance = 4.0 / math.sqrt(collisions) + 0.005
+        ratio = figures["collisions_per_parcel_step"] / (figures["nu_dt"] / 2.0)
+        assert abs(ratio - 1.0) <= tolerance, (size, ratio, tolerance)
+        # counter-based random streams: the same collisions on 2 threads
+        assert by_scheme[scheme]["2"]["collisions_per_parcel_step"] == figures["collisions_per_parcel_step"]
 
 
 @pytest.mark.parametrize("script, arguments", [

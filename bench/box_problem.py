@@ -40,8 +40,8 @@ OUTPUT_INTERVAL = 10  # steps between the box's statistics
 CELL_SIDE = 0.002  # m, the built-in box's 20 mm / 10 cells
 #: cells per side of the two measured boxes, named after SPARTA's sizes (n^3 * 10 parcels)
 CELLS = {"1e5": 22, "1e6": 46}
-QUICK_CELLS = {"1e5": 4, "1e6": 6}  # --quick: 640 and 2 160 parcels ...
-QUICK_STEPS = 20  # ... for 20 steps (~900 and ~3 000 collisions: the rate's check within 14 % and 8 %)
+QUICK_CELLS = {"1e5": 6, "1e6": 8}  # --quick: 2 160 and 5 120 parcels ...
+QUICK_STEPS = 10  # ... for one output interval (~1 500 and ~3 600 collisions: the rate checked within 11 % and 7 %)
 WARMUP_CELLS, WARMUP_STEPS = 2, 2
 PHASES = ("move", "sort", "collide", "statistics")
 #: SPARTA in.collide on issue 13's machine, 1 thread: ns per particle-step by phase (its own timers, CPU

@@ -34,7 +34,7 @@ asserts on speed. Sections (each skipped with its reason when a piece is missing
 The targets printed at the end are issue 13's acceptance and the issue-6 ones still meaningful (TARGETS).
 
 Options: ``--sizes 1e4,1e5``, ``--threads 1,2``, ``--quick`` (1e4 and 3e4, few steps, QUICK_PAIRS pairs, the
-box at 4^3 and 6^3 cells for QUICK_STEPS steps, small STREAM arrays, small peer), ``--no-peer``, ``--no-stream``,
+box at 6^3 and 8^3 cells for QUICK_STEPS steps, small STREAM arrays, small peer), ``--no-peer``, ``--no-stream``,
 ``--output PATH``.
 """
 
@@ -89,7 +89,7 @@ def kernel_section(sizes, threads_list, quick: bool) -> dict:
     table: dict = {}
     skipped: dict[str, str] = {}
     for parcels in sizes:
-        steps = _kernel_steps(measure, parcels, quick)
+        timing = _timing(measure, parcels, quick)
         for threads in threads_list:
             row: dict[str, float] = {}
             label = f"{parcels:.0e} parcels, {threads} thread(s)"
@@ -101,14 +101,14 @@ def kernel_section(sizes, threads_list, quick: bool) -> dict:
                                "substeps_per_parcel_step": f"{DISPERSION}_substeps_per_parcel",
                                "accepted_per_parcel_step": "accepted_per_parcel"}
             _try(row, skipped, f"full_step {label}", full_step_names, measure.measure_full_step, parcels, threads,
-                 steps=steps)
+                 **timing)
             for scheme in SCHEMES:
                 if scheme != FULL_STEP_SCHEME:
                     _try(row, skipped, f"collide_{scheme} {label}", {"collide": f"collide_{scheme}"},
-                         measure.measure_collide, scheme, parcels, threads, steps=steps)
+                         measure.measure_collide, scheme, parcels, threads, **timing)
             for name, dispersion, psic, names in MOVE_ROWS:
                 _try(row, skipped, f"{name} {label}", {"move": name, **names}, measure.measure_move, parcels,
-                     threads, dispersion=dispersion, psic=psic, steps=steps)
+                     threads, dispersion=dispersion, psic=psic, **timing)
             for name, (with_it, without_it) in _marginals(DISPERSION).items():
                 row[name] = _marginal(row.get(with_it), row.get(without_it))
             table.setdefault(_size_key(parcels), {})[str(threads)] = row
@@ -137,9 +137,9 @@ def _marginals(dispersion: str) -> dict[str, tuple[str, str]]:
 PAIRS, QUICK_PAIRS = 5, 2  # interleaved (1-thread, 2-thread) full-step pairs behind the 2-thread figures
 
 
-def _kernel_steps(measure, parcels: int, quick: bool) -> int:
-    """Timed steps of one kernel measurement at ``parcels`` (few in --quick)."""
-    return measure.steps_for(parcels, max_steps=3 if quick else 100)
+def _timing(measure, parcels: int, quick: bool) -> dict[str, int]:
+    """Timed and warm-up steps of one kernel measurement at ``parcels`` (--quick: 3 and 1, a smoke run)."""
+    return {"steps": measure.steps_for(parcels, max_steps=3 if quick else 100), "warmup_steps": 1 if quick else 2}
 
 
 def thread_pairs_section(headline: int, threads_list, quick: bool) -> dict:
@@ -152,7 +152,7 @@ def thread_pairs_section(headline: int, threads_list, quick: bool) -> dict:
         import measure
 
         pairs = measure.measure_thread_pairs(headline, QUICK_PAIRS if quick else PAIRS, 2,
-                                             steps=_kernel_steps(measure, headline, quick))
+                                             **_timing(measure, headline, quick))
     except Exception as error:  # a kernel mid-edit: report the section, keep the harness going
         return {"skipped": _why(error)}
     print(f"  {pairs['pairs']} interleaved pairs at {headline:.0e} parcels: speed-ups "
@@ -162,7 +162,8 @@ def thread_pairs_section(headline: int, threads_list, quick: bool) -> dict:
 
 def box_section(threads_list, quick: bool) -> dict:
     """The box matched to SPARTA's ``in.collide`` (``bench/box_problem.py``), every scheme and thread count at
-    both sizes: ``{'1e5': {scheme: {'1': figures}}}`` plus skip reasons."""
+    both sizes (--quick: more than 1 thread for the default scheme only, the threaded box being the same code for
+    every scheme): ``{'1e5': {scheme: {'1': figures}}}`` plus skip reasons."""
     try:
         import box_problem
         from problem import FULL_STEP_SCHEME, SCHEMES
@@ -172,7 +173,8 @@ def box_section(threads_list, quick: bool) -> dict:
     skipped: dict[str, str] = {}
     for size, cells in (box_problem.QUICK_CELLS if quick else box_problem.CELLS).items():
         for scheme in SCHEMES:
-            for threads in threads_list:
+            runs = threads_list if scheme == FULL_STEP_SCHEME or not quick else [t for t in threads_list if t == 1]
+            for threads in runs:
                 figures: dict = {}
                 _try(figures, skipped, f"box {size} {scheme} {threads} thread(s)", None, box_problem.measure_box,
                      cells, scheme, threads, steps=box_problem.QUICK_STEPS if quick else None)
@@ -554,8 +556,8 @@ def print_box_table(results: dict) -> None:
                 label = f"{size} {scheme} x{threads} ({r['parcels']})"
                 print(f"{label:<34}{cells}{r['rate']:>16.3e}{r['rate'] / best:>8.2f}x"
                       f"{r['collisions_per_parcel_step']:>13.4f}")
-    print("  (1e5: 22^3 cells, 106 480 parcels, 100 steps; 1e6: 46^3 cells, 973 360 parcels, 10 steps; --quick: 4^3"
-          " and 6^3 cells; collisions per parcel-step expected nu dt / 2 = 0.070)")
+    print("  (1e5: 22^3 cells, 106 480 parcels, 100 steps; 1e6: 46^3 cells, 973 360 parcels, 10 steps; --quick: 6^3"
+          " and 8^3 cells; collisions per parcel-step expected nu dt / 2 = 0.070)")
     print()
 
 

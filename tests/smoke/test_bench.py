@@ -62,7 +62,8 @@ def test_quick_box_measures_every_scheme_and_phase(quick_bench):
     # Assert
     for size in ("1e5", "1e6"):
         for scheme in results["schemes"]:
-            for threads in map(str, results["threads"]):
+            # --quick: 2 threads for the default scheme only
+            for threads in map(str, results["threads"] if scheme == results["full_step_scheme"] else [1]):
                 figures = results["box"][size][scheme][threads]
                 assert figures["parcels"] == 10 * figures["cells"] ** 3
                 assert figures["steps"] % 10 == 0 and figures["threads"] == int(threads)
@@ -88,8 +89,9 @@ def test_quick_box_collides_nu_dt_over_two_per_parcel_step(quick_bench, scheme):
         tolerance = 4.0 / math.sqrt(collisions) + 0.005
         ratio = figures["collisions_per_parcel_step"] / (figures["nu_dt"] / 2.0)
         assert abs(ratio - 1.0) <= tolerance, (size, ratio, tolerance)
-        # counter-based random streams: the same collisions on 2 threads
-        assert by_scheme[scheme]["2"]["collisions_per_parcel_step"] == figures["collisions_per_parcel_step"]
+        # counter-based random streams: the same collisions on 2 threads (run for the default scheme)
+        if scheme == results["full_step_scheme"]:
+            assert by_scheme[scheme]["2"]["collisions_per_parcel_step"] == figures["collisions_per_parcel_step"]
 
 
 @pytest.mark.parametrize("script, arguments", [

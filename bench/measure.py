@@ -24,8 +24,9 @@ reports).
 from __future__ import annotations
 
 import gc
-import statistics
+import math
 import time
+from statistics import median
 
 from problem import DISPERSION, DT, FULL_STEP_SCHEME, build, shuffle
 
@@ -50,7 +51,8 @@ def measure_steps(parcels: int, threads: int = 1, *, steps: int | None = None, d
     ``scheme=None``: no collisions (the cloud is still sorted every ``particles.sort_interval`` steps).
     Returns ``parcels``, ``threads``, ``cells``, ``steps``; ``step`` (parcel-steps/s of the whole step) and
     ``seconds_per_step``, ``step_cpu`` and ``cpu_seconds_per_step`` (the same in process CPU time); per phase of
-    PHASES that ran, its parcel-steps/s, ``<phase>_seconds_per_step`` and ``<phase>_cpu_seconds_per_step``;
+    PHASES that ran, its parcel-steps/s, ``<phase>_seconds_per_step`` and in CPU time ``<phase>_cpu`` and
+    ``<phase>_cpu_seconds_per_step``;
     the move kernel's ``substeps_per_parcel_step`` and ``eddies_per_parcel_step``; with collisions
     ``accepted_per_parcel_step``."""
     steps = steps or steps_for(parcels)
@@ -88,7 +90,9 @@ def measure_steps(parcels: int, threads: int = 1, *, steps: int | None = None, d
             if seconds > 0.0:
                 result[phase] = done / seconds
                 result[f"{phase}_seconds_per_step"] = seconds / steps
-                result[f"{phase}_cpu_seconds_per_step"] = timers.cpu_seconds[phase] / steps
+                cpu_seconds = timers.cpu_seconds[phase]
+                result[f"{phase}_cpu"] = done / cpu_seconds if cpu_seconds > 0.0 else math.inf
+                result[f"{phase}_cpu_seconds_per_step"] = cpu_seconds / steps
         if scheme:
             result["accepted_per_parcel_step"] = collider.totals.accepted / done
         if best is None or result["step"] > best["step"]:
@@ -133,5 +137,5 @@ def measure_thread_pairs(parcels: int, pairs: int, threads: int = 2, **options) 
         threaded.append(measure_full_step(parcels, threads, **options)["full_step"])
     speedups = [t / o for o, t in zip(one, threaded)]
     return {"pairs": pairs, "threads": threads, "one_thread": one, "threaded": threaded, "speedups": speedups,
-            "full_step_1thread": statistics.median(one), "full_step_threaded": statistics.median(threaded),
-            "speedup": statistics.median(speedups), "speedup_spread": [min(speedups), max(speedups)]}
+            "full_step_1thread": median(one), "full_step_threaded": median(threaded),
+            "speedup": median(speedups), "speedup_spread": [min(speedups), max(speedups)]}

@@ -7,7 +7,9 @@ two-way coupled (as our PSIC step); then the same with its DEM soft-sphere pairs
 ``bench/templates/dpmfoam/`` (``$name`` placeholders, :class:`string.Template`) into a temp dir and run with
 :func:`foamcouple.foam.runner.run_app`.
 
-Timing: DPMFoam prints ``ExecutionTime = t s`` after every step. The particle part is the mean step time
+Timing: DPMFoam prints ``ExecutionTime = t s`` after every step: the process's CPU time (OpenFOAM's
+``elapsedCpuTime``; ``ClockTime`` is the wall), so the ratios set our CPU time against it. The particle part
+is the mean step time
 of the run with parcels minus that of the same case with the cloud inactive (same mesh, same steps),
 skipping the first ``warmup`` steps (injection: manualInjection locates every parcel at step 1). The log's
 clock has 10 ms resolution; the mean over k steps telescopes, so its error is 10 ms / k. With parcels the
@@ -19,7 +21,7 @@ sub-steps of a fraction (1/collisionResolutionSteps) of the Hertz contact time; 
 subCycles`` per step (measured ~130 per 2e-5 s step for these particles). At our Δt = 2 ms that would be
 ~13 000 sub-steps, far beyond a bench budget, so the collision run uses the Goldschmidt tutorial's step
 (``collision_dt`` = 2e-5 s) at a smaller size, and returns parcel-steps/s at that step, parcel-sub-steps/s and
-parcel-seconds of simulated time per wall second (the fair figure against a DSMC step of 2 ms).
+parcel-seconds of simulated time per CPU second (the fair figure against a DSMC step of 2 ms).
 
 Run: ``python bench/peer_dpmfoam.py [--parcels 20000] [--steps 30] [--collision-parcels 2000] ...``
 """
@@ -76,7 +78,7 @@ class PeerProblem:
 
 @dataclass
 class PeerRun:
-    """Mean wall time per step (after warm-up) of one DPMFoam run."""
+    """Mean CPU time per step (after warm-up; its ExecutionTime) of one DPMFoam run, and its whole wall time."""
 
     parcels: int
     cells: int
@@ -124,7 +126,7 @@ def write_case(problem: PeerProblem, case_dir: Path, *, active: bool = True, see
 
 
 def step_times(lines: list[str]) -> list[float]:
-    """Wall time of every step from the ``ExecutionTime = t s`` lines (differences; the first from 0)."""
+    """CPU time of every step from the ``ExecutionTime = t s`` lines (differences; the first from 0)."""
     stamps = [float(m.group(1)) for line in lines if (m := _EXECUTION_TIME.match(line))]
     return [b - a for a, b in zip([0.0, *stamps[:-1]], stamps)]
 

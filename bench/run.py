@@ -408,9 +408,11 @@ def _peer_section(results: dict, quick: bool) -> None:
         from measure import measure_move
 
         # drag + gravity + walls + two-way sources (DPMFoam's coupled cloud), no dispersion, 1 thread; the
-        # whole step (move + PSIC + the sort foamcouple run does every step), and its move phase alone
+        # whole step (move + PSIC + the sort foamcouple run does every step), and its move phase alone; in CPU
+        # time, as DPMFoam's ExecutionTime (wall beside)
         drag_step = measure_move(drag["parcels"], 1, dispersion="off", psic=True)
-        ours["step_drag_psic"], ours["move_drag_psic"] = drag_step["step"], drag_step["move"]
+        ours["step_drag_psic"], ours["move_drag_psic"] = drag_step["step_cpu"], drag_step["move_cpu"]
+        ours["step_drag_psic_wall"], ours["move_drag_psic_wall"] = drag_step["step"], drag_step["move"]
         results["ratio_vs_dpmfoam"] = ours["step_drag_psic"] / drag["parcel_steps_per_s"]
         results["ratio_vs_dpmfoam_move_only"] = ours["move_drag_psic"] / drag["parcel_steps_per_s"]
     except Exception as error:
@@ -420,7 +422,8 @@ def _peer_section(results: dict, quick: bool) -> None:
             from measure import measure_full_step
             from problem import DT
 
-            ours["full_step"] = measure_full_step(dem["parcels"], 1)["full_step"]
+            full_step = measure_full_step(dem["parcels"], 1)
+            ours["full_step"], ours["full_step_wall"] = full_step["step_cpu"], full_step["full_step"]
             # per parcel-step, each at its own step (ours 2 ms, DEM's 2e-5 s): the conservative ratio (the key)
             results["ratio_vs_dpmfoam_collisions"] = ours["full_step"] / dem["parcel_steps_per_s"]
             # per simulated parcel-second (the same physical time) and per DEM move-collide sub-step
@@ -514,10 +517,11 @@ def print_table(results: dict) -> None:
                       f"{r['parcel_steps_per_s']:.3e} parcel-steps/s"
                       + (f" ({r['dem_subcycles_per_step']:.0f} DEM sub-steps/step)" if r["dem_subcycles_per_step"] else ""))
     ours = results.get("ours_at_peer_sizes") or {}
-    for key, label in (("step_drag_psic", "ours, drag+PSIC step, 1 thread"), ("full_step", "ours, full step, 1 thread")):
+    for key, label in (("step_drag_psic", "ours, drag+PSIC step, 1 thread, CPU"),
+                       ("full_step", "ours, full step, 1 thread, CPU")):
         if key in ours:
             print(f"  {label:<56}{ours[key]:.3e} parcel-steps/s")
-    show("ratio vs DPMFoam, drag (our whole step, 1 thread)", "ratio_vs_dpmfoam", ".1f", "×")
+    show("ratio vs DPMFoam, drag (our whole step, 1 thread, CPU)", "ratio_vs_dpmfoam", ".1f", "×")
     show("  (our move phase alone)", "ratio_vs_dpmfoam_move_only", ".1f", "×")
     show("ratio vs DPMFoam DEM, per parcel-step (the key)", "ratio_vs_dpmfoam_collisions", ".1f", "×")
     show("ratio vs DPMFoam DEM, per simulated parcel-second", "ratio_vs_dpmfoam_collisions_simulated_time", ".0f", "×")

@@ -183,7 +183,8 @@ def box_section(threads_list, quick: bool) -> dict:
                     print(f"  box {size} ({figures['parcels']} parcels, {figures['steps']} steps) {scheme} x{threads}: "
                           f"{figures['rate']:.3g} parcel-steps/s ({figures['time_basis']}), "
                           f"{figures['collisions_per_parcel_step']:.4f} collisions per parcel-step", flush=True)
-    return {"table": table, "skipped": skipped, "scheme": FULL_STEP_SCHEME, "reference": box_problem.SPARTA_REFERENCE}
+    return {"table": table, "skipped": skipped, "scheme": FULL_STEP_SCHEME, "reference": box_problem.SPARTA_REFERENCE,
+            "phases": box_problem.PHASES}
 
 
 def _box_headlines(results: dict, scheme: str, reference: dict) -> None:
@@ -307,7 +308,7 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, s
 
     print("box matched to SPARTA's in.collide", flush=True)
     box = box_section(threads_list, quick)
-    results["box"] = box["table"]
+    results["box"], results["box_phases"] = box["table"], box.get("phases")
     skipped.update(box["skipped"])
     if "reference" in box:
         _box_headlines(results, box["scheme"], box["reference"])
@@ -540,10 +541,9 @@ def print_box_table(results: dict) -> None:
     """The box against SPARTA's ``in.collide``: per size, SPARTA's row, then each scheme and thread count: ns
     per parcel-step by phase in CPU time (wall time in brackets; wall only where the box gives no CPU time),
     parcel-steps/s, that over SPARTA's (at 1e6 its ``reorder 10`` figure) and collisions per parcel-step."""
-    reference = results.get("sparta_reference")
+    reference, phases = results.get("sparta_reference"), results.get("box_phases")
     if not reference or not results.get("box"):
         return
-    phases = ("move", "sort", "collide", "statistics")
     print("box matched to SPARTA's in.collide (bench/box_problem.py: 10 parcels per cell, nu dt = 0.14, elastic hard"
           " spheres, statistics every 10th step)")
     header = (f"{'ns per parcel-step, CPU (wall)':<34}" + "".join(f"{phase:>14}" for phase in phases)
@@ -560,8 +560,8 @@ def print_box_table(results: dict) -> None:
                 label = f"{size} {scheme} x{threads} ({r['parcels']})"
                 print(f"{label:<34}{cells}{r['rate']:>16.3e}{r['rate'] / best:>8.2f}x"
                       f"{r['collisions_per_parcel_step']:>13.4f}")
-    print("  (1e5: 22^3 cells, 106 480 parcels, 100 steps; 1e6: 46^3 cells, 973 360 parcels, 10 steps; --quick: 6^3"
-          " and 8^3 cells; collisions per parcel-step expected nu dt / 2 = 0.070)")
+    print("  (each row's parcels in brackets, its steps in results.json; collisions per parcel-step: nu dt / 2 = 0.070"
+          " expected)")
     print()
 
 

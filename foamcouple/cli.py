@@ -174,8 +174,12 @@ def build_parser() -> argparse.ArgumentParser:
     scene_help = f"a built-in scene ({', '.join(builtin_scenes())}) or a scene TOML file"
     case_help = "case directory written by 'foamcouple setup'"
 
-    def verb(name: str, text: str) -> argparse.ArgumentParser:
-        return verbs.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
+    def verb(name: str, text: str, *, case: str | None = None) -> argparse.ArgumentParser:
+        """A verb's parser; ``case``: the help of its case-directory positional, when it takes one."""
+        parser = verbs.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
+        if case is not None:
+            parser.add_argument("case", help=case)
+        return parser
 
     setup = verb("setup", "write an OpenFOAM case directory for a scene")
     setup.add_argument("scene", help=scene_help)
@@ -185,25 +189,24 @@ def build_parser() -> argparse.ArgumentParser:
     setup.add_argument("overrides", nargs="*", metavar="section.key=value", help=OVERRIDES_HELP)
     setup.set_defaults(func=_setup)
 
-    run = verb("run", "run a case to convergence (resumes an interrupted run)")
-    run.add_argument("case", help=case_help)
+    run = verb("run", "run a case to convergence (resumes an interrupted run)", case=case_help)
     run.add_argument("--np", type=int, default=0, help="MPI ranks for the gas solver (default: the scene's run.np)")
     run.add_argument("--dry-run", action="store_true", help="print the resolved scene and stop")
     run.add_argument("--restart", action="store_true",
                      help="start a coupled run over: its time directories and state are moved aside, not deleted")
     run.set_defaults(func=_run)
 
-    post = verb("post", "write summary.json and the plots of a finished or interrupted run")
-    post.add_argument("case", help=case_help + ", run at least one outer iteration")
+    post = verb("post", "write summary.json and the plots of a finished or interrupted run",
+                case=case_help + ", run at least one outer iteration")
     post.set_defaults(func=_post)
 
-    status = verb("status", "show where a case's run stands: iteration, phase, residuals, convergence, time left")
-    status.add_argument("case", help=case_help)
+    status = verb("status", "show where a case's run stands: iteration, phase, residuals, convergence, time left",
+                  case=case_help)
     status.add_argument("--json", action="store_true", help="print the status as JSON (for scripts)")
     status.set_defaults(func=_status)
 
-    monitor = verb("monitor", "follow a run's gas residuals and coupling changes against their tolerance and noise")
-    monitor.add_argument("case", help=case_help)
+    monitor = verb("monitor", "follow a run's gas residuals and coupling changes against their tolerance and noise",
+                   case=case_help)
     monitor.add_argument("--png", default=None, metavar="FILE",
                          help="write the plot to FILE (headless; rewritten at every refresh) instead of a window")
     monitor.add_argument("--interval", type=float, default=5.0, metavar="SECONDS",
@@ -211,8 +214,8 @@ def build_parser() -> argparse.ArgumentParser:
     monitor.add_argument("--once", action="store_true", help="draw once and exit, even while the run runs")
     monitor.set_defaults(func=_monitor)
 
-    clean = verb("clean", "remove a case's run outputs (what its Allclean removes), keeping what setup wrote")
-    clean.add_argument("case", help=case_help)
+    clean = verb("clean", "remove a case's run outputs (what its Allclean removes), keeping what setup wrote",
+                 case=case_help)
     clean.add_argument("--dry-run", action="store_true", help="list what would be removed and remove nothing")
     clean.set_defaults(func=_clean)
 

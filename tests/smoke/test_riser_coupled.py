@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import foamcouple_cli, read_summary
+from tests.physics.box_common import FULL
 
 pytestmark = pytest.mark.openfoam
 
@@ -108,7 +109,11 @@ SUMMARY_FIGURES = ("outer_iterations", "converged", "dp_total_Pa", "dp_gas_only_
                    "solids_holdup_kg", "alpha_bottom_over_top", "alpha_wall_over_core", "alpha_mean_axial")
 
 
-@pytest.mark.parametrize("where, delay", [("disk", 1.0), ("disk", 0.2), ("disk", 4.0), ("tmpfs", 1.0)])
+# every moment once and both filesystems in CI; FOAMCOUPLE_FULL=1 adds the tracking moment on the disk too
+KILL_MOMENTS = [("disk", 0.2), ("disk", 4.0), ("tmpfs", 1.0)] + ([("disk", 1.0)] if FULL else [])
+
+
+@pytest.mark.parametrize("where, delay", KILL_MOMENTS)
 def test_kill_and_resume_reproduces_the_uninterrupted_run(two_way, tmp_path, where, delay):
     # killed (SIGKILL) inside outer iteration 1 at several moments (gas solve, tracking, writing), on the disk
     # and on tmpfs: the resumed run's whole summary equals the uninterrupted one's

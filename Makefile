@@ -5,7 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := .cache/stamps
 DEMO_DIR ?= demo/riser
-PYTEST_ARGS ?=
+PYTEST_ARGS ?= --durations=20  # the slowest tests in every CI log (CI must stay under 30 min)
 # pytest workers (pytest-xdist): one per core; a test file stays on one worker (its module fixtures run once)
 TEST_JOBS ?= auto
 

@@ -28,7 +28,8 @@ RISER = ["--vary", "run.seed=1,2,3", "particles.parcels=300", "coupling.max_iter
          "geometry.cells_axial=40", "geometry.cells_radial=6", "coupling.warmup_time=0.2", "coupling.rewarm_time=0.1",
          "coupling.averaging_time=0.2"]
 #: summary.json keys that time the run or say where and when it ran (they differ between any two runs)
-TIMING = ("wall_time", "wall_time_s", "wall_time_phases", "parcel_steps_per_second_collide", "provenance")
+TIMING = ("wall_time", "wall_time_s", "wall_time_phases", "cpu_time_phases", "parcel_steps_per_second_collide",
+          "provenance")
 
 
 def _summaries(out: Path) -> dict[str, dict]:

@@ -32,7 +32,7 @@ from foamcouple.backends.numba import set_threads
 from foamcouple.batch_means import batch_standard_error
 from foamcouple.backends.numba.moments import SUM_C4, SUM_CXX, SUM_CZZ, SUM_ROT, peculiar_moments
 from foamcouple.backends.numba.periodic import free_flight_periodic
-from foamcouple.cloud import DISPERSION_STATE, SCALARS, VECTORS, Cloud
+from foamcouple.cloud import CARRIED_WITHOUT_DISPERSION, Cloud
 from foamcouple.collider import MAX_SUB_CYCLES, Collider, CollisionCounters, one_sided_bias_warning
 from foamcouple.errors import WARNING_PREFIX, FoamcoupleError, warn
 from foamcouple.foam.casedir import output_dir
@@ -85,8 +85,7 @@ def _initial_cloud(scene: Scene, mesh: PeriodicBoxMesh, parcel_weight: float, rn
     box, particles = scene.box, scene.particles
     n = particles.parcels
     # no gas: the dispersion state is not used, and the sort does not move it
-    cloud = Cloud(n_cells=mesh.n_cells, capacity=n, carried=tuple(name for name in VECTORS + SCALARS
-                                                                  if name not in DISPERSION_STATE))
+    cloud = Cloud(n_cells=mesh.n_cells, capacity=n, carried=CARRIED_WITHOUT_DISPERSION)
     slots = cloud.add(n)
     cloud.position[slots] = rng.uniform(0.0, box.length, size=(n, 3))
     sigma = np.sqrt([box.Txx, box.Tyy, box.Tzz])

@@ -26,6 +26,8 @@ SCALARS = ("weight", "diameter", "density", "eddy_age", "eddy_lifetime")
 INTEGERS = ("cell", "ident")
 #: what the eddy or Langevin dispersion model alone reads and writes
 DISPERSION_STATE = ("eddy_velocity", "eddy_age", "eddy_lifetime")
+#: the arrays a cloud carries through its sort where no dispersion model runs (the box, dispersion off)
+CARRIED_WITHOUT_DISPERSION = tuple(name for name in VECTORS + SCALARS if name not in DISPERSION_STATE)
 
 
 def _zeros(capacity: int) -> dict[str, np.ndarray]:

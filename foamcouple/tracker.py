@@ -28,7 +28,7 @@ import numpy as np
 
 from foamcouple.backends.numba import move as _move
 from foamcouple.backends.numba import usable_threads
-from foamcouple.cloud import DISPERSION_STATE, INTEGERS, SCALARS, VECTORS, Cloud
+from foamcouple.cloud import CARRIED_WITHOUT_DISPERSION, INTEGERS, SCALARS, VECTORS, Cloud
 from foamcouple.errors import FoamcoupleError
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
@@ -263,8 +263,7 @@ class Tracker:
         self.inject_enabled = inject
         self.parcel_weight = (parcel_weight if parcel_weight is not None
                               else default_parcel_weight(scene, self.mesh))
-        carried = tuple(name for name in VECTORS + SCALARS
-                        if self.dispersion != _move.DISPERSION_OFF or name not in DISPERSION_STATE)
+        carried = VECTORS + SCALARS if self.dispersion != _move.DISPERSION_OFF else CARRIED_WITHOUT_DISPERSION
         self.cloud = Cloud(self.mesh.n_cells, capacity=max(1024, int(1.2 * self.particles.parcels)), carried=carried)
         self.balance = MassBalance()
         self.threads = usable_threads(threads if threads is not None else scene.run.threads)

@@ -255,7 +255,8 @@ def _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitut
 
 # A cell's counters live in registers while its sub-cycles run (one write per cell, :func:`_collide_cell`): the
 # tally (candidates, accepted, collisions, real collisions, largest probability, probabilities above 1, invalid).
-# Slots of a counters row updated per candidate cost the collide stage ~30 % (bench/bench_collide.py).
+# Slots of a counters row updated per candidate cost nanbu_babovsky ~15 % and babovsky_pairs ~10 % of the collide
+# stage (the interleaved A/B in bench/RESULTS.md).
 _NO_TALLY = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 

@@ -51,6 +51,7 @@ import math
 import numba
 import numpy as np
 
+from foamcouple.backends.numba.borrow import borrowed
 from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
 from foamcouple.backends.numba.streams import next_uniform, stream
 from foamcouple.physics.collision import COLLISION_SCHEMES
@@ -449,6 +450,10 @@ def _collide_cells(
     max_probability, max_sub_cycles, seed, step, perm, old, counters,
 ):  # fmt: skip
     n_cells = cell_volume.shape[0]
+    # borrowed views: the per-cell calls then pass them without atomic reference counts (backends/numba/borrow.py)
+    velocity, omega, diameter, density, weight = (borrowed(velocity), borrowed(omega), borrowed(diameter),
+                                                  borrowed(density), borrowed(weight))
+    perm, old, counters = borrowed(perm), borrowed(old), borrowed(counters)
     for c in numba.prange(n_cells):
         start = cell_start[c]
         end = cell_start[c + 1]

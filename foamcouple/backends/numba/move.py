@@ -328,56 +328,69 @@ def eddy_scales(k, epsilon, c_mu, scales):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _bilinear(values, j0, j1, tr, i0, i1, tz, nr, dr, dz):
-    """(value, d/dr, d/dz) of cell-centre ``values`` between radial indices j0, j1 (weight tr, spacing dr;
-    j0 == j1: constant in r) and axial rows i0, i1 (weight tz)."""
-    a0, b0 = values[i0 * nr + j0], values[i1 * nr + j0]
-    a1, b1 = values[i0 * nr + j1], values[i1 * nr + j1]
+def _bilinear(a0, b0, a1, b1, tr, tz, dr, dz, across):
+    """(value, d/dr, d/dz) between the cell-centre values a0 = (j0, i0), b0 = (j0, i1), a1 = (j1, i0),
+    b1 = (j1, i1) at radial weight tr (spacing dr; ``across`` False: j0 == j1, constant in r) and axial weight tz."""
     s0, s1 = a0 + tz * (b0 - a0), a1 + tz * (b1 - a1)
-    d_dr = (s1 - s0) / dr if j1 != j0 else 0.0
+    d_dr = (s1 - s0) / dr if across else 0.0
     return s0 + tr * (s1 - s0), d_dr, ((b0 - a0) + tr * ((b1 - b0) - (a1 - a0))) / dz
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
+def _gas_in_cell(c, gas, with_voidage):
+    """gas_at's ``cell`` interpolation: the values of cell c."""
+    u_r, u_z, scales, lagrangian_time, _, _, _, continuous_fraction, _ = gas
+    alpha_cell = continuous_fraction[c]
+    return u_r[c], u_z[c], scales[c, 0], 0.0, 0.0, lagrangian_time[c], 0.0, 0.0, alpha_cell if with_voidage else 1.0
+
+
+@numba.njit(**JIT_FLAGS, inline="always")
+def _gas_conservative(r, z, c, mesh, gas, with_time_scale, with_voidage):
+    """gas_at's ``conservative`` interpolation. Every array is read before the first branch, with the stencil
+    indices from min/max alone: an array still live across a branch costs two atomic reference counts per call
+    (Numba prunes them only within a basic block)."""
+    _, _, scales, lagrangian_time, axial_face_velocity, radial_face_flux, _, continuous_fraction, _ = gas
+    _, _, nr, nz, _, _, _, dz, r_faces, r_centres = mesh
+    ir, iz = c % nr, c // nr
+    w_low, w_high = axial_face_velocity[iz, ir], axial_face_velocity[iz + 1, ir]
+    flux_in, r_in = radial_face_flux[iz, ir], r_faces[ir]
+    # sigma, T_L and alpha_c: bilinear between cell centres, constant beyond the first/last centres (axis, wall,
+    # ends: there both indices are the end's and the weight's value does not matter)
+    i0 = min(max(iz - 1 + int(z >= (iz + 0.5) * dz), 0), nz - 1)
+    i1 = min(iz + int(z >= (iz + 0.5) * dz), nz - 1)
+    j_low = ir - 1 + int(r >= r_centres[ir])
+    j0, j1 = min(max(j_low, 0), nr - 1), min(max(j_low + 1, 0), nr - 1)
+    r0, r1 = r_centres[j0], r_centres[j1]
+    c00, c01, c10, c11 = i0 * nr + j0, i1 * nr + j0, i0 * nr + j1, i1 * nr + j1
+    sig00, sig01, sig10, sig11 = scales[c00, 0], scales[c01, 0], scales[c10, 0], scales[c11, 0]
+    tl00, tl01, tl10, tl11 = lagrangian_time[c00], lagrangian_time[c01], lagrangian_time[c10], lagrangian_time[c11]
+    al00, al01, al10, al11 = (continuous_fraction[c00], continuous_fraction[c01], continuous_fraction[c10],
+                              continuous_fraction[c11])
+    # mean velocity: divergence-free reconstruction from the axial face velocities
+    dw_dz = (w_high - w_low) / dz
+    ugz = w_low + min(max(z - iz * dz, 0.0), dz) * dw_dz
+    ugr = (flux_in - 0.5 * dw_dz * (r * r - r_in * r_in)) / r if r > 0.0 else 0.0
+    tz = min(max((z - (i0 + 0.5) * dz) / dz, 0.0), 1.0) if i1 != i0 else 0.0
+    across = j1 != j0
+    dr = r1 - r0 if across else 1.0
+    tr = min(max((r - r0) / dr, 0.0), 1.0) if across else 0.0
+    sig, dsig_dr, dsig_dz = _bilinear(sig00, sig01, sig10, sig11, tr, tz, dr, dz, across)
+    alpha_c = _bilinear(al00, al01, al10, al11, tr, tz, dr, dz, across)[0] if with_voidage else 1.0
+    if not with_time_scale:
+        return ugr, ugz, sig, dsig_dr, dsig_dz, 0.0, 0.0, 0.0, alpha_c
+    t_l, dt_dr, dt_dz = _bilinear(tl00, tl01, tl10, tl11, tr, tz, dr, dz, across)
+    return ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dt_dr, dt_dz, alpha_c
+
+
+@numba.njit(**JIT_FLAGS)
 def gas_at(r, z, c, mesh, gas, interpolation, with_time_scale, with_voidage):
     """(u_r, u_z, sigma, d sigma/dr, d sigma/dz, T_L, d T_L/dr, d T_L/dz, alpha_c) at (r, z) for a parcel in cell
     c (module docstring); T_L and its gradient only ``with_time_scale`` (langevin), else zero; the gas volume
-    fraction alpha_c (bilinear like sigma, of the capped cell values) only ``with_voidage``, else 1."""
-    u_r, u_z, scales, lagrangian_time, axial_face_velocity, radial_face_flux, _, continuous_fraction, _ = gas
-    sigma = scales[:, 0]
+    fraction alpha_c (bilinear like sigma, of the capped cell values) only ``with_voidage``, else 1. (The move
+    kernel branches on the interpolation itself: a tuple of arrays bound before a branch is reference-counted.)"""
     if interpolation == INTERPOLATION_CELL:
-        alpha_cell = continuous_fraction[c] if with_voidage else 1.0
-        return u_r[c], u_z[c], sigma[c], 0.0, 0.0, lagrangian_time[c], 0.0, 0.0, alpha_cell
-    _, _, nr, nz, _, _, _, dz, r_faces, r_centres = mesh
-    ir, iz = c % nr, c // nr
-    # mean velocity: divergence-free reconstruction from the axial face velocities
-    w_low, w_high = axial_face_velocity[iz, ir], axial_face_velocity[iz + 1, ir]
-    dw_dz = (w_high - w_low) / dz
-    ugz = w_low + min(max(z - iz * dz, 0.0), dz) * dw_dz
-    ugr = (radial_face_flux[iz, ir] - 0.5 * dw_dz * (r * r - r_faces[ir] * r_faces[ir])) / r if r > 0.0 else 0.0
-    # sigma and T_L: bilinear between cell centres, constant beyond the first/last centres (axis, wall, ends)
-    i0 = iz if z >= (iz + 0.5) * dz else iz - 1
-    if i0 < 0:
-        i0, i1, tz = 0, 0, 0.0
-    elif i0 >= nz - 1:
-        i0, i1, tz = nz - 1, nz - 1, 0.0
-    else:
-        i1 = i0 + 1
-        tz = min(max((z - (i0 + 0.5) * dz) / dz, 0.0), 1.0)
-    j0 = ir if r >= r_centres[ir] else ir - 1
-    if j0 < 0 or j0 >= nr - 1:
-        j0 = j1 = 0 if j0 < 0 else nr - 1
-        tr, dr = 0.0, 1.0
-    else:
-        j1 = j0 + 1
-        dr = r_centres[j1] - r_centres[j0]
-        tr = min(max((r - r_centres[j0]) / dr, 0.0), 1.0)
-    sig, dsig_dr, dsig_dz = _bilinear(sigma, j0, j1, tr, i0, i1, tz, nr, dr, dz)
-    alpha_c = _bilinear(continuous_fraction, j0, j1, tr, i0, i1, tz, nr, dr, dz)[0] if with_voidage else 1.0
-    if not with_time_scale:
-        return ugr, ugz, sig, dsig_dr, dsig_dz, 0.0, 0.0, 0.0, alpha_c
-    t_l, dt_dr, dt_dz = _bilinear(lagrangian_time, j0, j1, tr, i0, i1, tz, nr, dr, dz)
-    return ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dt_dr, dt_dz, alpha_c
+        return _gas_in_cell(c, gas, with_voidage)
+    return _gas_conservative(r, z, c, mesh, gas, with_time_scale, with_voidage)
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
@@ -404,11 +417,10 @@ def _circle_exit(x, y, dx, dy, radius2):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _face_crossing(x, y, z, xe, ye, ze, c, mesh):
-    """(chord fraction, neighbour cell) of the first face of cell c that the chord (x, y, z) -> (xe, ye, ze)
-    crosses into another cell; (2, c) when it stays (faces on the wall, inlet or outlet do not count)."""
-    _, _, nr, nz, _, _, _, dz, r_faces, _ = mesh
-    ir, iz = c % nr, c // nr
+def _face_crossing(x, y, z, xe, ye, ze, c, ir, iz, nr, nz, dz, r_in, r_out):
+    """(chord fraction, neighbour cell) of the first face of cell c = iz nr + ir (radial faces r_in, r_out) that
+    the chord (x, y, z) -> (xe, ye, ze) crosses into another cell; (2, c) when it stays (faces on the wall, inlet or
+    outlet do not count)."""
     s, neighbour = 2.0, c
     if ze >= (iz + 1) * dz and iz < nz - 1:
         s, neighbour = max((iz + 1) * dz - z, 0.0) / (ze - z), c + nr
@@ -416,13 +428,13 @@ def _face_crossing(x, y, z, xe, ye, ze, c, mesh):
         s, neighbour = max(z - iz * dz, 0.0) / (z - ze), c - nr
     dx, dy = xe - x, ye - y
     if ir < nr - 1:
-        outer2 = r_faces[ir + 1] * r_faces[ir + 1]
+        outer2 = r_out * r_out
         if xe * xe + ye * ye >= outer2:
             s_out = _circle_exit(x, y, dx, dy, outer2)
             if s_out < s:
                 s, neighbour = s_out, c + 1
     if ir > 0:
-        inner2 = r_faces[ir] * r_faces[ir]
+        inner2 = r_in * r_in
         qa = dx * dx + dy * dy
         if qa > 0.0:
             qb = 2.0 * (x * dx + y * dy)
@@ -436,43 +448,33 @@ def _face_crossing(x, y, z, xe, ye, ze, c, mesh):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _deposit(psic, accumulate_psic, stats, accumulate_stats, c, weight, particle_mass, particle_volume, tau,
-             h, x, y, dx, dy, dz, vx, vy, vz, ex, ey, ez, fx, fy, fz, reach, reach2, ax, ay, az, seen):
-    """The time integrals of one piece (duration h, displacement d, velocity v -> e, v_inf f, ``seen`` = (mean
-    gas u, fluctuation seen p)) in cell c. (At most 30 arguments: CPython passes more as *args, which Numba
+def _piece_integrals(weight, particle_mass, particle_volume, drag_rate, h, x, y, dx, dy, dz, vx, vy, vz, ex, ey, ez,
+                     fx, fy, fz, reach, reach2, ax, ay, az, ux, uy, uz, px, py, pz):
+    """The time integrals of one piece (duration h, drag rate 1/tau, displacement d, velocity v -> e, v_inf f, mean
+    gas u, fluctuation seen p), to be added to its cell: (psic_time, psic_momentum radial, axial, psic_work
+    FLUCTUATION_WORK, SLIP_WORK, stats NUMBER, VOLUME, MASS, MOMENTUM_R, MOMENTUM_T, MOMENTUM_Z, ENERGY).
+    Scalars in, scalars out: the caller adds them to its arrays (an array passed into an inlined function
+    costs a reference count per piece). (At most 30 arguments: CPython passes more as *args, which Numba
     cannot inline.)"""
     mx, my = x + 0.5 * dx, y + 0.5 * dy
     mr = math.sqrt(mx * mx + my * my)
     cr, sr = (mx / mr, my / mr) if mr > 0.0 else (1.0, 0.0)
     real_mass = weight * particle_mass
-    if accumulate_psic:
-        psic_time, psic_momentum, psic_work = psic
-        psic_time[c] += real_mass / tau * h
-        jx = real_mass * (ex - vx - ax * h)
-        jy = real_mass * (ey - vy - ay * h)
-        jz = real_mass * (ez - vz - az * h)
-        psic_momentum[c, 0] += jx * cr + jy * sr
-        psic_momentum[c, 1] += jz
-        ux, uy, uz, px, py, pz = seen
-        psic_work[c, FLUCTUATION_WORK] += jx * px + jy * py + jz * pz
-        # integral |u - v|^2 dt of u - v = (u - f) - (v0 - f) e^{-t/tau}
-        bx, by, bz = ux - fx, uy - fy, uz - fz
-        lx, ly, lz = vx - fx, vy - fy, vz - fz
-        psic_work[c, SLIP_WORK] += real_mass / tau * ((bx * bx + by * by + bz * bz) * h
-                                                      - 2.0 * (bx * lx + by * ly + bz * lz) * reach
-                                                      + (lx * lx + ly * ly + lz * lz) * reach2)
-    if accumulate_stats:
-        # integral |v|^2 dt of v = f + (v0 - f) e^{-t/tau}: |f|^2 h + 2 f.(v0 - f) reach + |v0 - f|^2 reach2
-        gx, gy, gz = vx - fx, vy - fy, vz - fz
-        energy = ((fx * fx + fy * fy + fz * fz) * h + 2.0 * (fx * gx + fy * gy + fz * gz) * reach
-                  + (gx * gx + gy * gy + gz * gz) * reach2)
-        stats[c, NUMBER] += weight * h
-        stats[c, VOLUME] += weight * particle_volume * h
-        stats[c, MASS] += real_mass * h
-        stats[c, MOMENTUM_R] += real_mass * (dx * cr + dy * sr)
-        stats[c, MOMENTUM_T] += real_mass * (dy * cr - dx * sr)
-        stats[c, MOMENTUM_Z] += real_mass * dz
-        stats[c, ENERGY] += real_mass * energy
+    rate = real_mass * drag_rate
+    jx = real_mass * (ex - vx - ax * h)
+    jy = real_mass * (ey - vy - ay * h)
+    jz = real_mass * (ez - vz - az * h)
+    # integral |u - v|^2 dt of u - v = (u - f) - (v0 - f) e^{-t/tau}
+    bx, by, bz = ux - fx, uy - fy, uz - fz
+    lx, ly, lz = vx - fx, vy - fy, vz - fz
+    slip_work = rate * ((bx * bx + by * by + bz * bz) * h - 2.0 * (bx * lx + by * ly + bz * lz) * reach
+                        + (lx * lx + ly * ly + lz * lz) * reach2)
+    # integral |v|^2 dt of v = f + (v0 - f) e^{-t/tau}: |f|^2 h + 2 f.(v0 - f) reach + |v0 - f|^2 reach2
+    energy = ((fx * fx + fy * fy + fz * fz) * h + 2.0 * (fx * lx + fy * ly + fz * lz) * reach
+              + (lx * lx + ly * ly + lz * lz) * reach2)
+    return (rate * h, jx * cr + jy * sr, jz, jx * px + jy * py + jz * pz, slip_work,
+            weight * h, weight * particle_volume * h, real_mass * h, real_mass * (dx * cr + dy * sr),
+            real_mass * (dy * cr - dx * sr), real_mass * dz, real_mass * energy)
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
@@ -510,12 +512,12 @@ def _seen_drift(a, sig, ds_dx, ds_dy, ds_dz, t_ratio, dlt_dx, dlt_dy, dlt_dz):
 def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz):
     """Exact update over h of dw = (-w/T + G) dt + sqrt(2/T) dW with T = T_par and drift G = g along the
     unit vector n, T = T_perp and G = p across it (n = 0: isotropic T_perp, drift p)."""
-    a_perp = math.exp(-h / t_perp)
-    a_par = math.exp(-h / t_par)
-    b_perp = math.sqrt(-math.expm1(-2.0 * h / t_perp))
-    b_par = math.sqrt(-math.expm1(-2.0 * h / t_par))
-    d_perp = -t_perp * math.expm1(-h / t_perp)
-    d_par = -t_par * math.expm1(-h / t_par)
+    m_perp = math.expm1(-h / t_perp)  # e^{-h/T} - 1: a = 1 + m, d = -T m, b^2 = 1 - e^{-2h/T} = -m (2 + m)
+    m_par = math.expm1(-h / t_par)
+    a_perp, a_par = 1.0 + m_perp, 1.0 + m_par
+    b_perp = math.sqrt(-m_perp * (2.0 + m_perp))
+    b_par = math.sqrt(-m_par * (2.0 + m_par))
+    d_perp, d_par = -t_perp * m_perp, -t_par * m_par
     state, xi_x = next_normal(state)
     state, xi_y = next_normal(state)
     state, xi_z = next_normal(state)
@@ -530,18 +532,18 @@ def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, px, py, pz
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _draw_eddy(state, scales, c, dispersion_code, remaining):
-    """A new eddy in cell c (Gosman & Ioannides): (state, u', lifetime, drawn); none without turbulence."""
-    sigma_cell = scales[c, 0]
+def _draw_eddy(state, sigma_cell, eddy_time, dispersion_code, remaining):
+    """A new eddy in a cell of rms fluctuation sigma_cell and eddy time t_e (Gosman & Ioannides): (state, u',
+    lifetime, drawn); none without turbulence."""
     if sigma_cell <= 0.0:
         return state, 0.0, 0.0, 0.0, remaining, False
     state, qx = next_normal(state)
     state, qy = next_normal(state)
     state, qz = next_normal(state)
     if dispersion_code == DISPERSION_EXPONENTIAL:
-        state, life = next_exponential(state, scales[c, 2])
+        state, life = next_exponential(state, eddy_time)
     else:
-        life = scales[c, 2]
+        life = eddy_time
     return state, sigma_cell * qx, sigma_cell * qy, sigma_cell * qz, life, True
 
 
@@ -578,10 +580,10 @@ def _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _piece_end(x, y, z, xe, ye, ze, c, mesh, r_wall2, can_cut, h, tau, fx, fy, vx, vy, may_bounce):
-    """What ends the piece (x, y, z) -> (xe, ye, ze) first — leaving through the inlet/outlet, the wall, a cell
-    face, or nothing: (kind, chord fraction s, neighbour cell, s of the inlet/outlet, wall contact point)."""
-    length = mesh[1]
+def _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut, h, rate, fx, fy, vx, vy, may_bounce):
+    """What ends the piece (x, y, z) -> (xe, ye, ze) in cell c (``cell_geometry`` = (ir, iz, nr, nz, dz, r_in, r_out),
+    :func:`_face_crossing`) first — leaving through the inlet/outlet, the wall, a cell face, or nothing: (kind,
+    chord fraction s, neighbour cell, s of the inlet/outlet, wall contact point)."""
     s_wall = 2.0
     if xe * xe + ye * ye >= r_wall2:
         s_wall = _circle_exit(x, y, xe - x, ye - y, r_wall2)
@@ -592,13 +594,14 @@ def _piece_end(x, y, z, xe, ye, ze, c, mesh, r_wall2, can_cut, h, tau, fx, fy, v
         s_end = z / (z - ze)
     s_face, neighbour = 2.0, c
     if can_cut:
-        s_face, neighbour = _face_crossing(x, y, z, xe, ye, ze, c, mesh)
+        ir, iz, nr, nz, dz, r_in, r_out = cell_geometry
+        s_face, neighbour = _face_crossing(x, y, z, xe, ye, ze, c, ir, iz, nr, nz, dz, r_in, r_out)
     xc, yc = x, y
     if s_end <= 1.0 and s_end <= s_wall and s_end <= s_face:
         return PIECE_LEAVES, s_end, neighbour, s_end, xc, yc
     if s_wall <= 1.0 and s_wall <= s_face:
         s = s_wall
-        decay_c = math.exp(-s * h / tau)
+        decay_c = math.exp(-s * h * rate)
         xc, yc = x + s * (xe - x), y + s * (ye - y)
         vcx, vcy = fx + (vx - fx) * decay_c, fy + (vy - fy) * decay_c
         if vcx * xc + vcy * yc <= 0.0 or not may_bounce:
@@ -631,8 +634,9 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
     """Advance parcels [start, stop) by dt (see the module docstring); counters and accumulators are added to.
     One call per range, not per parcel: a call passing arrays costs reference counting per array."""
     position, velocity, omega, fluctuation, eddy_age, eddy_lifetime, weight, diameter, density, cell, ident = parcels
-    radius, length, nr, _, _, _, _, _, _, _ = mesh
+    radius, length, nr, axial_cells, _, _, _, dz, r_faces, _ = mesh
     _, _, scales, _, _, _, mean_slip, _, pressure_gradient = gas
+    psic_time, psic_momentum, psic_work = psic
     (gx, gy, gz, gas_density, viscosity, drag_code, dispersion_code, interpolation, restitution, friction,
      crossing_beta, voidage, pressure_force, wall_model, wall_roughness) = physics
     eddy = dispersion_code == DISPERSION_FIXED or dispersion_code == DISPERSION_EXPONENTIAL
@@ -655,7 +659,7 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
         bx, by, bz = gx * buoyancy, gy * buoyancy, gz * buoyancy
         ax, ay, az = bx, by, bz  # the body force per unit mass (with the pressure gradient's, per piece)
         density_ratio = gas_density / rho_p
-        tau_stokes = rho_p * d * d / (18.0 * viscosity)
+        stokes_rate = 18.0 * viscosity / (rho_p * d * d)  # 1/tau of Stokes drag
         re_per_slip = gas_density * d / viscosity
         particle_volume = math.pi * d * d * d / 6.0
         particle_mass = rho_p * particle_volume
@@ -675,9 +679,13 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
         cuts = 0
         while remaining > 0.0:
             r = math.sqrt(x * x + y * y)
-            ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz, alpha_c = gas_at(r, z, c, mesh, gas, interpolation,
-                                                                                 langevin, voidage)
-            cx, cy = (x / r, y / r) if r > 0.0 else (0.0, 0.0)
+            if interpolation == INTERPOLATION_CELL:
+                ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz, alpha_c = _gas_in_cell(c, gas, voidage)
+            else:
+                ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz, alpha_c = _gas_conservative(r, z, c, mesh, gas,
+                                                                                                  langevin, voidage)
+            inv_r = 1.0 / r if r > 0.0 else 0.0
+            cx, cy = x * inv_r, y * inv_r
             if pressure_force:  # model A: -V_p grad p, the cell's kinematic grad p (radial, axial)
                 dp_dr = pressure_gradient[c, 0]
                 ax = bx - density_ratio * dp_dr * cx
@@ -689,7 +697,8 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             h = remaining
             if eddy:
                 if age >= life:
-                    state, qx, qy, qz, life, new_eddy = _draw_eddy(state, scales, c, dispersion_code, remaining)
+                    state, qx, qy, qz, life, new_eddy = _draw_eddy(state, scales[c, 0], scales[c, 2], dispersion_code,
+                                                                            remaining)
                     if new_eddy:
                         eddies += 1.0
                     age = 0.0
@@ -702,7 +711,8 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             # frozen coefficients over the piece, from the slip at its start
             sx, sy, sz = ugx + ex - vx, ugy + ey - vy, ugz + ez - vz
             slip = math.sqrt(sx * sx + sy * sy + sz * sz)
-            tau = tau_stokes / drag_factor(drag_code, re_per_slip * slip, alpha_c)
+            rate = stokes_rate * drag_factor(drag_code, re_per_slip * slip, alpha_c)  # 1/tau
+            tau = 1.0 / rate
             if eddy:
                 if new_eddy:
                     life = _eddy_crossing_life(scales[c, 1], tau, slip, life)
@@ -713,16 +723,19 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
                 if sig >= LAMINAR_INTENSITY * math.sqrt(ugr * ugr + ugz * ugz):
                     h = min(remaining, TRACER_FRACTION * (t_l + tau), CROSSING_FRACTION * t_perp)
             fx, fy, fz = ugx + ex + ax * tau, ugy + ey + ay * tau, ugz + ez + az * tau  # v_inf
-            decay_m1 = math.expm1(-h / tau)  # e^{-h/tau} - 1
+            decay_m1 = math.expm1(-h * rate)  # e^{-h/tau} - 1
             reach = -decay_m1 * tau
             xe = x + fx * h + (vx - fx) * reach
             ye = y + fy * h + (vy - fy) * reach
             ze = z + fz * h + (vz - fz) * reach
-            kind, s, neighbour, s_end, xc, yc = _piece_end(x, y, z, xe, ye, ze, c, mesh, r_wall2, cuts < MAX_FACE_CUTS,
-                                                           h, tau, fx, fy, vx, vy, bounces < MAX_BOUNCES)
+            ir, iz = c % nr, c // nr
+            cell_geometry = (ir, iz, nr, axial_cells, dz, r_faces[ir], r_faces[ir + 1])
+            kind, s, neighbour, s_end, xc, yc = _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2,
+                                                           cuts < MAX_FACE_CUTS, h, rate, fx, fy, vx, vy,
+                                                           bounces < MAX_BOUNCES)
             elapsed = s * h
             if s < 1.0:
-                decay_m1 = math.expm1(-elapsed / tau)
+                decay_m1 = math.expm1(-elapsed * rate)
                 reach = -decay_m1 * tau
             decay = 1.0 + decay_m1
             dxe = fx * elapsed + (vx - fx) * reach
@@ -730,10 +743,25 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             dze = fz * elapsed + (vz - fz) * reach
             nvx, nvy, nvz = fx + (vx - fx) * decay, fy + (vy - fy) * decay, fz + (vz - fz) * decay
             if accumulate_psic or accumulate_stats:
-                reach2 = -0.5 * tau * math.expm1(-2.0 * elapsed / tau)
-                _deposit(psic, accumulate_psic, stats, accumulate_stats, c, w_i, particle_mass, particle_volume,
-                         tau, elapsed, x, y, dxe, dye, dze, vx, vy, vz, nvx, nvy, nvz, fx, fy, fz, reach, reach2,
-                         ax, ay, az, (ugx, ugy, ugz, ex, ey, ez))
+                reach2 = -0.5 * tau * decay_m1 * (2.0 + decay_m1)  # tau (1 - e^{-2 h/tau})/2
+                (t_psic, j_r, j_z, w_fluctuation, w_slip, s_number, s_volume, s_mass, s_r, s_t, s_z,
+                 s_energy) = _piece_integrals(w_i, particle_mass, particle_volume, rate, elapsed, x, y, dxe, dye, dze,
+                                              vx, vy, vz, nvx, nvy, nvz, fx, fy, fz, reach, reach2, ax, ay, az, ugx,
+                                              ugy, ugz, ex, ey, ez)
+                if accumulate_psic:
+                    psic_time[c] += t_psic
+                    psic_momentum[c, 0] += j_r
+                    psic_momentum[c, 1] += j_z
+                    psic_work[c, FLUCTUATION_WORK] += w_fluctuation
+                    psic_work[c, SLIP_WORK] += w_slip
+                if accumulate_stats:
+                    stats[c, NUMBER] += s_number
+                    stats[c, VOLUME] += s_volume
+                    stats[c, MASS] += s_mass
+                    stats[c, MOMENTUM_R] += s_r
+                    stats[c, MOMENTUM_T] += s_t
+                    stats[c, MOMENTUM_Z] += s_z
+                    stats[c, ENERGY] += s_energy
             vx, vy, vz = nvx, nvy, nvz
             if kind == PIECE_LEAVES:
                 _count_leaving(counters, ze >= length, real_mass)

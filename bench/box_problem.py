@@ -14,6 +14,10 @@ times its phases move, sort, collide and statistics with :class:`foamcouple.time
   it, at the scene's temperature (Txx + Tyy + Tzz)/3): each parcel collides ν·Δt = 0.14 times per step, so
   ν·Δt/2 = 0.070 binary collisions per parcel-step;
 - ``box.output_interval = 10`` (the moments every 10th step, as SPARTA's bench computes its statistics);
+- ``particles.sort_interval = SORT_INTERVAL = 10``: the parcels are moved into cell order every 10th step and only
+  indexed by cell between (``Cloud.index``), as SPARTA sorts every step and reorders its particles in memory
+  with ``reorder 10`` (measured here at 1e5: sort 41 -> 9 ns and collide 61 -> 74 ns per parcel-step against a
+  sort every step, the collide reading parcels spread out in memory; 10 is the best of 2, 4, 10, 100);
 - steps for ~1e7 parcel-steps per measurement (``measure.steps_for``), at least 10, a multiple of the output
   interval: 100 steps at 1e5 parcels, 10 at 1e6;
 - an untimed warm-up (a WARMUP_CELLS box, the same scheme and threads: compiles, or loads from Numba's
@@ -37,6 +41,7 @@ from foamcouple.scene import Scene, load_scene
 PARCELS_PER_CELL = 10
 NU_DT = 0.14  # collisions per parcel per step
 OUTPUT_INTERVAL = 10  # steps between the box's statistics
+SORT_INTERVAL = 10  # steps between sorts in memory (indexed by cell between): SPARTA's reorder 10
 CELL_SIDE = 0.002  # m, the built-in box's 20 mm / 10 cells
 #: cells per side of the two measured boxes, named after SPARTA's sizes (n^3 * 10 parcels)
 CELLS = {"1e5": 22, "1e6": 46}
@@ -60,6 +65,7 @@ def box_scene(cells: int, scheme: str, threads: int = 1, steps: int | None = Non
         "box.cells": cells, "box.length": CELL_SIDE * cells, "particles.parcels": parcels,
         "collisions.scheme": scheme, "collisions.restitution": 1.0, "collisions.friction": 0.0,
         "collisions.g0": "none", "box.output_interval": OUTPUT_INTERVAL, "run.threads": threads,
+        "particles.sort_interval": SORT_INTERVAL,
     })
     box, diameter = scene.box, scene.particles.diameter
     temperature = (box.Txx + box.Tyy + box.Tzz) / 3.0

@@ -19,7 +19,8 @@ asserts on speed. Sections (each skipped with its reason when a piece is missing
    2-thread) full-step measurements at the headline size (1e6, or the largest), so that a slow spell of a shared
    machine falls on both members of a pair; ``speedup_2threads_spread`` the pairs' [min, max] ratio.
 3. **box** — ``bench/box_problem.py``: the periodic DSMC box matched to SPARTA's bench ``in.collide`` (10
-   parcels per cell, ν·Δt = 0.14, elastic hard spheres, statistics every 10th step) at 1e5 and 1e6 parcels,
+   parcels per cell, ν·Δt = 0.14, elastic hard spheres, statistics every 10th step, sorted in memory every 10th
+   step and indexed by cell between: SPARTA's ``reorder 10``) at 1e5 and 1e6 parcels,
    every scheme and thread count; ns per parcel-step by phase (CPU and wall), parcel-steps/s, collisions per
    parcel-step; ``box_1e5_1thread``, ``box_1e6_1thread`` (the default scheme) and their ratios to SPARTA's
    figures of issue 13 (``box_ratio_vs_sparta_1e5``, ``_1e6``: at 1e6 its ``reorder 10`` figure).
@@ -545,7 +546,7 @@ def print_box_table(results: dict) -> None:
     if not reference or not results.get("box"):
         return
     print("box matched to SPARTA's in.collide (bench/box_problem.py: 10 parcels per cell, nu dt = 0.14, elastic hard"
-          " spheres, statistics every 10th step)")
+          " spheres, statistics every 10th step, sorted in memory every 10th step and indexed by cell between)")
     header = (f"{'ns per parcel-step, CPU (wall)':<34}" + "".join(f"{phase:>14}" for phase in phases)
               + f"{'parcel-steps/s':>16}{'/SPARTA':>9}{'coll/p-step':>13}")
     print(header)

@@ -205,7 +205,10 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
         with timers("move"):
             free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, box.length, box.cells)
         with timers("sort"):
-            cloud.sort()
+            if step % scene.particles.sort_interval == 0:
+                cloud.sort()
+            else:
+                cloud.index()  # SPARTA's steps between reorders: the cells' slots listed, nothing moved
         with timers("collide"):
             counters = collider.collide(cloud, dt)
         if counters.invalid_probabilities:  # the kernel skipped those cells: no silent run without collisions

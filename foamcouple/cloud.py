@@ -4,6 +4,11 @@ Each parcel stands for ``weight`` real particles. Slots ``[0, n)`` are live; the
 capacity so injection does not reallocate every step. A parcel marked with ``cell = -1`` (left the
 domain) is dropped by the next :meth:`Cloud.sort`.
 
+Two ways to group the parcels by cell (SPARTA sorts every step and reorders its particles in memory every
+``reorder`` steps): :meth:`Cloud.sort` moves every array into cell order; :meth:`Cloud.index` only lists each
+cell's slots (``members``), 8 bytes per parcel written instead of every array moved. After either, the parcels
+of cell c are the slots ``members[cell_start[c] : cell_start[c + 1]]`` (after a sort, ``members`` is the identity).
+
 State per parcel (bytes): position 24, velocity 24, angular velocity 24, weight 8, diameter 8,
 density 8, cell 4, eddy velocity 24, eddy age 8, eddy lifetime 8 (the interaction time of the current
 eddy: it expires when ``eddy_age >= eddy_lifetime``), id 8 — 148 bytes (``Cloud.BYTES_PER_PARCEL``).
@@ -75,8 +80,8 @@ class Cloud:
         self._sort_buffers(self.capacity)
 
     def _sort_buffers(self, capacity: int) -> None:
-        """The sort's order and one spare per carried array (and ident): each gathered array is swapped with
-        its spare."""
+        """The members (the sort's order) and one spare per carried array (and ident): each gathered array is
+        swapped with its spare."""
         self._order = np.zeros(capacity, dtype=np.int64)
         self._spare = {name: np.zeros((capacity, 3)) for name in self._carried_vectors}
         self._spare |= {name: np.zeros(capacity) for name in self._carried_scalars}
@@ -136,12 +141,25 @@ class Cloud:
         """Real mass of the parcels in the domain [kg] (excludes slots marked ``cell < 0``)."""
         return float(np.sum((self.live("weight") * self.mass)[self.resident]))
 
-    # --- sort by cell ------------------------------------------------------------------------
+    # --- group by cell -----------------------------------------------------------------------
+    @property
+    def members(self) -> np.ndarray:
+        """The slots of the parcels by cell: cell c's are ``members[cell_start[c] : cell_start[c + 1]]`` (valid
+        after :meth:`sort` or :meth:`index`, until parcels are added or moved)."""
+        return self._order
+
+    def index(self) -> int:
+        """List each cell's slots in ``members`` (a counting sort of indices: no array moves, no slot is
+        dropped; parcels with cell < 0 are left out); returns how many parcels are listed."""
+        return int(_sort.counting_sort_order(self.cell, self.n, self.n_cells, self._order, self.cell_start,
+                                             thread_count()))
+
     def sort(self) -> int:
         """Counting sort by cell, dropping parcels with cell < 0; returns how many were dropped.
 
         One parallel gather moves every carried array into its spare, which then takes its place (no copy
-        back; the cells are written from the offsets): hold no reference to a Cloud array across a sort."""
+        back; the cells and the identity ``members`` are written from the offsets): hold no reference to a
+        Cloud array across a sort."""
         order = self._order
         kept = _sort.counting_sort_order(self.cell, self.n, self.n_cells, order, self.cell_start, thread_count())
         names = (*self._carried_vectors, *self._carried_scalars, "ident")
@@ -153,7 +171,7 @@ class Cloud:
         for name in names:
             self._spare[name], sorted_array = getattr(self, name), self._spare[name]
             setattr(self, name, sorted_array)
-        _sort.fill_cells(self.cell, self.cell_start, self.n_cells)
+        _sort.fill_sorted(self.cell, order, self.cell_start, self.n_cells)
         dropped = self.n - int(kept)
         self.cell[kept : self.n] = -1
         self.n = int(kept)

@@ -186,27 +186,30 @@ class CollideWorkspace:
         self.old = np.empty((1, 6))  # nanbu_babovsky: start-of-sub-cycle v and omega
         self.per_cell = np.empty((0, len(COUNTERS)))
 
-    def arrays(self, scheme: str, kept: int, n_cells: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(perm, old, per_cell) for ``kept`` sorted parcels in ``n_cells`` cells, per_cell zeroed."""
+    def arrays(self, scheme: str, kept: int, slots: int, n_cells: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(perm, old, per_cell) for ``kept`` parcels grouped by cell in ``n_cells`` cells, within the first ``slots``
+        slots (old is indexed by slot), per_cell zeroed."""
         code = COLLISION_SCHEMES.pick(scheme).code
         if code == BABOVSKY_PAIRS and len(self.perm) < kept:
             self.perm = np.empty(kept + kept // 4, dtype=np.int64)
-        if code == NANBU_BABOVSKY and len(self.old) < kept:
-            self.old = np.empty((kept + kept // 4, 6))
+        if code == NANBU_BABOVSKY and len(self.old) < slots:
+            self.old = np.empty((slots + slots // 4, 6))
         if len(self.per_cell) != n_cells:
             self.per_cell = np.empty((n_cells, len(COUNTERS)))
         self.per_cell[:] = 0.0
         return self.perm, self.old, self.per_cell
 
 
-def cell_volume_fraction(diameter, weight, cell_start, cell_volume) -> np.ndarray:
-    """Instantaneous alpha per cell, sum(W pi d^3/6)/V, from the sorted parcels.
+def cell_volume_fraction(diameter, weight, cell_start, cell_volume, members: np.ndarray | None = None) -> np.ndarray:
+    """Instantaneous alpha per cell, sum(W pi d^3/6)/V, from the parcels grouped by cell (cell c's are the slots
+    ``members[cell_start[c]:cell_start[c + 1]]``; None: sorted, the slots themselves).
 
     In a cell of few parcels its fluctuations bias g0(alpha) upward (the correlation of N(N-1) with
     alpha is about 2 alpha g0'/(N g0)); pass a time- or ensemble-averaged alpha where one exists."""
     n_cells = cell_volume.shape[0]
     kept = int(cell_start[n_cells])
-    solid = np.concatenate(([0.0], np.cumsum(weight[:kept] * np.pi * diameter[:kept] ** 3 / 6.0)))
+    slots = slice(0, kept) if members is None else members[:kept]
+    solid = np.concatenate(([0.0], np.cumsum(weight[slots] * np.pi * diameter[slots] ** 3 / 6.0)))
     return (solid[cell_start[1:]] - solid[cell_start[:-1]]) / cell_volume
 
 
@@ -241,10 +244,13 @@ def collide(
     max_sub_cycles: int = MAX_SUB_CYCLES,
     cell_collisions: np.ndarray | None = None,
     workspace: "CollideWorkspace | None" = None,
+    members: np.ndarray | None = None,
 ) -> CollisionCounters:
     """One DSMC collision step over all cells; updates ``velocity`` and ``omega`` in place.
 
-    Arrays are the Cloud's (any capacity; slots below ``cell_start[-1]`` are used, sorted by cell).
+    Arrays are the Cloud's (any capacity), grouped by cell: cell c's parcels are the slots
+    ``members[cell_start[c]:cell_start[c + 1]]`` (``Cloud.members`` after a sort or an index; None: the slots below
+    ``cell_start[-1]`` sorted by cell).
     ``cell_volume`` (n_cells,) is the volume each cell's number density refers to (the ring volume on
     the riser). ``alpha`` (n_cells,) is the volume fraction for g0 (default: the instantaneous one of
     the parcels). ``cell_collisions`` (n_cells,), if given, accumulates real collisions per cell.
@@ -264,12 +270,17 @@ def collide(
         g0_cell = np.ones(n_cells)
     else:
         if alpha is None:
-            alpha = cell_volume_fraction(diameter, weight, cell_start, cell_volume)
+            alpha = cell_volume_fraction(diameter, weight, cell_start, cell_volume, members)
         g0_cell = np.asarray(radial_distribution(g0, alpha, alpha_max), dtype=float) * np.ones(n_cells)
     kept = int(cell_start[n_cells])
-    perm, old, per_cell = (workspace or CollideWorkspace()).arrays(scheme, kept, n_cells)
+    if members is None:
+        members = np.arange(kept, dtype=np.int64)
+    elif members.shape[0] < kept:
+        raise FoamcoupleError(f"members lists {members.shape[0]} slots for {kept} parcels in cell_start")
+    perm, old, per_cell = (workspace or CollideWorkspace()).arrays(scheme, kept, velocity.shape[0], n_cells)
     totals, maxima = collide_cells(
         code, velocity, omega, diameter, density, weight, cell_start.astype(np.int64, copy=False),
+        members.astype(np.int64, copy=False),
         np.ascontiguousarray(cell_volume, dtype=float), g0_cell, float(dt), float(restitution), float(friction),
         float(max_probability), int(max_sub_cycles), int(seed), int(step), perm, old, per_cell,
     )  # fmt: skip
@@ -295,7 +306,7 @@ def collide(
 
 
 class Collider:
-    """The collision stage of a scene: ``collide(cloud, dt)`` once per step on the sorted cloud.
+    """The collision stage of a scene: ``collide(cloud, dt)`` once per step on the cloud sorted or indexed by cell.
 
     ``cell_volumes`` are the volumes the cells' number densities refer to; ``step`` is the stream's step
     number of the first call (each call takes the next); ``alpha`` (per cell) the volume fraction for g0
@@ -325,7 +336,7 @@ class Collider:
             m.scheme, cloud.velocity, cloud.omega, cloud.diameter, cloud.density, cloud.weight, cloud.cell_start,
             self.cell_volumes, dt, restitution=m.restitution, friction=m.friction, g0=m.g0, alpha_max=m.alpha_max,
             max_probability=m.max_probability, seed=self.seed, step=self.step, alpha=self.alpha,
-            cell_collisions=self.collisions_per_cell, workspace=self.workspace,
+            cell_collisions=self.collisions_per_cell, workspace=self.workspace, members=cloud.members,
         )
         self.step += 1
         self.totals.merge(counters)

@@ -96,7 +96,8 @@ class Particles:
                            doc="wall interaction (rough: Sommerfeld & Huber 1999 random wall inclination per impact)")
     wall_roughness: float = _key(DEFAULT_ROUGHNESS_DEG, low=0, high=30,
                                  doc="rough walls: std of the roughness angle [deg] (S&H 1999: 3.8-6.5)")
-    sort_interval: int = _key(1, low=1, doc="steps between counting sorts by cell")
+    sort_interval: int = _key(1, low=1, doc="steps between sorts of the parcels in memory by cell; with collisions "
+                              "the steps between only index them by cell (SPARTA's reorder interval)")
     gas_interpolation: str = _key("conservative", choices=("conservative", "cell"),
                                   doc="gas at the parcel: divergence-free velocity, bilinear k (conservative) or the cell value")
 

@@ -428,8 +428,8 @@ class Tracker:
              statistics: CellStatistics | None = None, collide=None,
              timers: PhaseTimers | None = None) -> np.ndarray:
         """inject → move (with the PSIC sums and statistics along the paths) → sort (every
-        ``particles.sort_interval`` steps; every step when there is a ``collide``) → ``collide(cloud, dt)``.
-        ``timers`` collects wall time per phase."""
+        ``particles.sort_interval`` steps; the steps between, when there is a ``collide``, index the parcels by
+        cell instead) → ``collide(cloud, dt)``. ``timers`` collects wall time per phase."""
         timers = timers if timers is not None else self._timers
         dt = self.particles.dt if dt is None else float(dt)
         with timers("inject"):
@@ -439,9 +439,12 @@ class Tracker:
             counters = self.move(dt, psic, statistics)
         self.steps += 1
         self.time += dt
-        if collide is not None or self.steps % self.particles.sort_interval == 0:
+        if self.steps % self.particles.sort_interval == 0:
             with timers("sort"):
                 self.cloud.sort()
+        elif collide is not None:
+            with timers("sort"):
+                self.cloud.index()
         if collide is not None:
             with timers("collide"):
                 collide(self.cloud, dt)

@@ -1,4 +1,7 @@
-"""DSMC collision kernels on parcels sorted by cell, O(N) per cell, laid out as SPARTA's collide stage.
+"""DSMC collision kernels on parcels grouped by cell, O(N) per cell, laid out as SPARTA's collide stage.
+
+The parcels of cell c are the slots ``members[cell_start[c] : cell_start[c + 1]]`` (:class:`foamcouple.cloud.Cloud`:
+the identity after a sort, the cell lists after an index); every kernel visits them in that order.
 
 A generic per-cell loop (:func:`_collide_cells` over the cells, :func:`_collide_cell`: bounds, sub-cycle count,
 counters) calls per sub-cycle the selection function of the cell's scheme — one ``njit`` function per scheme,
@@ -201,13 +204,14 @@ def collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution
 
 # --- per cell -------------------------------------------------------------------------------------
 @numba.njit(**JIT_FLAGS)
-def _cell_bounds(velocity, diameter, weight, start, end):
+def _cell_bounds(velocity, diameter, weight, members, start, end):
     """(g_max = 2 max|v - <v>|, largest diameter, largest weight) of the cell's parcels."""
     count = end - start
     ux = uy = uz = 0.0
     d_max = 0.0
     w_max = 0.0
-    for p in range(start, end):
+    for m in range(start, end):
+        p = members[m]
         ux += velocity[p, 0]
         uy += velocity[p, 1]
         uz += velocity[p, 2]
@@ -219,7 +223,8 @@ def _cell_bounds(velocity, diameter, weight, start, end):
     uy /= count
     uz /= count
     c2_max = 0.0
-    for p in range(start, end):
+    for m in range(start, end):
+        p = members[m]
         cx, cy, cz = velocity[p, 0] - ux, velocity[p, 1] - uy, velocity[p, 2] - uz
         c2 = cx * cx + cy * cy + cz * cz
         if c2 > c2_max:
@@ -299,14 +304,15 @@ def _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, resti
 
 # --- one cell's sub-cycles: the selection (and test and perform) stage of each scheme ----------------------
 @numba.njit(**JIT_FLAGS, inline="always")
-def _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
+def _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
                            restitution, friction, state, old):
     """nanbu_babovsky, ``sub_cycles`` times: each parcel i tests one candidate k = floor(R N) against its
     start-of-sub-cycle state (Nanbu 1980); one-sided updates of i. Returns (stream state, tally)."""
     count = end - start
     tally = _NO_TALLY
     for _cycle in range(sub_cycles):
-        for p in range(start, end):
+        for m in range(start, end):
+            p = members[m]
             for a in range(3):
                 old[p, a] = velocity[p, a]
                 old[p, 3 + a] = omega[p, a]
@@ -318,8 +324,8 @@ def _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, de
             if lk == li:  # no partner: a candidate of probability 0
                 _, tally = _tally_candidate(tally, 0.0)
                 continue
-            i = start + li
-            k = start + lk
+            i = members[start + li]
+            k = members[start + lk]
             sigma = math.pi * 0.25 * (diameter[i] + diameter[k]) ** 2
             P = weight[k] * sigma * _relative_speed(old, i, k) * coefficient
             valid, tally = _tally_candidate(tally, count * P)  # the bound of Babovsky's selection is N P <= 1
@@ -335,7 +341,7 @@ def _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, de
 
 
 @numba.njit(**JIT_FLAGS)  # not inlined: measured ~5-10 % faster than inline="always" (bench/bench_collide.py)
-def _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
+def _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
                            restitution, friction, state, perm):
     """babovsky_pairs, ``sub_cycles`` times: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count
     factor. Returns (stream state, tally)."""
@@ -355,8 +361,8 @@ def _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, de
         pairs = count // 2
         factor = 0.5 * count * (count - 1) / pairs
         for pair in range(pairs):
-            i = start + perm[start + 2 * pair]
-            j = start + perm[start + 2 * pair + 1]
+            i = members[start + perm[start + 2 * pair]]
+            j = members[start + perm[start + 2 * pair + 1]]
             sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
             w_pair = max(weight[i], weight[j])
             P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
@@ -366,8 +372,8 @@ def _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, de
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient, restitution,
-                friction, sigma_max, g_max, w_max, state):
+def _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
+                restitution, friction, sigma_max, g_max, w_max, state):
     """ntc, ``sub_cycles`` times: (1/2) N (N-1) W_max (sigma g)_max dt g0/V candidate pairs (stochastic
     rounding), each accepted with sigma g W_pair/((sigma g)_max W_max); g_max and W_max (those of the cell at the
     start of the step) are refreshed from the parcels after the first sub-cycle, as speeds spread. Returns
@@ -376,7 +382,7 @@ def _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weig
     tally = _NO_TALLY
     for cycle in range(sub_cycles):
         if cycle > 0:
-            g_max, _d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
+            g_max, _d_max, w_max = _cell_bounds(velocity, diameter, weight, members, start, end)
         # sqrt 2 margin: after a collision |c'|^2 <= |c_i|^2 + |c_j|^2, so speeds can grow by sqrt 2
         sg_max = sigma_max * g_max * math.sqrt(2.0)
         expected = 0.5 * count * (count - 1) * w_max * sg_max * coefficient
@@ -391,8 +397,8 @@ def _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weig
             lj = min(int(u * (count - 1)), count - 2)
             if lj >= li:
                 lj += 1
-            i = start + li
-            j = start + lj
+            i = members[start + li]
+            j = members[start + lj]
             sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
             ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
             state, tally = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
@@ -403,14 +409,14 @@ def _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weig
 # --- the generic per-cell loop -------------------------------------------------------------------------
 @numba.njit(**JIT_FLAGS)
 def _collide_cell(
-    scheme, c, start, end, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
+    scheme, c, start, end, members, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
     max_probability, max_sub_cycles, state, perm, old, counters,
 ):  # fmt: skip
     """One cell: its bounds, the sub-cycle count that keeps them below max_probability, the counters, and the
     scheme's selection function for those sub-cycles (one explicit branch per registered scheme code; ``off``
     never comes here)."""
     count = end - start
-    g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, start, end)
+    g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, members, start, end)
     sigma_max = math.pi * d_max * d_max
     bound = count * w_max * sigma_max * g_max * dt * g0 / volume
     if not (bound >= 0.0 and bound < 1e300):
@@ -425,14 +431,14 @@ def _collide_cell(
     coefficient = (dt / sub_cycles) * g0 / volume  # P per unit W sigma g
     tally = _NO_TALLY
     if scheme == NANBU_BABOVSKY:
-        state, tally = _select_nanbu_babovsky(sub_cycles, start, end, velocity, omega, diameter, density, weight,
-                                              coefficient, restitution, friction, state, old)
+        state, tally = _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, diameter, density,
+                                              weight, coefficient, restitution, friction, state, old)
     elif scheme == BABOVSKY_PAIRS:
-        state, tally = _select_babovsky_pairs(sub_cycles, start, end, velocity, omega, diameter, density, weight,
-                                              coefficient, restitution, friction, state, perm)
+        state, tally = _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, diameter, density,
+                                              weight, coefficient, restitution, friction, state, perm)
     elif scheme == NTC:
-        state, tally = _select_ntc(sub_cycles, start, end, velocity, omega, diameter, density, weight, coefficient,
-                                   restitution, friction, sigma_max, g_max, w_max, state)
+        state, tally = _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, density, weight,
+                                   coefficient, restitution, friction, sigma_max, g_max, w_max, state)
     cand, acc, coll, real, p_max, above, invalid = tally
     counters[c, _CAND] = cand
     counters[c, _ACC] = acc
@@ -446,14 +452,14 @@ def _collide_cell(
 
 @numba.njit(**PARALLEL_JIT_FLAGS)
 def _collide_cells(
-    scheme, velocity, omega, diameter, density, weight, cell_start, cell_volume, g0_cell, dt, restitution, friction,
-    max_probability, max_sub_cycles, seed, step, perm, old, counters,
+    scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt, restitution,
+    friction, max_probability, max_sub_cycles, seed, step, perm, old, counters,
 ):  # fmt: skip
     n_cells = cell_volume.shape[0]
     # borrowed views: the per-cell calls then pass them without atomic reference counts (backends/numba/borrow.py)
     velocity, omega, diameter, density, weight = (borrowed(velocity), borrowed(omega), borrowed(diameter),
                                                   borrowed(density), borrowed(weight))
-    perm, old, counters = borrowed(perm), borrowed(old), borrowed(counters)
+    perm, old, counters, members = borrowed(perm), borrowed(old), borrowed(counters), borrowed(members)
     for c in numba.prange(n_cells):
         start = cell_start[c]
         end = cell_start[c + 1]
@@ -461,7 +467,7 @@ def _collide_cells(
             continue
         state = stream(seed, step, c)
         _collide_cell(
-            scheme, c, start, end, velocity, omega, diameter, density, weight, cell_volume[c], g0_cell[c], dt,
+            scheme, c, start, end, members, velocity, omega, diameter, density, weight, cell_volume[c], g0_cell[c], dt,
             restitution, friction, max_probability, max_sub_cycles, state, perm, old, counters,
         )  # fmt: skip
 
@@ -479,11 +485,11 @@ def _column_sums_and_maxima(per_cell):
     return totals, maxima
 
 
-def collide_cells(scheme, velocity, omega, diameter, density, weight, cell_start, cell_volume, g0_cell, dt,
+def collide_cells(scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt,
                   restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, per_cell):
     """Run the scheme of kernel code ``scheme`` (COLLISION_SCHEMES' code, not None) on every cell with >= 2
     parcels, filling ``per_cell`` (n_cells, len(COUNTERS)), and return the counters' column (sums, maxima).
     The Python side (checks, g0, workspace, counters, errors) is :func:`foamcouple.collider.collide`."""
-    _collide_cells(scheme, velocity, omega, diameter, density, weight, cell_start, cell_volume, g0_cell, dt,
+    _collide_cells(scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt,
                    restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, per_cell)
     return _column_sums_and_maxima(per_cell)

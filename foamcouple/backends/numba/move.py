@@ -493,8 +493,9 @@ def _crossing_times(t_l, sigma, sx, sy, sz, beta):
     if slip <= 0.0 or sigma <= 0.0:
         return t_l, t_l, 0.0, 0.0, 0.0
     ratio = beta * slip / sigma
+    inv_slip = 1.0 / slip
     return (t_l / math.sqrt(1.0 + ratio * ratio), t_l / math.sqrt(1.0 + 4.0 * ratio * ratio),
-            sx / slip, sy / slip, sz / slip)
+            sx * inv_slip, sy * inv_slip, sz * inv_slip)
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
@@ -572,10 +573,11 @@ def _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau
                       dtl_dr, dtl_dz, cx, cy):
     """w over a piece of length ``elapsed``, with the drift grad(sigma a) per time scale, a = T/(T + tau)."""
     ds_x, ds_y = dsig_dr * cx, dsig_dr * cy
-    dl_r, dl_z = dtl_dr / t_l, dtl_dz / t_l
+    inv_tl = 1.0 / t_l
+    dl_r, dl_z = dtl_dr * inv_tl, dtl_dz * inv_tl
     a_perp, a_par = t_perp / (t_perp + tau), t_par / (t_par + tau)
-    px, py, pz = _seen_drift(a_perp, sig, ds_x, ds_y, dsig_dz, t_perp / t_l, dl_r * cx, dl_r * cy, dl_z)
-    gx, gy, gz = _seen_drift(a_par, sig, ds_x, ds_y, dsig_dz, t_par / t_l, dl_r * cx, dl_r * cy, dl_z)
+    px, py, pz = _seen_drift(a_perp, sig, ds_x, ds_y, dsig_dz, t_perp * inv_tl, dl_r * cx, dl_r * cy, dl_z)
+    gx, gy, gz = _seen_drift(a_par, sig, ds_x, ds_y, dsig_dz, t_par * inv_tl, dl_r * cx, dl_r * cy, dl_z)
     return _langevin_update(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz)
 
 

@@ -1,6 +1,9 @@
 """Counting sort of parcels by cell (PySDM's counting sort), dropping parcels whose cell is < 0.
 
-After a sort the parcels of cell c are the contiguous slots ``cell_start[c] : cell_start[c + 1]``. Both passes run
+:func:`counting_sort_order` alone indexes the parcels by cell: the parcels of cell c are the slots
+``order[cell_start[c] : cell_start[c + 1]]``, in slot order. A sort then gathers every array in that order, after
+which the parcels of cell c are the contiguous slots ``cell_start[c] : cell_start[c + 1]`` (and the order is the
+identity). Both passes run
 in parallel over fixed slices of the slots and give the serial sort's order exactly (stable within a cell, the
 same for any number of threads): each slice counts its parcels per cell, a prefix over (cell, slice) gives every
 slice its own cursor in each cell, and each slice scatters its parcels in order. The gather then reads the
@@ -59,11 +62,13 @@ def gather_parcels(vectors, vector_spares, scalars, scalar_spares, ident, ident_
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)
-def fill_cells(cell, cell_start, n_cells):
-    """cell[j] = c on the sorted slots of every cell (written from the offsets: nothing to gather)."""
+def fill_sorted(cell, members, cell_start, n_cells):
+    """cell[j] = c and members[j] = j on the sorted slots of every cell (written from the offsets: nothing to
+    gather; after the gather slot j holds the j-th parcel of the order)."""
     for c in numba.prange(n_cells):
         for j in range(cell_start[c], cell_start[c + 1]):
             cell[j] = c
+            members[j] = j
 
 
 def empty_offsets(n_cells: int) -> np.ndarray:

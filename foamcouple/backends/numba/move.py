@@ -699,8 +699,8 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             h = remaining
             if eddy:
                 if age >= life:
-                    state, qx, qy, qz, life, new_eddy = _draw_eddy(state, scales[c, 0], scales[c, 2], dispersion_code,
-                                                                            remaining)
+                    state, qx, qy, qz, life, new_eddy = _draw_eddy(state, scales[c, 0], scales[c, 2],
+                                                                   dispersion_code, remaining)
                     if new_eddy:
                         eddies += 1.0
                     age = 0.0

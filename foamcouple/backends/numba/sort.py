@@ -3,11 +3,12 @@
 :func:`counting_sort_order` alone indexes the parcels by cell: the parcels of cell c are the slots
 ``order[cell_start[c] : cell_start[c + 1]]``, in slot order. A sort then gathers every array in that order, after
 which the parcels of cell c are the contiguous slots ``cell_start[c] : cell_start[c + 1]`` (and the order is the
-identity). Both passes run
-in parallel over fixed slices of the slots and give the serial sort's order exactly (stable within a cell, the
-same for any number of threads): each slice counts its parcels per cell, a prefix over (cell, slice) gives every
-slice its own cursor in each cell, and each slice scatters its parcels in order. The gather then reads the
-permutation once per sorted slot and moves every carried array in the same pass.
+identity).
+
+Both passes of the counting sort run in parallel over fixed slices of the slots and give the serial sort's order
+exactly (stable within a cell, the same for any number of threads): each slice counts its parcels per cell, a
+prefix over (cell, slice) gives every slice its own cursor in each cell, and each slice scatters its parcels in
+order. The gather then reads the permutation once per sorted slot and moves every carried array in the same pass.
 """
 
 import numba

@@ -2,12 +2,13 @@
 pvbatch runs the case's own ``paraview_scene.py`` (``--info``: what its readers deliver, no display needed) and at
 every time value both readers share, the OpenFOAM reader has the particle fields of that outer iteration and the
 particle reader that iteration's parcels. A gas-only case gets the gas part alone. The picture (``--screenshot``)
-needs an X display: it runs under xvfb-run where that is installed."""
+needs an X display: it runs on an Xvfb server of its own where that is installed."""
 
 from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -82,11 +83,31 @@ def test_gas_only_case_gets_the_gas_part_alone(cases):
     assert "U" in found["cell_arrays"] and "alpha.particles" not in found["cell_arrays"]
 
 
-@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="the picture needs an X display (apt-get install xvfb)")
+@pytest.fixture(scope="module")
+def display():
+    """An X display of our own: Xvfb picks a free display number and writes it to ``-displayfd`` once it accepts
+    connections, so there is no race for a number nor a client started before the server is up (``xvfb-run -a``
+    had both: "bad X server connection" when the previous test's server was still going away)."""
+    if shutil.which("Xvfb") is None:
+        pytest.skip("the picture needs an X display (apt-get install xvfb)")
+    read_end, write_end = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0", "1280x1024x24", "-nolisten",
+                               "tcp"], pass_fds=(write_end,), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    os.close(write_end)
+    with os.fdopen(read_end, "rb") as ready:
+        number = ready.readline().strip()  # empty: the server exited before it was ready
+    if not number:
+        server.wait(timeout=10)
+        pytest.fail(f"Xvfb did not start: {server.stderr.read().decode(errors='replace')[-500:]}")
+    yield f":{number.decode()}"
+    server.terminate()
+    server.wait(timeout=30)
+
+
 @pytest.mark.parametrize("mode", ["two-way", "off"])
-def test_screenshot(cases, mode, tmp_path):
+def test_screenshot(cases, mode, tmp_path, display):
     picture = tmp_path / "scene.png"
-    proc = subprocess.run(["xvfb-run", "-a", "pvbatch", "paraview_scene.py", "--screenshot", str(picture)],
-                          cwd=cases[mode], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(["pvbatch", "paraview_scene.py", "--screenshot", str(picture)], cwd=cases[mode],
+                          capture_output=True, text=True, timeout=120, env={**os.environ, "DISPLAY": display})
     assert proc.returncode == 0, proc.stderr
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and picture.stat().st_size > 10_000

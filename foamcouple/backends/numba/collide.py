@@ -3,13 +3,13 @@
 The parcels of cell c are the slots ``members[cell_start[c] : cell_start[c + 1]]`` (:class:`foamcouple.cloud.Cloud`:
 the identity after a sort, the cell lists after an index); every kernel visits them in that order.
 
-A generic per-cell loop (:func:`_collide_cells` over the cells, :func:`_collide_cell`: bounds, sub-cycle count,
-counters) calls per sub-cycle the selection function of the cell's scheme — one ``njit`` function per scheme,
-``_select_<scheme>``, which draws the candidates and tests and performs them (the pair-level stages
-``_test_and_collide`` and ``collide_parcels`` are shared). The schemes' kernel codes come from the registry
-``foamcouple.physics.collision.COLLISION_SCHEMES``; ``off`` has no code and never reaches a kernel. The
-Python side (input checks, g0, the scratch arrays, the counters, errors naming scene keys) is
-:mod:`foamcouple.collider`.
+A generic per-cell loop (:func:`_collide_cells`: one range of cells per thread; :func:`_collide_range`: its cells;
+:func:`_collide_cell`, inlined there: bounds, sub-cycle count, counters) calls per sub-cycle the selection function
+of the cell's scheme — one ``njit`` function per scheme, ``_select_<scheme>``, which draws the candidates and tests
+and performs them (the pair-level stages ``_test_and_collide`` and ``collide_parcels`` are shared). The schemes'
+kernel codes come from the registry ``foamcouple.physics.collision.COLLISION_SCHEMES``; ``off`` has no code and
+never reaches a kernel. The Python side (input checks, g0, the scratch arrays, the counters, errors naming scene
+keys) is :mod:`foamcouple.collider`.
 
 Schemes (DESIGN §5); in a cell of N parcels, weights W, volume V (the full ring volume on the riser),
 Enskog factor g0, the pair probability per unit time is W_k sigma_ik g_ik g0 / V:
@@ -407,7 +407,7 @@ def _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, dens
 
 
 # --- the generic per-cell loop -------------------------------------------------------------------------
-@numba.njit(**JIT_FLAGS)
+@numba.njit(**JIT_FLAGS, inline="always")
 def _collide_cell(
     scheme, c, start, end, members, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
     max_probability, max_sub_cycles, state, perm, old, counters,
@@ -450,17 +450,15 @@ def _collide_cell(
     counters[c, _SUB] = sub_cycles
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
-def _collide_cells(
-    scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt, restitution,
-    friction, max_probability, max_sub_cycles, seed, step, perm, old, counters,
+@numba.njit(**JIT_FLAGS)
+def _collide_range(
+    c_start, c_stop, scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt,
+    restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, counters,
 ):  # fmt: skip
-    n_cells = cell_volume.shape[0]
-    # borrowed views: the per-cell calls then pass them without atomic reference counts (backends/numba/borrow.py)
-    velocity, omega, diameter, density, weight = (borrowed(velocity), borrowed(omega), borrowed(diameter),
-                                                  borrowed(density), borrowed(weight))
-    perm, old, counters, members = borrowed(perm), borrowed(old), borrowed(counters), borrowed(members)
-    for c in numba.prange(n_cells):
+    """Cells [c_start, c_stop), each with >= 2 parcels, in turn. One call per range, not per cell, with the cell's
+    work inlined: a call passing ten arrays costs ~5 ns per parcel-step in argument passing alone in cells of 10
+    (the interleaved A/B in bench/RESULTS.md)."""
+    for c in range(c_start, c_stop):
         start = cell_start[c]
         end = cell_start[c + 1]
         if end - start < 2:
@@ -469,6 +467,27 @@ def _collide_cells(
         _collide_cell(
             scheme, c, start, end, members, velocity, omega, diameter, density, weight, cell_volume[c], g0_cell[c], dt,
             restitution, friction, max_probability, max_sub_cycles, state, perm, old, counters,
+        )  # fmt: skip
+
+
+@numba.njit(**PARALLEL_JIT_FLAGS)
+def _collide_cells(
+    scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt, restitution,
+    friction, max_probability, max_sub_cycles, seed, step, perm, old, counters, chunks,
+):  # fmt: skip
+    """The cells split into ``chunks`` contiguous ranges (one per thread, as a prange over the cells is; passed in:
+    ``numba.get_num_threads`` in a kernel keeps it from being cached); the streams are keyed by cell, so the result
+    does not depend on the split."""
+    n_cells = cell_volume.shape[0]
+    # borrowed views: the per-range calls then pass them without atomic reference counts (backends/numba/borrow.py)
+    velocity, omega, diameter, density, weight = (borrowed(velocity), borrowed(omega), borrowed(diameter),
+                                                  borrowed(density), borrowed(weight))
+    perm, old, counters, members = borrowed(perm), borrowed(old), borrowed(counters), borrowed(members)
+    for j in numba.prange(chunks):
+        _collide_range(
+            j * n_cells // chunks, (j + 1) * n_cells // chunks, scheme, velocity, omega, diameter, density, weight,
+            cell_start, members, cell_volume, g0_cell, dt, restitution, friction, max_probability, max_sub_cycles,
+            seed, step, perm, old, counters,
         )  # fmt: skip
 
 
@@ -491,5 +510,6 @@ def collide_cells(scheme, velocity, omega, diameter, density, weight, cell_start
     parcels, filling ``per_cell`` (n_cells, len(COUNTERS)), and return the counters' column (sums, maxima).
     The Python side (checks, g0, workspace, counters, errors) is :func:`foamcouple.collider.collide`."""
     _collide_cells(scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt,
-                   restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, per_cell)
+                   restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, per_cell,
+                   numba.get_num_threads())
     return _column_sums_and_maxima(per_cell)

@@ -7,8 +7,8 @@ callers get the model with :meth:`Registry.pick`, whose error names the scene ke
 a Numba kernel reads the integer ``code`` of its entries as named module constants
 (``DRAG_STOKES = DRAG_LAWS.pick("Stokes").code``), so the kernel's branches and the names cannot drift
 apart. An entry with ``code`` None has no kernel branch (collision scheme ``off``: nothing to run). A code,
-once given, stays: Numba freezes the constant when it compiles, and its on-disk cache (``cache=True``) is
-invalidated by an edit of the kernel's own file only, not of the registry's.
+once given, stays: Numba freezes the constant when it compiles (its on-disk cache is keyed on a digest of the
+registries too, :mod:`foamcouple.backends.numba`, so an edit here compiles afresh).
 
 Adding a model = one ``register`` call next to its formula, its kernel function (and its branch on the
 code, where a kernel runs it) and its test.

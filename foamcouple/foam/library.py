@@ -39,6 +39,7 @@ from pathlib import Path
 
 from foamcouple import atomic, data
 from foamcouple.errors import FoamcoupleError
+from foamcouple.user_cache import user_cache_dir
 
 #: The directory above the package: the source checkout, or site-packages for a plain install.
 ROOT = Path(__file__).resolve().parents[2]
@@ -57,9 +58,7 @@ def cache_root() -> Path:
         return Path(override).expanduser().resolve()
     if in_checkout():
         return ROOT / ".cache"
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    base = Path(xdg) if xdg and Path(xdg).is_absolute() else Path.home() / ".cache"
-    return base / "foamcouple"
+    return user_cache_dir()
 
 
 OPENFOAM_SOURCE_DIR = cache_root() / "openfoam-source"

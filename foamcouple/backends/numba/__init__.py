@@ -10,12 +10,13 @@ if set, it is in a directory other installs may share, so nothing there is remov
 """
 
 import hashlib
-import os
 import shutil
 import tempfile
 from pathlib import Path
 
 import numba
+
+from foamcouple.user_cache import user_cache_dir
 
 _PACKAGE = Path(__file__).resolve().parent
 _FOAMCOUPLE = _PACKAGE.parents[1]
@@ -49,7 +50,7 @@ def _cache_parent() -> tuple[Path, bool]:
     in_tree = _PACKAGE / "__pycache__"
     if _writable(in_tree):
         return in_tree, True
-    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "foamcouple" / "numba", False
+    return user_cache_dir() / "numba", False
 
 
 def use_kernel_cache() -> Path:

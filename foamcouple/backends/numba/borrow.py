@@ -7,6 +7,11 @@ cost more than the arithmetic (measured: 48 per cell in the collide stage, ~30 p
 *borrowed* view has the same data, shape and strides and no memory-info block (like an array made by
 ``numba.carray``), so its reference counts are a test of a null pointer. A kernel borrows its arguments once,
 at its top: the caller's arrays keep the memory alive for the whole call, and nothing borrowed escapes it.
+
+The test is still a call (``NRT_incref`` and ``NRT_decref`` are never inlined), and a call makes the caller
+spill its live vector registers: the per-candidate and per-cell paths therefore pass no array into an inlined
+function at all (``collide._test``, ``collide._collide_range``; −22 % of the ``babovsky_pairs`` collide stage,
+bench/RESULTS.md).
 """
 
 from numba.core import cgutils, types

@@ -3,10 +3,10 @@
 The parcels of cell c are the slots ``members[cell_start[c] : cell_start[c + 1]]`` (:class:`foamcouple.cloud.Cloud`:
 the identity after a sort, the cell lists after an index); every kernel visits them in that order.
 
-A generic per-cell loop (:func:`_collide_cells`: one range of cells per thread; :func:`_collide_range`: its cells;
-:func:`_collide_cell`, inlined there: bounds, sub-cycle count, counters) calls per sub-cycle the selection function
-of the cell's scheme — one ``njit`` function per scheme, ``_select_<scheme>``, which draws the candidates and tests
-and performs them (the pair-level stages ``_test_and_collide`` and ``collide_parcels`` are shared). The schemes'
+A generic per-cell loop (:func:`_collide_cells`: one range of cells per thread; :func:`_collide_range`: its cells,
+each with its bounds, sub-cycle count and counters) calls per sub-cycle the selection function of the cell's scheme
+— one ``njit`` function per scheme, ``_select_<scheme>``, inlined there, which draws the candidates and tests
+and performs them (the pair-level stages ``_test``, ``_perform`` and ``collide_parcels`` are shared). The schemes'
 kernel codes come from the registry ``foamcouple.physics.collision.COLLISION_SCHEMES``; ``off`` has no code and
 never reaches a kernel. The Python side (input checks, g0, the scratch arrays, the counters, errors naming scene
 keys) is :mod:`foamcouple.collider`.
@@ -63,7 +63,7 @@ from foamcouple.physics.collision import COLLISION_SCHEMES
 NANBU_BABOVSKY = COLLISION_SCHEMES.pick("nanbu_babovsky").code
 BABOVSKY_PAIRS = COLLISION_SCHEMES.pick("babovsky_pairs").code
 NTC = COLLISION_SCHEMES.pick("ntc").code
-KERNEL_CODES = (NANBU_BABOVSKY, BABOVSKY_PAIRS, NTC)  # the codes _collide_cell has a branch for
+KERNEL_CODES = (NANBU_BABOVSKY, BABOVSKY_PAIRS, NTC)  # the codes _collide_range has a branch for
 
 COUNTERS = (
     "candidates",
@@ -259,7 +259,7 @@ def _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitut
     return state, min(w_i, w_j)
 
 
-# A cell's counters live in registers while its sub-cycles run (one write per cell, :func:`_collide_cell`): the
+# A cell's counters live in registers while its sub-cycles run (one write per cell, :func:`_collide_range`): the
 # tally (candidates, accepted, collisions, real collisions, largest probability, probabilities above 1, invalid).
 # Slots of a counters row updated per candidate cost nanbu_babovsky ~15 % and babovsky_pairs ~10 % of the collide
 # stage (the interleaved A/B in bench/RESULTS.md).
@@ -288,18 +288,24 @@ def _tally_collision(tally, collisions, real_collisions):
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution, friction, state, tally):
-    """SPARTA's test and perform stages for a symmetric candidate pair: accept with probability P.
-    Returns (state, tally)."""
+def _test(P, state, tally):
+    """SPARTA's test stage for a symmetric candidate pair: accept with probability P. Returns (state, tally,
+    accepted). Scalars only: an array passed into an inlined function and live across its branches costs an
+    incref and a decref call per array per candidate (five arrays: ~10 % of the babovsky_pairs collide stage,
+    the interleaved A/B in bench/RESULTS.md)."""
     valid, tally = _tally_candidate(tally, P)
     if not valid:
-        return state, tally
+        return state, tally, False
     state, R = next_uniform(state)
-    if R < P:
-        state, w_min = _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitution, friction,
-                                         state)
-        tally = _tally_collision(tally, 1.0, w_min)
-    return state, tally
+    return state, tally, R < P
+
+
+@numba.njit(**JIT_FLAGS)
+def _perform(velocity, omega, diameter, density, weight, i, j, restitution, friction, state, tally):
+    """SPARTA's perform stage for an accepted pair (a call: it runs for the accepted pairs only). Returns
+    (state, tally)."""
+    state, w_min = _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitution, friction, state)
+    return state, _tally_collision(tally, 1.0, w_min)
 
 
 # --- one cell's sub-cycles: the selection (and test and perform) stage of each scheme ----------------------
@@ -340,7 +346,7 @@ def _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, dia
     return state, tally
 
 
-@numba.njit(**JIT_FLAGS)  # not inlined: measured ~5-10 % faster than inline="always" (bench/bench_collide.py)
+@numba.njit(**JIT_FLAGS, inline="always")
 def _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
                            restitution, friction, state, perm):
     """babovsky_pairs, ``sub_cycles`` times: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count
@@ -366,8 +372,10 @@ def _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, dia
             sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
             w_pair = max(weight[i], weight[j])
             P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
-            state, tally = _test_and_collide(velocity, omega, diameter, density, weight, i, j, P, restitution,
-                                             friction, state, tally)
+            state, tally, accepted = _test(P, state, tally)
+            if accepted:
+                state, tally = _perform(velocity, omega, diameter, density, weight, i, j, restitution, friction, state,
+                                        tally)
     return state, tally
 
 
@@ -401,53 +409,26 @@ def _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, dens
             j = members[start + lj]
             sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
             ratio = max(weight[i], weight[j]) * sigma * _relative_speed(velocity, i, j) / (w_max * sg_max)
-            state, tally = _test_and_collide(velocity, omega, diameter, density, weight, i, j, ratio, restitution,
-                                             friction, state, tally)
+            state, tally, accepted = _test(ratio, state, tally)
+            if accepted:
+                state, tally = _perform(velocity, omega, diameter, density, weight, i, j, restitution, friction, state,
+                                        tally)
     return state, tally
 
 
 # --- the generic per-cell loop -------------------------------------------------------------------------
 @numba.njit(**JIT_FLAGS, inline="always")
-def _collide_cell(
-    scheme, c, start, end, members, velocity, omega, diameter, density, weight, volume, g0, dt, restitution, friction,
-    max_probability, max_sub_cycles, state, perm, old, counters,
-):  # fmt: skip
-    """One cell: its bounds, the sub-cycle count that keeps them below max_probability, the counters, and the
-    scheme's selection function for those sub-cycles (one explicit branch per registered scheme code; ``off``
-    never comes here)."""
-    count = end - start
-    g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, members, start, end)
-    sigma_max = math.pi * d_max * d_max
+def _sub_cycles(count, w_max, sigma_max, g_max, dt, g0, volume, max_probability, max_sub_cycles):
+    """(sub-cycles, needed) for a cell whose bound N W_max sigma_max g_max dt g0/V must stay below max_probability
+    per sub-cycle: (0, 0) when the bound is negative or not finite (invalid), (0, needed) when more than
+    ``max_sub_cycles`` would be needed (compared as a float: int(ceil(6e25)) overflows int64)."""
     bound = count * w_max * sigma_max * g_max * dt * g0 / volume
     if not (bound >= 0.0 and bound < 1e300):
-        counters[c, _INVALID] += 1.0
-        return
+        return 0, 0.0
     needed = 1.0 if bound <= max_probability else bound / max_probability
-    if needed > max_sub_cycles:  # compared as a float: int(ceil(6e25)) overflows int64 (and ran no sub-cycle)
-        counters[c, _NEEDED] = needed
-        return
-    sub_cycles = int(math.ceil(needed))
-    counters[c, _NEEDED] = sub_cycles
-    coefficient = (dt / sub_cycles) * g0 / volume  # P per unit W sigma g
-    tally = _NO_TALLY
-    if scheme == NANBU_BABOVSKY:
-        state, tally = _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, diameter, density,
-                                              weight, coefficient, restitution, friction, state, old)
-    elif scheme == BABOVSKY_PAIRS:
-        state, tally = _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, diameter, density,
-                                              weight, coefficient, restitution, friction, state, perm)
-    elif scheme == NTC:
-        state, tally = _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, density, weight,
-                                   coefficient, restitution, friction, sigma_max, g_max, w_max, state)
-    cand, acc, coll, real, p_max, above, invalid = tally
-    counters[c, _CAND] = cand
-    counters[c, _ACC] = acc
-    counters[c, _COLL] = coll
-    counters[c, _REAL] = real
-    counters[c, _PMAX] = p_max
-    counters[c, _ABOVE] = above
-    counters[c, _INVALID] = invalid
-    counters[c, _SUB] = sub_cycles
+    if needed > max_sub_cycles:
+        return 0, needed
+    return int(math.ceil(needed)), needed
 
 
 @numba.njit(**JIT_FLAGS)
@@ -455,19 +436,52 @@ def _collide_range(
     c_start, c_stop, scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt,
     restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, counters,
 ):  # fmt: skip
-    """Cells [c_start, c_stop), each with >= 2 parcels, in turn. One call per range, not per cell, with the cell's
-    work inlined: a call passing ten arrays costs ~5 ns per parcel-step in argument passing alone in cells of 10
-    (the interleaved A/B in bench/RESULTS.md)."""
+    """Cells [c_start, c_stop), each with >= 2 parcels, in turn: its bounds, the sub-cycle count that keeps them
+    below max_probability, the scheme's selection function for those sub-cycles (one explicit branch per
+    registered scheme code; ``off`` never comes here), its counters (one write per cell).
+
+    One call per range, not per cell: a call passing ten arrays costs ~5 ns per parcel-step in argument passing
+    alone in cells of 10. The cell's work is written here, not in an inlined function: each array passed into an
+    inlined function and live across its branches costs an incref and a decref call per cell (nine arrays: ~6 % of
+    the babovsky_pairs collide stage; the interleaved A/B in bench/RESULTS.md)."""
     for c in range(c_start, c_stop):
         start = cell_start[c]
         end = cell_start[c + 1]
-        if end - start < 2:
+        count = end - start
+        if count < 2:
             continue
         state = stream(seed, step, c)
-        _collide_cell(
-            scheme, c, start, end, members, velocity, omega, diameter, density, weight, cell_volume[c], g0_cell[c], dt,
-            restitution, friction, max_probability, max_sub_cycles, state, perm, old, counters,
-        )  # fmt: skip
+        g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, members, start, end)
+        sigma_max = math.pi * d_max * d_max
+        sub_cycles, needed = _sub_cycles(count, w_max, sigma_max, g_max, dt, g0_cell[c], cell_volume[c],
+                                         max_probability, max_sub_cycles)
+        if sub_cycles == 0:
+            if needed == 0.0:
+                counters[c, _INVALID] += 1.0
+            else:
+                counters[c, _NEEDED] = needed
+            continue
+        counters[c, _NEEDED] = sub_cycles
+        coefficient = (dt / sub_cycles) * g0_cell[c] / cell_volume[c]  # P per unit W sigma g
+        tally = _NO_TALLY
+        if scheme == NANBU_BABOVSKY:
+            state, tally = _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, diameter, density,
+                                                  weight, coefficient, restitution, friction, state, old)
+        elif scheme == BABOVSKY_PAIRS:
+            state, tally = _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, diameter, density,
+                                                  weight, coefficient, restitution, friction, state, perm)
+        elif scheme == NTC:
+            state, tally = _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, density, weight,
+                                       coefficient, restitution, friction, sigma_max, g_max, w_max, state)
+        cand, acc, coll, real, p_max, above, invalid = tally
+        counters[c, _CAND] = cand
+        counters[c, _ACC] = acc
+        counters[c, _COLL] = coll
+        counters[c, _REAL] = real
+        counters[c, _PMAX] = p_max
+        counters[c, _ABOVE] = above
+        counters[c, _INVALID] = invalid
+        counters[c, _SUB] = sub_cycles
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)

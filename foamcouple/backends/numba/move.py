@@ -180,12 +180,13 @@ def gidaspow_factor(re, alpha_c):
     return wen_yu_factor(re, alpha_c)
 
 
-@numba.njit(**JIT_FLAGS)
+@numba.njit(**JIT_FLAGS, inline="always")
 def drag_factor(code, re, alpha_c):
     """f(Re_p, alpha_c) = F / (3 pi mu d |u - v|) of the drag law with that registry code (physics.drag.DRAG_LAWS):
     one branch per registered law (DRAG_CODES; tests/unit/test_registries.py checks every registered code has
     one); a code without a branch gives NaN, never another law's value. Stokes and Schiller–Naumann ignore
-    alpha_c."""
+    alpha_c. Inlined: a call per piece made the move spill its live registers around it (−2 % per Langevin
+    piece, bench/RESULTS.md; the same arithmetic, results bitwise unchanged)."""
     if code == DRAG_STOKES:
         return stokes_factor(re)
     if code == DRAG_SCHILLER_NAUMANN:

@@ -418,17 +418,13 @@ def _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, dens
 
 # --- the generic per-cell loop -------------------------------------------------------------------------
 @numba.njit(**JIT_FLAGS, inline="always")
-def _sub_cycles(count, w_max, sigma_max, g_max, dt, g0, volume, max_probability, max_sub_cycles):
-    """(sub-cycles, needed) for a cell whose bound N W_max sigma_max g_max dt g0/V must stay below max_probability
-    per sub-cycle: (0, 0) when the bound is negative or not finite (invalid), (0, needed) when more than
-    ``max_sub_cycles`` would be needed (compared as a float: int(ceil(6e25)) overflows int64)."""
+def _needed_sub_cycles(count, w_max, sigma_max, g_max, dt, g0, volume, max_probability):
+    """The sub-cycles (a float, >= 1) that keep a cell's bound N W_max sigma_max g_max dt g0/V per sub-cycle below
+    max_probability; 0 when the bound is negative or not finite (invalid)."""
     bound = count * w_max * sigma_max * g_max * dt * g0 / volume
     if not (bound >= 0.0 and bound < 1e300):
-        return 0, 0.0
-    needed = 1.0 if bound <= max_probability else bound / max_probability
-    if needed > max_sub_cycles:
-        return 0, needed
-    return int(math.ceil(needed)), needed
+        return 0.0
+    return 1.0 if bound <= max_probability else bound / max_probability
 
 
 @numba.njit(**JIT_FLAGS)
@@ -453,14 +449,14 @@ def _collide_range(
         state = stream(seed, step, c)
         g_max, d_max, w_max = _cell_bounds(velocity, diameter, weight, members, start, end)
         sigma_max = math.pi * d_max * d_max
-        sub_cycles, needed = _sub_cycles(count, w_max, sigma_max, g_max, dt, g0_cell[c], cell_volume[c],
-                                         max_probability, max_sub_cycles)
-        if sub_cycles == 0:
-            if needed == 0.0:
-                counters[c, _INVALID] += 1.0
-            else:
-                counters[c, _NEEDED] = needed
+        needed = _needed_sub_cycles(count, w_max, sigma_max, g_max, dt, g0_cell[c], cell_volume[c], max_probability)
+        if needed == 0.0:
+            counters[c, _INVALID] += 1.0
             continue
+        if needed > max_sub_cycles:  # compared as a float: int(ceil(6e25)) overflows int64 (and ran no sub-cycle)
+            counters[c, _NEEDED] = needed
+            continue
+        sub_cycles = int(math.ceil(needed))
         counters[c, _NEEDED] = sub_cycles
         coefficient = (dt / sub_cycles) * g0_cell[c] / cell_volume[c]  # P per unit W sigma g
         tally = _NO_TALLY

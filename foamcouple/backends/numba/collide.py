@@ -151,16 +151,12 @@ def _pair_impulse(gx, gy, gz, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _apply(velocity, omega, p, sign, Jx, Jy, Jz, qx, qy, qz, mass, diameter):
-    """v_p += sign J/m, w_p += a (k x J)/I with I = m d^2/10."""
+def _impulse_change(sign, Jx, Jy, Jz, qx, qy, qz, mass, diameter):
+    """(dv, dw) of a parcel taking the impulse sign J: dv = sign J/m, dw = a (k x J)/I with I = m d^2/10. Scalars
+    only: an array passed into an inlined function costs reference-count calls (module docstring)."""
     a = 0.5 * diameter
     spin = a / (0.4 * mass * a * a)
-    velocity[p, 0] += sign * Jx / mass
-    velocity[p, 1] += sign * Jy / mass
-    velocity[p, 2] += sign * Jz / mass
-    omega[p, 0] += spin * qx
-    omega[p, 1] += spin * qy
-    omega[p, 2] += spin * qz
+    return sign * Jx / mass, sign * Jy / mass, sign * Jz / mass, spin * qx, spin * qy, spin * qz
 
 
 @numba.njit(**JIT_FLAGS)
@@ -175,9 +171,15 @@ def collide_parcels(velocity, omega, diameter, density, i, j, restitution, frict
         gx, gy, gz, omega[i, 0], omega[i, 1], omega[i, 2], omega[j, 0], omega[j, 1], omega[j, 2], diameter[i],
         diameter[j], density[i], density[j], restitution, friction, u_theta, u_phi)
     if update_i:
-        _apply(velocity, omega, i, 1.0, Jx, Jy, Jz, qx, qy, qz, m_i, diameter[i])
+        change = _impulse_change(1.0, Jx, Jy, Jz, qx, qy, qz, m_i, diameter[i])
+        for d in range(3):
+            velocity[i, d] += change[d]
+            omega[i, d] += change[3 + d]
     if update_j:
-        _apply(velocity, omega, j, -1.0, Jx, Jy, Jz, qx, qy, qz, m_j, diameter[j])
+        change = _impulse_change(-1.0, Jx, Jy, Jz, qx, qy, qz, m_j, diameter[j])
+        for d in range(3):
+            velocity[j, d] += change[d]
+            omega[j, d] += change[3 + d]
     return True
 
 
@@ -195,10 +197,10 @@ def collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution
     Jx, Jy, Jz, qx, qy, qz, m_i, _ = _pair_impulse(
         gx, gy, gz, old[i, 3], old[i, 4], old[i, 5], old[k, 3], old[k, 4], old[k, 5], diameter[i], diameter[k],
         density[i], density[k], restitution, friction, u_theta, u_phi)
+    change = _impulse_change(1.0, Jx, Jy, Jz, qx, qy, qz, m_i, diameter[i])
     for d in range(3):
-        velocity[i, d] = old[i, d]
-        omega[i, d] = old[i, 3 + d]
-    _apply(velocity, omega, i, 1.0, Jx, Jy, Jz, qx, qy, qz, m_i, diameter[i])
+        velocity[i, d] = old[i, d] + change[d]
+        omega[i, d] = old[i, 3 + d] + change[3 + d]
     return True
 
 
@@ -238,25 +240,6 @@ def _relative_speed(velocity, i, j):
     gy = velocity[i, 1] - velocity[j, 1]
     gz = velocity[i, 2] - velocity[j, 2]
     return math.sqrt(gx * gx + gy * gy + gz * gz)
-
-
-@numba.njit(**JIT_FLAGS)
-def _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitution, friction, state):
-    """Symmetric update with the weight rule: the lighter-weight parcel always, the heavier with
-    probability W_min/W_max. Returns (state, real collisions = W_min)."""
-    state, u_theta = next_uniform(state)
-    state, u_phi = next_uniform(state)
-    w_i, w_j = weight[i], weight[j]
-    update_i = True
-    update_j = True
-    if w_i != w_j:
-        state, u = next_uniform(state)
-        if w_i > w_j:
-            update_i = u < w_j / w_i
-        else:
-            update_j = u < w_i / w_j
-    collide_parcels(velocity, omega, diameter, density, i, j, restitution, friction, u_theta, u_phi, update_i, update_j)
-    return state, min(w_i, w_j)
 
 
 # A cell's counters live in registers while its sub-cycles run (one write per cell, :func:`_collide_range`): the
@@ -302,10 +285,22 @@ def _test(P, state, tally):
 
 @numba.njit(**JIT_FLAGS)
 def _perform(velocity, omega, diameter, density, weight, i, j, restitution, friction, state, tally):
-    """SPARTA's perform stage for an accepted pair (a call: it runs for the accepted pairs only). Returns
-    (state, tally)."""
-    state, w_min = _collide_weighted(velocity, omega, diameter, density, weight, i, j, restitution, friction, state)
-    return state, _tally_collision(tally, 1.0, w_min)
+    """SPARTA's perform stage for an accepted pair (a call: it runs for the accepted pairs only), with the weight
+    rule: the lighter-weight parcel is updated always, the heavier with probability W_min/W_max; the pair stands for
+    W_min real collisions. Returns (state, tally)."""
+    state, u_theta = next_uniform(state)
+    state, u_phi = next_uniform(state)
+    w_i, w_j = weight[i], weight[j]
+    update_i = True
+    update_j = True
+    if w_i != w_j:
+        state, u = next_uniform(state)
+        if w_i > w_j:
+            update_i = u < w_j / w_i
+        else:
+            update_j = u < w_i / w_j
+    collide_parcels(velocity, omega, diameter, density, i, j, restitution, friction, u_theta, u_phi, update_i, update_j)
+    return state, _tally_collision(tally, 1.0, min(w_i, w_j))
 
 
 # --- one cell's sub-cycles: the selection (and test and perform) stage of each scheme ----------------------

@@ -8,7 +8,7 @@ identity).
 Both passes of the counting sort run in parallel over fixed slices of the slots and give the serial sort's order
 exactly (stable within a cell, the same for any number of threads): each slice counts its parcels per cell, a
 prefix over (cell, slice) gives every slice its own cursor in each cell, and each slice scatters its parcels in
-order. The gather then reads the permutation once per sorted slot and moves every carried array in the same pass.
+order. The gather then moves the carried arrays one at a time, each in one parallel pass over the sorted slots.
 """
 
 import numba
@@ -47,19 +47,26 @@ def counting_sort_order(cell, n, n_cells, order, cell_start, slices):
 @numba.njit(**PARALLEL_JIT_FLAGS)
 def gather_parcels(vectors, vector_spares, scalars, scalar_spares, ident, ident_spare, order, kept):
     """spare[j] = source[order[j]] for j < kept, for every array of the tuples ``vectors`` ((capacity, 3)
-    float64) and ``scalars`` (float64) and for ``ident``, in one pass (the caller swaps the spares in). A copy:
-    the result does not depend on the number of threads."""
-    for j in numba.prange(kept):
-        src = order[j]
-        for a in range(len(vectors)):
-            source = vectors[a]
-            out = vector_spares[a]
+    float64) and ``scalars`` (float64) and for ``ident`` (the caller swaps the spares in). One array at a time, each
+    a parallel loop over the sorted slots: one source read near its order and one spare written in sequence stream
+    through memory, where a single pass moving every array per slot indexed the tuples element by element (the
+    riser's 148 B per parcel at 1e6 parcels: 52 -> 41 ns per parcel, 1 thread; bench/RESULTS.md). A copy: the
+    result does not depend on the number of threads."""
+    for a in range(len(vectors)):
+        source = vectors[a]
+        out = vector_spares[a]
+        for j in numba.prange(kept):
+            src = order[j]
             out[j, 0] = source[src, 0]
             out[j, 1] = source[src, 1]
             out[j, 2] = source[src, 2]
-        for a in range(len(scalars)):
-            scalar_spares[a][j] = scalars[a][src]
-        ident_spare[j] = ident[src]
+    for a in range(len(scalars)):
+        source = scalars[a]
+        out = scalar_spares[a]
+        for j in numba.prange(kept):
+            out[j] = source[order[j]]
+    for j in numba.prange(kept):
+        ident_spare[j] = ident[order[j]]
 
 
 @numba.njit(**PARALLEL_JIT_FLAGS)

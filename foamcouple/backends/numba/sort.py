@@ -50,8 +50,8 @@ def gather_parcels(vectors, vector_spares, scalars, scalar_spares, ident, ident_
     float64) and ``scalars`` (float64) and for ``ident`` (the caller swaps the spares in). One array at a time, each
     a parallel loop over the sorted slots: one source read near its order and one spare written in sequence stream
     through memory, where a single pass moving every array per slot indexed the tuples element by element (the
-    riser's 148 B per parcel at 1e6 parcels: 52 -> 41 ns per parcel, 1 thread; bench/RESULTS.md). A copy: the
-    result does not depend on the number of threads."""
+    riser's sort at 1e6 parcels, 148 B each: 45-49 -> 39-44 ns per parcel, 1 thread; bench/RESULTS.md). A copy:
+    the result does not depend on the number of threads."""
     for a in range(len(vectors)):
         source = vectors[a]
         out = vector_spares[a]

@@ -153,7 +153,7 @@ def _pair_impulse(gx, gy, gz, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho
 @numba.njit(**JIT_FLAGS, inline="always")
 def _impulse_change(sign, Jx, Jy, Jz, qx, qy, qz, mass, diameter):
     """(dv, dw) of a parcel taking the impulse sign J: dv = sign J/m, dw = a (k x J)/I with I = m d^2/10. Scalars
-    only: an array passed into an inlined function costs reference-count calls (module docstring)."""
+    only: an array passed into an inlined function costs reference-count calls (backends/numba/borrow.py)."""
     a = 0.5 * diameter
     spin = a / (0.4 * mass * a * a)
     return sign * Jx / mass, sign * Jy / mass, sign * Jz / mass, spin * qx, spin * qy, spin * qz

@@ -87,15 +87,18 @@ def test_gas_only_case_gets_the_gas_part_alone(cases):
 def display(tmp_path_factory):
     """An X display of our own: Xvfb picks a free display number and writes it to ``-displayfd`` once it accepts
     connections, so there is no race for a number nor a client started before the server is up (``xvfb-run -a``
-    had both: "bad X server connection" when the previous test's server was still going away). Its messages go to
-    a file: a pipe nobody reads would stall the server once its buffer filled."""
+    had both: "bad X server connection" when the previous test's server was still going away). ``-noreset``: by
+    default an X server resets when its last client disconnects, so the second picture's pvbatch would connect to a
+    server that is re-initialising after the first one's. Its messages go to a file: a pipe nobody reads would stall
+    the server once its buffer filled."""
     if shutil.which("Xvfb") is None:
         pytest.skip("the picture needs an X display (apt-get install xvfb)")
     log = tmp_path_factory.mktemp("xvfb") / "Xvfb.log"
     read_end, write_end = os.pipe()
     with open(log, "wb") as messages:
         server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0", "1280x1024x24", "-nolisten",
-                                   "tcp"], pass_fds=(write_end,), stdout=subprocess.DEVNULL, stderr=messages)
+                                   "tcp", "-noreset"],
+                                  pass_fds=(write_end,), stdout=subprocess.DEVNULL, stderr=messages)
     os.close(write_end)
     with os.fdopen(read_end, "rb") as ready:
         number = ready.readline().strip()  # empty: the server exited before it was ready

@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 BENCH = Path(__file__).resolve().parents[2] / "bench"
@@ -130,3 +131,42 @@ def test_dpmfoam_peer_gives_a_positive_particle_throughput(tmp_path):
     assert math.isfinite(drag["parcel_steps_per_s"]) and drag["parcel_steps_per_s"] > 0
     assert math.isfinite(dem["parcel_steps_per_s"]) and dem["parcel_steps_per_s"] > 0
     assert dem["dem_subcycles_per_step"] >= 1
+
+
+def _ideal_piece_module():
+    sys.path.insert(0, str(BENCH))
+    try:
+        import ideal_piece
+    finally:
+        sys.path.remove(str(BENCH))
+    return ideal_piece
+
+
+def test_ideal_piece_stand_ins_are_exp_log_and_sincos_to_round_off_over_their_ranges():
+    # Arrange: the estimate times these polynomials in place of libm's, so they must be the same functions
+    module = _ideal_piece_module()
+    x = np.concatenate((np.linspace(-700.0, 700.0, 4001), np.linspace(-1e-3, 1e-3, 101)))
+    y = np.geomspace(1e-300, 1e300, 4001)
+    out, scratch = np.empty_like(x), np.empty_like(x)
+    log_out, mantissa = np.empty_like(y), np.empty_like(y)
+    u = np.linspace(0.0, 1.0, 4001, endpoint=False)
+    cosine, sine = np.empty_like(u), np.empty_like(u)
+    # Act
+    module.exp_polynomial(x, out, scratch)
+    module.log_polynomial(y, log_out, mantissa)
+    module.sincos_polynomial(u, cosine, sine)
+    # Assert: a few ulp (Horner to r^12 on |r| <= ln2/2 truncates at ~1e-16; the split ln2 keeps r exact)
+    np.testing.assert_allclose(out, np.exp(x), rtol=1e-13)
+    np.testing.assert_allclose(log_out, np.log(y), rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(cosine, np.cos(2.0 * np.pi * u), atol=1e-14)
+    np.testing.assert_allclose(sine, np.sin(2.0 * np.pi * u), atol=1e-14)
+
+
+def test_ideal_piece_prints_the_estimate_beside_the_kernels_piece():
+    # Act
+    proc = subprocess.run([sys.executable, str(BENCH / "ideal_piece.py"), "--parcels", "4000", "--elements", "512"],
+                          capture_output=True, text=True, timeout=180, check=False)
+    # Assert
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "vectorised piece, optimistic estimate" in proc.stdout and "the kernel's piece" in proc.stdout
+    assert "parcel-steps/s leaves the move" in proc.stdout

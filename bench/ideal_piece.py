@@ -11,9 +11,10 @@ in ``foamcouple/backends/numba/move.py`` on the default path: ``langevin``, ``co
 PSIC and statistics), their sum is an optimistic estimate of a vectorised piece: it leaves out the masks, the
 carried state between the loops and the piece's ends. The same run times the kernel's own piece and the riser
 step's sort and collide (``bench/measure.py``, 1 thread, CPU time), and prints the piece budget that the target
-of 1e7 parcel-steps/s leaves.
+of 1e7 parcel-steps/s leaves; then the same for the drag-only step that bench/run.py compares with DPMFoam
+(``DRAG_PIECE_OPERATIONS``: what its step would cost with a vectorised piece, and its ratio to ``--dpmfoam``).
 
-``python bench/ideal_piece.py [--parcels 1000000] [--elements 4096]``
+``python bench/ideal_piece.py [--parcels 1000000] [--drag-parcels 20000] [--elements 4096] [--dpmfoam 3.76e5]``
 """
 
 from __future__ import annotations
@@ -40,6 +41,13 @@ EXPONENT_BIAS = 1023.0 + 4503599627370496.0  # k + this: the low bits of its flo
 #: multiplications and additions (~250, an estimate)
 PIECE_OPERATIONS = {"sqrt": 10, "div": 23, "log": 1, "exp": 4.4, "normal": 3, "gather": 22, "scatter_add": 12,
                     "multiply_add": 250}
+#: the same for a drag-only piece (``dispersion = "off"``, PSIC without statistics: the step bench/run.py compares with
+#: DPMFoam): square roots (r, slip, a face test, the mid-point radius), divisions (the gas's six without T_L, 1/r,
+#: tau, the face test's two, the mid-point's two), Re^0.687, the decay's expm1 (again for the ~35 % of pieces a face
+#: cuts), gathers (the gas's 19, the two radial faces), PSIC's five scatter-adds, ~150 multiply-adds (an estimate)
+DRAG_PIECE_OPERATIONS = {"sqrt": 4, "div": 12, "log": 1, "exp": 2.35, "normal": 0, "gather": 21, "scatter_add": 5,
+                         "multiply_add": 150}
+DRAG_PARCELS = 20_000  # bench/run.py's DPMFoam drag problem's parcels
 
 
 @numba.njit(**JIT_FLAGS)
@@ -216,15 +224,28 @@ def measure_parts(elements: int = 4096, cells: int = 50_000, seed: int = 1) -> d
     return parts
 
 
-def ideal_piece(parts: dict) -> float:
-    """ns of a vectorised piece: PIECE_OPERATIONS weighted by the parts' ns per element."""
-    return sum(count * parts[name] for name, count in PIECE_OPERATIONS.items())
+def ideal_piece(parts: dict, operations: dict = PIECE_OPERATIONS) -> float:
+    """ns of a vectorised piece: its operation counts weighted by the parts' ns per element."""
+    return sum(count * parts[name] for name, count in operations.items())
+
+
+def _per_parcel_step(step: dict, phase: str) -> float:
+    """CPU ns per parcel-step of a phase (or ``step``: the whole step) of a bench/measure.py measurement."""
+    seconds = step["cpu_seconds_per_step"] if phase == "step" else step[f"{phase}_cpu_seconds_per_step"]
+    return 1e9 * seconds / step["parcels"]
+
+
+def _counts(operations: dict) -> str:
+    return ", ".join(f"{name} {count:g}" for name, count in operations.items())
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--parcels", type=int, default=1_000_000, help="the riser step's size (bench/problem.py)")
+    parser.add_argument("--drag-parcels", type=int, default=DRAG_PARCELS, help="the drag-only step's size")
     parser.add_argument("--elements", type=int, default=4096, help="the length of each part's loop")
+    parser.add_argument("--dpmfoam", type=float, help="DPMFoam's drag parcel-steps/s (bench/results.json's peer) "
+                                                      "for the ratio of the drag-only estimate")
     args = parser.parse_args()
     parts = measure_parts(args.elements)
     print(f"vectorisable parts, ns per element ({args.elements} elements, 1 thread, CPU time)")
@@ -234,17 +255,27 @@ def main() -> None:
     print(f"  own exp: max relative error {parts['exp_max_relative_error']:.1e}; own log: max error "
           f"{parts['log_max_error']:.1e}")
     estimate = ideal_piece(parts)
-    print(f"vectorised piece, optimistic estimate ({', '.join(f'{k} {v:g}' for k, v in PIECE_OPERATIONS.items())}): "
-          f"{estimate:.0f} ns")
+    print(f"vectorised piece, optimistic estimate ({_counts(PIECE_OPERATIONS)}): {estimate:.0f} ns")
     step = measure.measure_full_step(args.parcels, 1)
     pieces = step["substeps_per_parcel_step"]
-    per_parcel = {phase: 1e9 * step[f"{phase}_cpu_seconds_per_step"] / step["parcels"] for phase in ("move", "sort",
-                                                                                                       "collide")}
-    budget = 1e9 / TARGET_STEP - per_parcel["sort"] - per_parcel["collide"]
-    print(f"the kernel's piece: {per_parcel['move'] / pieces:.0f} ns (move {per_parcel['move']:.0f} ns per "
-          f"parcel-step at {pieces:.2f} pieces; {args.parcels} parcels, the full step's defaults)")
-    print(f"sort {per_parcel['sort']:.1f} + collide {per_parcel['collide']:.1f} ns per parcel-step: "
-          f"{TARGET_STEP:.0e} parcel-steps/s leaves the move {budget:.1f} ns, {budget / pieces:.1f} ns per piece")
+    move, sort, collide = (_per_parcel_step(step, phase) for phase in ("move", "sort", "collide"))
+    budget = 1e9 / TARGET_STEP - sort - collide
+    print(f"the kernel's piece: {move / pieces:.0f} ns (move {move:.0f} ns per parcel-step at {pieces:.2f} pieces; "
+          f"{args.parcels} parcels, the full step's defaults)")
+    print(f"sort {sort:.1f} + collide {collide:.1f} ns per parcel-step: {TARGET_STEP:.0e} parcel-steps/s leaves the "
+          f"move {budget:.1f} ns, {budget / pieces:.1f} ns per piece")
+    drag = measure.measure_move(args.drag_parcels, 1, dispersion="off", psic=True)
+    drag_pieces = drag["substeps_per_parcel_step"]
+    drag_move, drag_step = _per_parcel_step(drag, "move"), _per_parcel_step(drag, "step")
+    drag_estimate = ideal_piece(parts, DRAG_PIECE_OPERATIONS)
+    step_estimate = drag_estimate * drag_pieces + drag_step - drag_move
+    print(f"drag-only piece, optimistic estimate ({_counts(DRAG_PIECE_OPERATIONS)}): {drag_estimate:.0f} ns; "
+          f"the kernel's {drag_move / drag_pieces:.0f} ns ({drag_pieces:.2f} pieces, {args.drag_parcels} parcels)")
+    ratio = f", {1e9 / step_estimate / args.dpmfoam:.1f}x DPMFoam's {args.dpmfoam:.3g}" if args.dpmfoam else ""
+    print(f"drag + PSIC step with that piece: {step_estimate:.0f} ns per parcel-step (the kernel's step "
+          f"{drag_step:.0f}, of which not the move {drag_step - drag_move:.0f}): {1e9 / step_estimate:.3g} "
+          f"parcel-steps/s{ratio}")
+
 
 if __name__ == "__main__":
     main()

@@ -164,9 +164,11 @@ def test_ideal_piece_stand_ins_are_exp_log_and_sincos_to_round_off_over_their_ra
 
 def test_ideal_piece_prints_the_estimate_beside_the_kernels_piece():
     # Act
-    proc = subprocess.run([sys.executable, str(BENCH / "ideal_piece.py"), "--parcels", "4000", "--elements", "512"],
-                          capture_output=True, text=True, timeout=180, check=False)
+    proc = subprocess.run([sys.executable, str(BENCH / "ideal_piece.py"), "--parcels", "4000", "--drag-parcels", "2000",
+                           "--elements", "512", "--dpmfoam", "3.76e5"], capture_output=True, text=True, timeout=180,
+                          check=False)
     # Assert
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "vectorised piece, optimistic estimate" in proc.stdout and "the kernel's piece" in proc.stdout
     assert "parcel-steps/s leaves the move" in proc.stdout
+    assert "drag-only piece, optimistic estimate" in proc.stdout and "x DPMFoam's" in proc.stdout

@@ -28,6 +28,7 @@ import numpy as np
 
 import measure
 from foamcouple.backends.numba.conf import JIT_FLAGS
+from foamcouple.backends.numba.streams import next_uniform
 
 TARGET_STEP = 1e7  # parcel-steps/s, 1 thread (issue 13)
 MAGIC_ROUND = 6755399441055744.0  # 2^52 + 2^51: x + MAGIC_ROUND - MAGIC_ROUND rounds x to an integer
@@ -112,14 +113,9 @@ def sincos_polynomial(u, cosine, sine):
 
 @numba.njit(**JIT_FLAGS)
 def splitmix_uniforms(state, out):
-    """out = one uniform on [0, 1) per lane's SplitMix64 stream (backends/numba/streams.py's generator)."""
+    """out = one uniform on [0, 1) per lane's SplitMix64 stream (the kernels' generator, streams.next_uniform)."""
     for i in range(state.shape[0]):
-        z = state[i] + np.uint64(0x9E3779B97F4A7C15)
-        state[i] = z
-        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-        z = z ^ (z >> np.uint64(31))
-        out[i] = np.int64(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+        state[i], out[i] = next_uniform(state[i])
 
 
 @numba.njit(**JIT_FLAGS)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import shutil
@@ -109,6 +110,15 @@ def test_entry_point_prints_its_figures_from_the_shared_problem(script, argument
     assert "parcel-steps/s" in proc.stdout
 
 
+def _bench_module(name: str):
+    """The bench/ script ``name`` imported as a module (bench/ is on sys.path only while it imports)."""
+    sys.path.insert(0, str(BENCH))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.remove(str(BENCH))
+
+
 def _require_dpmfoam() -> None:
     if shutil.which("DPMFoam") is None:
         pytest.skip("DPMFoam not installed (make system)")
@@ -118,11 +128,8 @@ def _require_dpmfoam() -> None:
 def test_dpmfoam_peer_gives_a_positive_particle_throughput(tmp_path):
     # Arrange
     _require_dpmfoam()
-    sys.path.insert(0, str(BENCH))
-    try:
-        from peer_dpmfoam import PeerProblem, particle_throughput
-    finally:
-        sys.path.remove(str(BENCH))
+    peer = _bench_module("peer_dpmfoam")
+    PeerProblem, particle_throughput = peer.PeerProblem, peer.particle_throughput
     # Act
     drag = particle_throughput(PeerProblem(parcels=4000, steps=12), tmp_path)
     dem = particle_throughput(PeerProblem(parcels=400, steps=4, dt=2e-5, collisions=True), tmp_path)
@@ -133,18 +140,9 @@ def test_dpmfoam_peer_gives_a_positive_particle_throughput(tmp_path):
     assert dem["dem_subcycles_per_step"] >= 1
 
 
-def _ideal_piece_module():
-    sys.path.insert(0, str(BENCH))
-    try:
-        import ideal_piece
-    finally:
-        sys.path.remove(str(BENCH))
-    return ideal_piece
-
-
 def test_ideal_piece_stand_ins_are_exp_log_and_sincos_to_round_off_over_their_ranges():
     # Arrange: the estimate times these polynomials in place of libm's, so they must be the same functions
-    module = _ideal_piece_module()
+    module = _bench_module("ideal_piece")
     x = np.concatenate((np.linspace(-700.0, 700.0, 4001), np.linspace(-1e-3, 1e-3, 101)))
     y = np.geomspace(1e-300, 1e300, 4001)
     out, scratch = np.empty_like(x), np.empty_like(x)

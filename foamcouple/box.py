@@ -96,9 +96,15 @@ def _initial_cloud(scene: Scene, mesh: PeriodicBoxMesh, parcel_weight: float, rn
     cloud.weight[slots] = parcel_weight
     cloud.diameter[slots] = particles.diameter
     cloud.density[slots] = particles.density
-    free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, 0.0, box.length, box.cells)
+    _free_flight(cloud, 0.0, mesh)
     cloud.sort()
     return cloud
+
+
+def _free_flight(cloud: Cloud, dt: float, mesh: PeriodicBoxMesh) -> None:
+    """The parcels' free flight over dt in the periodic box, and their cells."""
+    free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, mesh.length, mesh.cells,
+                         *mesh.flight_grid)
 
 
 def _check(scene: Scene) -> None:
@@ -203,7 +209,7 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     real_collisions = 0.0
     for step in range(1, steps + 1):
         with timers("move"):
-            free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, box.length, box.cells)
+            _free_flight(cloud, dt, mesh)
         with timers("sort"):
             if step % scene.particles.sort_interval == 0:
                 cloud.sort()

@@ -13,8 +13,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+
+
+def _least_reaching(quotient: float, divisor: float, start: float) -> float:
+    """The least float x >= 0 with fl(x/divisor) >= quotient, searched from ``start`` (within a few ulps of it):
+    fl(x/divisor) does not decrease with x."""
+    x = start
+    while x > 0.0 and np.nextafter(x, 0.0) / divisor >= quotient:
+        x = float(np.nextafter(x, 0.0))
+    while x / divisor < quotient:
+        x = float(np.nextafter(x, math.inf))
+    return x
 
 
 def graded_faces(length: float, n: int, expansion_ratio: float) -> np.ndarray:
@@ -134,3 +146,15 @@ class PeriodicBoxMesh:
     def ring_volumes(self) -> np.ndarray:
         """Cell volumes (named as on the axisymmetric mesh so kernels take either)."""
         return np.full(self.n_cells, self.cell_size**3)
+
+    @cached_property
+    def flight_grid(self) -> tuple[float, np.ndarray]:
+        """(wrap_limit, faces) with which the box's free flight (``backends/numba/periodic.py``) wraps and locates
+        without dividing: wrap_limit the least float x with fl(x/length) >= 1 (for 0 <= x < wrap_limit,
+        floor(x/length) = 0); faces (cells + 1,) with faces[k] the least float x with fl(x/cell_size) >= k for
+        k = 1 .. cells - 1, faces[0] = 0 and faces[cells] = inf."""
+        faces = np.empty(self.cells + 1)
+        faces[0], faces[self.cells] = 0.0, math.inf
+        for k in range(1, self.cells):
+            faces[k] = _least_reaching(float(k), self.cell_size, k * self.cell_size)
+        return _least_reaching(1.0, self.length, self.length), faces

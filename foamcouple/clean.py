@@ -7,22 +7,24 @@ A run also rewrites two files setup wrote (:data:`REWRITTEN`): controlDict, whos
 which it writes again for ``--np``. Clean puts back setup's own text when the run's keys are the only
 difference, else only setup's values of those keys, so a user's edits of other entries stay.
 
-Only a foamcouple case (one with ``scene.toml``) is cleaned, never while a run holds its lock, and nothing
-outside the case: a symbolic link among the outputs is removed as a link, never followed.
+Only a foamcouple case (one with ``scene.toml``) is cleaned, never while a run (or another verb writing into
+the case) holds its lock, and nothing outside the case: a symbolic link among the outputs is removed as a link,
+never followed, and an output or rewritten file reached through a linked directory (``constant/polyMesh`` of a
+``constant/`` linked to a shared mesh) is left alone and named.
 """
 
 from __future__ import annotations
 
-import contextlib
 import shutil
 import tempfile
 from pathlib import Path
+from typing import NamedTuple
 
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple import atomic
-from foamcouple.foam.casedir import output_dir, run_outputs
+from foamcouple.foam.casedir import links_left_alone, output_dir, run_outputs
 from foamcouple.foam.dictionary import read_dictionary, set_entries
-from foamcouple.resume import RunLock
+from foamcouple.run_lock import CaseLock
 from foamcouple.scene import Scene, read_case_scene
 
 #: setup's files that a run rewrites -> the entries the run changes in them (None: the whole file)
@@ -43,13 +45,36 @@ def _as_set_up(scene: Scene) -> dict[str, bytes]:
         return {name: (Path(scratch) / name).read_bytes() for name in REWRITTEN if (Path(scratch) / name).is_file()}
 
 
-def _rewritten(case_dir: Path, scene: Scene) -> dict[str, bytes | dict]:
+class Cleaned(NamedTuple):
+    """What :func:`clean` did (or would do), case-relative: the outputs removed, setup's files restored, and the
+    symbolic links it left alone (outputs or setup files behind them are not the case's own)."""
+
+    removed: list[Path]
+    restored: list[Path]
+    left_alone: list[Path]
+
+
+def _linked(case_dir: Path, name: str) -> Path | None:
+    """The symbolic link on the way to ``case_dir/name`` (the file itself or a directory above it), or None."""
+    path = case_dir
+    for part in Path(name).parts:
+        path = path / part
+        if path.is_symlink():
+            return path
+    return None
+
+
+def _rewritten(case_dir: Path, scene: Scene) -> tuple[dict[str, bytes | dict], list[Path]]:
     """What to put back per rewritten file: setup's text, or setup's values of the run's keys (the file differs
-    from setup's in other entries too)."""
+    from setup's in other entries too); and the links through which a rewritten file is not the case's own."""
     restore: dict[str, bytes | dict] = {}
+    links = []
     for name, text in _as_set_up(scene).items():
         path = case_dir / name
         if not path.is_file() or path.read_bytes() == text:
+            continue
+        if (link := _linked(case_dir, name)) is not None:
+            links.append(link)
             continue
         keys = REWRITTEN[name]
         if keys is None:
@@ -61,24 +86,24 @@ def _rewritten(case_dir: Path, scene: Scene) -> dict[str, bytes | dict]:
         found = read_dictionary(path)
         others = {k: found[k] for k in found if k not in keys}, {k: wanted[k] for k in wanted if k not in keys}
         restore[name] = text if others[0] == others[1] else {k: wanted[k] for k in keys if k in wanted}
-    return restore
+    return restore, links
 
 
-def clean(case_dir: str | Path, *, dry_run: bool = False) -> tuple[list[Path], list[Path]]:
+def clean(case_dir: str | Path, *, dry_run: bool = False) -> Cleaned:
     """Remove the run outputs of ``case_dir`` and put back what the run changed in setup's files (``dry_run``:
-    only list them); returns (the outputs removed, the setup files restored), case-relative."""
+    only list them), under the case lock; returns what it did (:class:`Cleaned`)."""
     case_dir = Path(case_dir)
     scene = read_case_scene(case_dir)  # raises with the fix when this is not a foamcouple case
-    out = output_dir(case_dir)
     outputs = run_outputs(case_dir)
-    restore = _rewritten(case_dir, scene)
-    changed = [path.relative_to(case_dir) for path in outputs], [Path(name) for name in restore]
-    if dry_run or not any(changed):
-        return changed
-    # refuses while 'foamcouple run' holds the case's lock (a case never run has no lock to take)
-    lock = RunLock(out, case_dir) if out.is_dir() else contextlib.nullcontext()
+    restore, linked = _rewritten(case_dir, scene)
+    links = sorted({*links_left_alone(case_dir), *linked})
+    done = Cleaned([path.relative_to(case_dir) for path in outputs], [Path(name) for name in restore],
+                   [path.relative_to(case_dir) for path in links])
+    if dry_run or not (done.removed or done.restored):
+        return done
     try:
-        with lock:
+        # refused while another verb holds the case's lock (a case never run has no lock to take)
+        with CaseLock(output_dir(case_dir), case_dir, "clean", create=False):
             for path in outputs:
                 _remove(path)
             for name, what in restore.items():
@@ -89,20 +114,22 @@ def clean(case_dir: str | Path, *, dry_run: bool = False) -> tuple[list[Path], l
     except OSError as exc:
         raise FoamcoupleError(f"cannot clean {one_line(str(case_dir))}: {exc.strerror or exc} "
                               f"({one_line(str(exc.filename or ''))})") from None
-    return changed
+    return done
 
 
-def describe(case_dir: str | Path, changed: tuple[list[Path], list[Path]], *, dry_run: bool) -> str:
+def describe(case_dir: str | Path, done: Cleaned, *, dry_run: bool) -> str:
     """The line ``foamcouple clean`` prints about what :func:`clean` returned."""
-    removed, restored = changed
     case = one_line(str(case_dir))
-    if not removed and not restored:
-        return f"foamcouple: {case} holds no run outputs: nothing to clean"
     parts = []
-    if removed:
-        parts.append(f"{'would remove' if dry_run else 'removed'} {len(removed)} run outputs "
-                     f"({one_line(', '.join(map(str, removed)))})")
-    if restored:
-        parts.append(f"{'would restore' if dry_run else 'restored'} {one_line(', '.join(map(str, restored)))} "
+    if done.removed:
+        parts.append(f"{'would remove' if dry_run else 'removed'} {len(done.removed)} run outputs "
+                     f"({one_line(', '.join(map(str, done.removed)))})")
+    if done.restored:
+        parts.append(f"{'would restore' if dry_run else 'restored'} {one_line(', '.join(map(str, done.restored)))} "
                      "as setup wrote it")
+    if done.left_alone:
+        parts.append(f"left alone {one_line(', '.join(map(str, done.left_alone)))}: a symbolic link, whose "
+                     "target is not this case's")
+    if not done.removed and not done.restored:
+        return f"foamcouple: {case} holds no run outputs: nothing to clean" + (f"; {parts[-1]}" if parts else "")
     return f"foamcouple: {case}: {'; '.join(parts)}"

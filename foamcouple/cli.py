@@ -22,7 +22,7 @@ from foamcouple.verbs import ASIDE_PREFIX, INTERRUPTED, NOT_CONVERGED, STAGING_P
 
 
 def _setup(args: argparse.Namespace) -> None:
-    verbs.setup(load_scene(args.scene, args.overrides), args.output, force=args.force)
+    verbs.setup(load_scene(args.scene, args.overrides), args.output, force=args.force, discard=tuple(args.discard))
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -185,7 +185,11 @@ def build_parser() -> argparse.ArgumentParser:
     setup.add_argument("scene", help=scene_help)
     setup.add_argument("-o", "--output", required=True, help="case directory to write")
     setup.add_argument("--force", action="store_true",
-                       help="replace an existing foamcouple case or empty directory (staged, then swapped in)")
+                       help="replace an existing foamcouple case or empty directory (staged, then swapped in); "
+                            "refused while the case runs or when it holds files foamcouple did not write")
+    setup.add_argument("--discard", action="append", default=[], metavar="PATH",
+                       help="with --force: an entry of the case (relative to it) that foamcouple did not write and "
+                            "that may be deleted with it (repeat for each)")
     setup.add_argument("overrides", nargs="*", metavar="section.key=value", help=OVERRIDES_HELP)
     setup.set_defaults(func=_setup)
 

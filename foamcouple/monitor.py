@@ -28,7 +28,7 @@ from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple.foam.casedir import output_dir
 from foamcouple.foam.solver_log import analyze_log_file, controlled_fields
-from foamcouple.resume import lock_holder
+from foamcouple.run_lock import running_pid
 from foamcouple.scene import read_case_scene
 from foamcouple.post.inputs import HISTORY_PLOTTED, read_history
 from foamcouple.post.plots import draw_convergence
@@ -122,7 +122,7 @@ def table(case_dir: Path, rows: int = 12) -> str:
 
 
 def _running(case_dir: Path) -> bool:
-    return lock_holder(output_dir(case_dir)) is not None
+    return running_pid(output_dir(case_dir)) is not None
 
 
 def monitor(case_dir: str | Path, *, png: str | Path | None = None, interval: float = 5.0, once: bool = False,

@@ -11,8 +11,7 @@ iteration in progress, the lock that keeps a second run out, and ``--restart``.
   checkpoint is saved. Time directories newer than the checkpoint are removed on resume only when the journal
   says an iteration was in progress from exactly that time; others (a ``simpleFoam`` run by hand, say) make
   ``run`` refuse, naming them.
-* **Lock** (``run.lock``, an ``flock`` the kernel releases when the process dies): a second ``foamcouple run``
-  of the case is a one-line error.
+* **Lock**: :mod:`foamcouple.run_lock` (held by :func:`foamcouple.verbs.run` for every scene kind).
 * ``--restart`` moves the time directories after 0, ``processor*``, the function objects' output and
   foamcouple's state (all of ``postProcessing`` but the lock) into ``foamcouple-aside-<stamp>/`` in the case
   (never deletes them) and says so.
@@ -20,12 +19,10 @@ iteration in progress, the lock that keeps a second run out, and ``--restart``.
 
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import io
 import json
 import math
-import os
 import re
 import shutil
 import time
@@ -37,6 +34,7 @@ from foamcouple import atomic
 from foamcouple.convergence import ADVICE
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import time_dirs
+from foamcouple.run_lock import LOCK_NAME
 
 RESTART = "run 'foamcouple run --restart {case}' to start the coupled run over (its results are moved aside)"
 RESUME_FREE_KEYS = {("run", "np"), ("run", "threads"), ("coupling", "max_iterations")}
@@ -186,51 +184,6 @@ def _check_arrays(arrays: dict[str, np.ndarray], names: set[str], n_cells: int, 
             raise corrupt(f"array '{name}' does not fit the mesh")
 
 
-class RunLock:
-    """``with RunLock(out_dir):`` — the case's run lock (module docstring)."""
-
-    def __init__(self, out_dir: Path, case_dir: Path) -> None:
-        self.path, self.case_dir, self._file = Path(out_dir) / "run.lock", case_dir, None
-
-    def __enter__(self) -> "RunLock":
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "a+")
-        try:
-            fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            self._file.seek(0)
-            holder = self._file.read().strip() or "?"
-            self._file.close()
-            raise FoamcoupleError(f"{self.case_dir} is being run by another 'foamcouple run' (pid {holder}): "
-                                  "wait for it or stop it") from None
-        self._file.seek(0)
-        self._file.truncate()
-        self._file.write(str(os.getpid()))
-        self._file.flush()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self._file.close()
-
-
-def lock_holder(out_dir: Path) -> int | None:
-    """The pid of the 'foamcouple run' holding ``out_dir``'s run lock now (0 when it wrote none yet), None when
-    no run holds it. Only reads: takes the lock for a moment when it is free, creates nothing."""
-    path = Path(out_dir) / "run.lock"
-    try:
-        handle = open(path)
-    except OSError:
-        return None
-    with handle:
-        try:
-            fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
-        except BlockingIOError:
-            text = handle.read().strip()
-            return int(text) if text.isdigit() else 0
-        fcntl.flock(handle, fcntl.LOCK_UN)
-    return None
-
-
 def journal_path(out_dir: Path) -> Path:
     return Path(out_dir) / "iteration.json"
 
@@ -287,7 +240,7 @@ def restart(case_dir: Path, out_dir: Path, say=print) -> Path | None:
     if post.is_dir():
         movable += sorted(p for p in post.iterdir() if p != out_dir)
     if out_dir.is_dir():
-        movable += sorted(p for p in out_dir.iterdir() if p.name != "run.lock")
+        movable += sorted(p for p in out_dir.iterdir() if p.name != LOCK_NAME)
     if not movable:
         return None
     aside = case_dir / f"foamcouple-aside-{time.strftime('%Y%m%d-%H%M%S')}"

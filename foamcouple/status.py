@@ -5,7 +5,7 @@ is left.
 It reads what the run writes as it goes and changes nothing: the live status file
 (:data:`foamcouple.progress.STATUS_FILE`, rewritten at every phase), the outer iterations
 (``history.csv``), the final summary (``coupling.json``, or ``summary.json`` of a gas-only or box run) and the
-run lock (:func:`foamcouple.resume.lock_holder`: a run whose status says ``running`` but whose lock nobody holds
+case lock (:func:`foamcouple.run_lock.running_pid`: a run whose status says ``running`` but whose lock nobody holds
 was stopped without finishing, and resumes with ``foamcouple run``).
 """
 
@@ -20,7 +20,7 @@ from foamcouple.progress import STATUS_FILE
 from foamcouple.errors import one_line
 from foamcouple.foam.casedir import output_dir
 from foamcouple.foam.solver_log import controlled_fields
-from foamcouple.resume import lock_holder
+from foamcouple.run_lock import running_pid
 from foamcouple.scene import read_case_scene
 
 #: The coupling changes of history.csv that the convergence test holds against coupling.tolerance, each with
@@ -65,7 +65,7 @@ def case_status(case_dir: str | Path) -> dict:
     live = _json(out / STATUS_FILE) or {}
     final = _json(out / "coupling.json") or _json(out / "summary.json")
     history = read_history(out)
-    holder = lock_holder(out)
+    holder = running_pid(out)
     if holder is not None:
         state = "running"
     elif live.get("state") == "running":

@@ -13,6 +13,7 @@ the layers below that they need inside those methods (Numba's kernels, meshio, m
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import tempfile
@@ -20,6 +21,9 @@ from pathlib import Path
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.foam.casedir import output_dir, run_outputs
+from foamcouple.manifest import MANIFEST, case_files, foreign_entries, read_manifest, write_manifest
+from foamcouple.run_lock import CaseLock
 from foamcouple.scene import Scene, read_case_scene
 
 #: Prefix of the directories ``setup`` stages a new case in and moves an old one aside to (same parent).
@@ -27,6 +31,7 @@ STAGING_PREFIX = ".foamcouple-staging-"
 ASIDE_PREFIX = ".foamcouple-old-"
 NOT_CONVERGED = 3  # exit code of a coupled run that ended without meeting its convergence tests
 INTERRUPTED = "interrupted; 'foamcouple run' resumes from the last completed step"
+SUMMARY = "summary.json"  # in output_dir(case): what post (and a box's or a gas-only run) writes
 
 
 def _shown(path: str | Path) -> str:
@@ -34,11 +39,25 @@ def _shown(path: str | Path) -> str:
     return one_line(str(path))
 
 
-def setup(scene: Scene, output: str | Path, *, force: bool = False) -> Path:
-    """``foamcouple setup``: write the case of ``scene`` into ``output``, staged beside it and swapped in
-    (``force``: replace a foamcouple case or an empty directory); a failure leaves what was there as it was."""
+def setup(scene: Scene, output: str | Path, *, force: bool = False, discard: tuple[str, ...] = ()) -> Path:
+    """``foamcouple setup``: write the case of ``scene`` into ``output``, staged beside it and swapped in, with
+    its manifest (:mod:`foamcouple.manifest`). ``force``: replace an empty directory or a foamcouple case that
+    holds only what setup and a run wrote and the entries named in ``discard`` (case-relative), never while
+    its lock is held; a failure leaves what was there as it was."""
     out = Path(output)
     _check_output(out, force)
+    replacing = force and (out / "scene.toml").is_file()
+    with CaseLock(output_dir(out), out, "setup --force", create=False) if replacing else contextlib.nullcontext():
+        if replacing:
+            _refuse_foreign(out, discard)
+        elif discard:
+            raise FoamcoupleError(f"--discard {_shown(discard[0])}: -o {_shown(out)} is no foamcouple case to "
+                                  "replace (--discard goes with --force on an existing case)")
+        return _write_swapped(scene, out)
+
+
+def _write_swapped(scene: Scene, out: Path) -> Path:
+    """Write the case staged beside ``out`` and swap it in (the old directory aside, then deleted)."""
     created = _make_parents(out.parent)
     staging = aside = None
     try:
@@ -46,6 +65,7 @@ def setup(scene: Scene, output: str | Path, *, force: bool = False) -> Path:
         os.chmod(staging, atomic.default_dir_mode())  # mkdtemp's 0700 would make the case private
         write_case(scene, staging)
         atomic.write_text(staging / "scene.toml", scene.to_toml())
+        write_manifest(staging)
         if out.is_dir():
             # swap: the old case (or empty directory) goes aside, the new one in, then the old one goes
             aside = Path(tempfile.mkdtemp(prefix=ASIDE_PREFIX, dir=out.parent))
@@ -110,6 +130,45 @@ def _check_output(out: Path, force: bool) -> None:
                               "only a case or an empty directory; choose another -o")
 
 
+def _refuse_foreign(case_dir: Path, discard: tuple[str, ...]) -> None:
+    """``setup --force`` deletes only what foamcouple wrote: setup's files (the manifest; for a case set up
+    before manifests, what its scene.toml writes), a run's outputs and the entries named in ``discard``."""
+    shown = _shown(case_dir)
+    named = []
+    for name in discard:
+        relative = Path(name)
+        if relative.is_absolute() or ".." in relative.parts or not relative.parts or relative == Path("."):
+            raise FoamcoupleError(f"--discard {_shown(name)}: give a path inside the case, relative to {shown}")
+        if not (case_dir / relative).is_symlink() and not (case_dir / relative).exists():
+            raise FoamcoupleError(f"--discard {_shown(name)}: {shown} holds no such entry")
+        named.append(case_dir / relative)
+    setup_files = read_manifest(case_dir)
+    if setup_files is None:
+        setup_files = _files_set_up(case_dir)
+    try:
+        foreign = foreign_entries(case_dir, setup_files, [*run_outputs(case_dir), *named])
+    except OSError as exc:
+        raise FoamcoupleError(f"-o {shown}: cannot list it ({exc.strerror or exc}): --force replaces only a case "
+                              "it can read whole") from None
+    if foreign:
+        listed = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
+        raise FoamcoupleError(f"{shown} holds files foamcouple did not write ({_shown(listed)}): --force deletes "
+                              "only setup's files and a run's outputs; move them out, or name each with "
+                              "--discard PATH to delete it with the case")
+
+
+def _files_set_up(case_dir: Path) -> set[str]:
+    """What setup writes for the scene.toml of ``case_dir``, a case set up before manifests existed."""
+    try:
+        scene = read_case_scene(case_dir)
+    except (FoamcoupleError, OSError) as exc:
+        raise FoamcoupleError(f"{_shown(case_dir)} has no {MANIFEST} and its scene.toml cannot be read "
+                              f"({one_line(str(exc))}): move the directory away or choose another -o") from None
+    with tempfile.TemporaryDirectory(prefix="foamcouple-manifest-") as scratch:
+        write_case(scene, Path(scratch))
+        return {*case_files(Path(scratch)), "scene.toml"}
+
+
 def _existing_ancestor(path: Path) -> Path:
     path = path.absolute()
     while not path.is_dir() and path != path.parent:
@@ -168,26 +227,28 @@ def case_scene(case_dir: str | Path, *, np: int = 0) -> Scene:
 
 
 def run(case_dir: str | Path, *, np: int = 0, restart: bool = False) -> bool:
-    """``foamcouple run``: a box, a coupled riser (resumable; ``restart`` starts it over) or a gas-only case.
-    Returns whether the run met its convergence tests (always True for a box and a gas-only case)."""
+    """``foamcouple run``: a box, a coupled riser (resumable; ``restart`` starts it over) or a gas-only case,
+    under the case lock (:mod:`foamcouple.run_lock`). An older ``summary.json`` goes first: it describes a run
+    that this one replaces or continues. Returns whether the run met its convergence tests (always True for a
+    box and a gas-only case)."""
     case_dir = Path(case_dir)
     scene = case_scene(case_dir, np=np)
+    out = output_dir(case_dir)
     try:
-        return _run(scene, case_dir, restart)
+        with CaseLock(out, case_dir, "run"):
+            (out / SUMMARY).unlink(missing_ok=True)
+            return bool(scene.scene_kind.run(scene, case_dir, restart=restart))  # the kind's run (scenes/)
     except OSError as exc:
         raise _file_error(exc, case_dir) from None
 
 
-def _run(scene: Scene, case_dir: Path, restart: bool) -> bool:
-    """The scene kind's ``run`` (:mod:`foamcouple.scenes`): a box, a coupled riser or a gas-only case."""
-    return bool(scene.scene_kind.run(scene, case_dir, restart=restart))
-
-
 def post(case_dir: str | Path) -> dict:
-    """``foamcouple post``: summary.json and the plots of a finished (or interrupted) run."""
+    """``foamcouple post``: summary.json and the plots of a finished (or interrupted) run, under the case lock:
+    refused while a run (or another post) has the case."""
     case_dir = Path(case_dir)
     scene = read_case_scene(case_dir)
     try:
-        return scene.scene_kind.post(scene, case_dir)  # the kind's post (foamcouple/scenes/)
+        with CaseLock(output_dir(case_dir), case_dir, "post", create=False):
+            return scene.scene_kind.post(scene, case_dir)  # the kind's post (foamcouple/scenes/)
     except OSError as exc:
         raise _file_error(exc, case_dir) from None

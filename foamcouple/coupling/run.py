@@ -301,13 +301,13 @@ def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart
     """``foamcouple run`` for a riser with particles in the OpenFOAM case ``case_dir`` (``budget``:
     :func:`foamcouple.post.budget.pressure_budget`, which :func:`foamcouple.verbs.run` passes). ``restart``:
     move the previous results aside (the gas logs of its outer iterations with them) and start over. Reports
-    through a :class:`~foamcouple.progress.RunReport` (log.foamcouple, progress, status.json)."""
+    through a :class:`~foamcouple.progress.RunReport` (log.foamcouple, progress, status.json). The caller holds
+    the case lock (:func:`foamcouple.verbs.run`)."""
     case_dir = Path(case_dir)
     out = output_dir(case_dir)
     set_threads(scene.run.threads)
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    with resume.RunLock(out, case_dir), RunReport.for_scene(
-            scene, case_dir, out, max_iterations=scene.coupling.max_iterations) as report:
+    with RunReport.for_scene(scene, case_dir, out, max_iterations=scene.coupling.max_iterations) as report:
         gas = FoamGasStep(scene, case_dir, report)
         run = CoupledRun(scene, gas, budget=budget, files=RunFiles(out),
                          checkpoint=Checkpoint(scene, case_dir, out, mesh), console=ConsoleTable(case_dir, report),

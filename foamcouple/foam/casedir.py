@@ -60,23 +60,50 @@ RUN_OUTPUT_GLOBS = ("processor*", "postProcessing", "dynamicCode", "VTK", "log.*
                     "foamcouple-aside-*")
 
 
-def run_outputs(case_dir: str | Path) -> list[Path]:
-    """The paths of ``case_dir`` that a run wrote (:data:`RUN_OUTPUT_GLOBS` and the time directories after 0),
-    sorted, without following symbolic links out of the case."""
-    case_dir = Path(case_dir)
+def _output_candidates(case_dir: Path) -> set[Path]:
     found = {path for path in time_dirs(case_dir) if math.isfinite(float(path.name)) and float(path.name) != 0.0}
     for pattern in RUN_OUTPUT_GLOBS:
         found.update(path for path in case_dir.glob(pattern) if path.is_symlink() or path.exists())
-    return sorted(found)
+    return found
+
+
+def _link_above(case_dir: Path, path: Path) -> Path | None:
+    """The symbolic link among the directories between ``case_dir`` and ``path`` (None when there is none)."""
+    for parent in reversed(path.relative_to(case_dir).parents[:-1]):
+        if (case_dir / parent).is_symlink():
+            return case_dir / parent
+    return None
+
+
+def run_outputs(case_dir: str | Path) -> list[Path]:
+    """The paths of ``case_dir`` that a run wrote (:data:`RUN_OUTPUT_GLOBS` and the time directories after 0),
+    sorted, without following symbolic links out of the case: an output that is a link is listed as the link,
+    one reached through a linked directory (``constant/polyMesh`` of a linked ``constant/``) is not listed
+    (:func:`links_left_alone` names those links)."""
+    case_dir = Path(case_dir)
+    return sorted(path for path in _output_candidates(case_dir) if _link_above(case_dir, path) is None)
+
+
+def links_left_alone(case_dir: str | Path) -> list[Path]:
+    """The linked directories of ``case_dir`` through which a run output would be reached (a ``constant/``
+    linked to a shared mesh): what a clean leaves alone, sorted."""
+    case_dir = Path(case_dir)
+    return sorted({link for path in _output_candidates(case_dir) if (link := _link_above(case_dir, path))})
 
 
 def allclean_commands() -> str:
     """The shell lines of the case's Allclean that remove what :func:`run_outputs` lists (the time directories
-    after 0 by a numeric-name test, as OpenFOAM's cleanTimeDirectories does)."""
+    after 0 by a numeric-name test, as OpenFOAM's cleanTimeDirectories does), leaving an output alone when its
+    parent directory is a symbolic link (every pattern is at most one directory deep)."""
     globs = " ".join(RUN_OUTPUT_GLOBS)
     return f"""\
 for entry in {globs}; do
     [ -e "$entry" ] || [ -L "$entry" ] || continue
+    parent="${{entry%/*}}"
+    if [ "$parent" != "$entry" ] && [ -L "$parent" ]; then
+        echo "Allclean: $entry left alone: $parent is a symbolic link (its target is not this case's)" >&2
+        continue
+    fi
     rm -rf -- "$entry"
 done
 for entry in *; do

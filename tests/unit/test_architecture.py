@@ -29,10 +29,12 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
     7  cloud                         parcel state
     8  backends.* | foam.*           the Numba kernels; OpenFOAM cases, fields, runs (layered inside, below)
     9  scene | gas_field | gas_step | psic | convergence | batch_means | snapshots | progress | timers |
-       provenance                    the typed scene, the gas on the mesh, the coupled loop's gas seam
+       provenance | run_lock | manifest
+                                     the typed scene, the gas on the mesh, the coupled loop's gas seam
                                      (protocol), PSIC sources, convergence tests,
                                      batch-means errors, the particle VTK series writer, progress bar, timers,
-                                     the provenance block of summary.json (below foam, so foam.gas may use it)
+                                     the provenance block of summary.json (below foam, so foam.gas may use it),
+                                     the case lock, setup's manifest
     10 physics.* | mesh | data | scenes
                                      pure formulas; the (r, z) index; package data; the registry of scene
                                      kinds (foamcouple/scenes/__init__.py: the scene and foam/ pick a kind by
@@ -73,7 +75,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.backends.*", "foamcouple.foam.*"),
     ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.gas_step", "foamcouple.psic", "foamcouple.convergence",
      "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers",
-     "foamcouple.provenance"),
+     "foamcouple.provenance", "foamcouple.run_lock", "foamcouple.manifest"),
     ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data", "foamcouple.scenes"),
     ("foamcouple.registry",),
     ("foamcouple.errors", "foamcouple.atomic", "foamcouple.user_cache"),

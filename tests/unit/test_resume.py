@@ -109,16 +109,6 @@ def test_restart_moves_results_aside_and_deletes_nothing(tmp_path):
     assert (case / "0").is_dir() and not (case / "143").exists()
 
 
-def test_a_second_run_of_a_case_is_refused(tmp_path):
-    case, out = _case(tmp_path)
-    with resume.RunLock(out, case):
-        with pytest.raises(FoamcoupleError, match="another 'foamcouple run'"):
-            with resume.RunLock(out, case):
-                pass
-    with resume.RunLock(out, case):  # released with the first
-        pass
-
-
 def test_pressure_comes_from_the_newest_row_not_the_newest_file(tmp_path):
     # after a kill inside simpleFoam OpenFOAM keeps the old file beside the new one
     (tmp_path / "0").mkdir()

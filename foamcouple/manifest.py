@@ -1,0 +1,75 @@
+"""What ``foamcouple setup`` wrote into a case: the manifest (``.foamcouple-manifest.json``, every file setup
+wrote, case-relative, itself included), and the entries of a case that neither setup nor a run wrote — what
+``setup --force`` must not delete (:func:`foreign_entries`).
+
+The walk never follows a symbolic link: a link is an entry of its own (a linked ``constant/`` is foreign,
+whatever it points to), so nothing outside the case is ever listed, kept or removed through one.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from foamcouple import atomic
+
+MANIFEST = ".foamcouple-manifest.json"
+
+
+def case_files(case_dir: Path) -> list[str]:
+    """Every file (and symbolic link) below ``case_dir``, case-relative with '/', sorted; links not followed."""
+    found = []
+    stack = [Path(case_dir)]
+    while stack:
+        with os.scandir(stack.pop()) as entries:
+            for entry in entries:
+                if entry.is_dir(follow_symlinks=False):
+                    stack.append(Path(entry.path))
+                else:
+                    found.append(Path(entry.path).relative_to(case_dir).as_posix())
+    return sorted(found)
+
+
+def write_manifest(case_dir: Path) -> None:
+    """Record every file now in ``case_dir`` (a freshly written case) as setup's, the manifest included."""
+    files = sorted({*case_files(case_dir), MANIFEST})
+    atomic.write_json(Path(case_dir) / MANIFEST, {"written_by": "foamcouple setup", "files": files})
+
+
+def read_manifest(case_dir: Path) -> set[str] | None:
+    """The files the manifest of ``case_dir`` lists; None when there is none or it cannot be read as one."""
+    try:
+        files = json.loads((Path(case_dir) / MANIFEST).read_text(encoding="utf-8")).get("files")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not isinstance(files, list) or not all(isinstance(name, str) for name in files):
+        return None
+    return set(files)
+
+
+def foreign_entries(case_dir: Path, setup_files: set[str], kept: list[Path]) -> list[str]:
+    """The entries of ``case_dir`` (case-relative, sorted) that are neither ``setup_files`` nor inside one of
+    ``kept`` (a run's outputs, what the user named away): files, links and empty directories, each foreign
+    directory named once rather than file by file."""
+    case_dir = Path(case_dir)
+    kept_names = {path.relative_to(case_dir).as_posix() for path in kept}
+    wanted_dirs = {parent for name in setup_files for parent in _parents(name)}
+    foreign = []
+    stack = [case_dir]
+    while stack:
+        with os.scandir(stack.pop()) as entries:
+            for entry in entries:
+                name = Path(entry.path).relative_to(case_dir).as_posix()
+                if name in kept_names or name in setup_files:
+                    continue
+                if entry.is_dir(follow_symlinks=False) and name in wanted_dirs:
+                    stack.append(Path(entry.path))
+                else:
+                    foreign.append(name + ("/" if entry.is_dir(follow_symlinks=False) else ""))
+    return sorted(foreign)
+
+
+def _parents(name: str) -> list[str]:
+    parts = name.split("/")[:-1]
+    return ["/".join(parts[:i + 1]) for i in range(len(parts))]

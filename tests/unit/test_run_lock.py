@@ -1,0 +1,79 @@
+"""The case lock (:mod:`foamcouple.run_lock`): one holder at a time, named in the refusal, released by the kernel
+when its process dies, read by status without creating anything."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from foamcouple.errors import FoamcoupleError
+from foamcouple.run_lock import LOCK_NAME, CaseLock, Holder, lock_holder, running_pid
+
+
+def test_a_second_holder_is_refused_with_the_first_ones_verb_and_pid(tmp_path):
+    out = tmp_path / "postProcessing" / "foamcouple"
+    with CaseLock(out, tmp_path, "run"):
+        with pytest.raises(FoamcoupleError, match=r"being run by another 'foamcouple run' \(pid \d+\).*'foamcouple post'"):
+            with CaseLock(out, tmp_path, "post"):
+                pass
+        assert running_pid(out) == os.getpid()  # a lock belongs to the open file: this process's other one is refused
+    with CaseLock(out, tmp_path, "clean"):  # released with the first
+        with pytest.raises(FoamcoupleError, match="being written by another 'foamcouple clean'"):
+            with CaseLock(out, tmp_path, "run"):
+                pass
+
+
+def test_status_sees_a_run_holder_and_not_a_post_one(tmp_path):
+    out = tmp_path / "out"
+    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(out), "run"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        assert lock_holder(out) == Holder(holder.pid, "run") and running_pid(out) == holder.pid
+    finally:
+        holder.kill()
+        holder.wait()
+    assert lock_holder(out) is None and running_pid(out) is None  # the kernel released the dead process's lock
+    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(out), "post"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        assert lock_holder(out) == Holder(holder.pid, "post") and running_pid(out) is None
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_a_lock_file_of_an_older_version_holds_a_run(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / LOCK_NAME).write_text("4242")
+    holder = subprocess.Popen([sys.executable, "-c", "import fcntl, sys, time; f = open(sys.argv[1]); "
+                               "fcntl.flock(f, fcntl.LOCK_EX); print('locked', flush=True); time.sleep(600)",
+                               str(out / LOCK_NAME)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        assert lock_holder(out) == Holder(4242, "run")
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_without_create_nothing_is_written(tmp_path):
+    out = tmp_path / "postProcessing" / "foamcouple"
+    with CaseLock(out, tmp_path, "post", create=False):
+        pass
+    assert list(tmp_path.iterdir()) == []
+    assert lock_holder(out) is None and not out.exists()
+
+
+#: Holds the lock of the output directory argv[1] for verb argv[2], says so, and waits to be killed.
+HOLD = """
+import sys, time
+from pathlib import Path
+from foamcouple.run_lock import CaseLock
+with CaseLock(Path(sys.argv[1]), Path(sys.argv[1]), sys.argv[2]):
+    print("locked", flush=True)
+    time.sleep(600)
+"""

@@ -190,3 +190,16 @@ def test_monitor_draws_a_finished_run_once_as_png_and_as_text(ran, tmp_path):
     text = proc.stdout
     rows = [line for line in text.splitlines() if line[:4].strip().isdigit()]
     assert [int(line.split()[0]) for line in rows] == [0, 1]
+
+
+def test_a_run_drops_the_summary_of_the_run_it_continues(ran, tmp_path):
+    case, _ = ran
+    copy = tmp_path / "copy"
+    shutil.copytree(case, copy, symlinks=True)
+    _cli_ok("post", str(copy))
+    summary = copy / "postProcessing" / "foamcouple" / "summary.json"
+    assert summary.is_file()
+    _cli_ok("run", str(copy), codes=(0, 3))  # a finished run: it writes its state again, and post is due again
+    assert not summary.exists()
+    _cli_ok("post", str(copy))
+    assert summary.is_file()

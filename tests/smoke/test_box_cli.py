@@ -5,6 +5,8 @@ import json
 import subprocess
 import sys
 
+from foamcouple.manifest import MANIFEST
+
 
 def _cli(*args):
     return subprocess.run([sys.executable, "-m", "foamcouple.cli", *args], capture_output=True, text=True)
@@ -15,7 +17,7 @@ def test_box_setup_and_run(tmp_path):
     setup = _cli("setup", "box", "-o", str(case), "particles.parcels=4000", "box.cells=6",
                  "collisions.restitution=0.9", "box.end_time=0.05", "box.output_interval=5")  # fmt: skip
     assert setup.returncode == 0, setup.stderr
-    assert sorted(p.name for p in case.iterdir()) == ["scene.toml"]
+    assert sorted(p.name for p in case.iterdir()) == [MANIFEST, "scene.toml"]  # no OpenFOAM files
     run = _cli("run", str(case))
     assert run.returncode == 0, run.stderr
     out = case / "postProcessing" / "foamcouple"

@@ -26,6 +26,7 @@ from foamcouple.collider import MAX_SUB_CYCLES, collide
 from foamcouple.box import _initial_cloud, simulate_box
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
+from foamcouple.manifest import MANIFEST
 from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
 from foamcouple.scene import MAX_BOX_ROWS, MAX_STEPS, load_scene
@@ -72,7 +73,7 @@ def test_run_refuses_a_case_whose_scene_was_edited_to_dt_1e300(tmp_path, capsys)
     assert main(["run", str(case)]) == 2
     line = _one_line(capsys)
     assert "particles.dt = 1e+300" in line and "box.end_time" in line
-    assert sorted(p.name for p in case.iterdir()) == ["scene.toml"]  # nothing written
+    assert sorted(p.name for p in case.iterdir()) == [MANIFEST, "scene.toml"]  # nothing written
 
 
 @pytest.mark.parametrize(

@@ -12,6 +12,7 @@ import pytest
 from foamcouple import scenes
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
+from foamcouple.manifest import MANIFEST
 from foamcouple.scene import load_scene, read_case_scene, reference_markdown
 
 
@@ -55,7 +56,7 @@ def test_a_registered_kind_is_set_up_run_and_posted_through_its_plug_in(tmp_path
     case = tmp_path / "case"
     assert main(["setup", str(scene_file), "-o", str(case)]) == 0
     assert f"foamcouple: wrote toy case 'toy one' to {case}" in capsys.readouterr().out
-    assert sorted(p.name for p in case.iterdir()) == ["scene.toml", "toy.txt"]  # its files, no OpenFOAM case
+    assert sorted(p.name for p in case.iterdir()) == [MANIFEST, "scene.toml", "toy.txt"]  # its files, no OpenFOAM case
     scene = read_case_scene(case)
     assert scene.scene.kind == "toy" and scene.scene_kind is TOY and not scene.has_gas and not scene.has_particles
     assert scene.box.cells == 3  # the kind's default, under the scene file

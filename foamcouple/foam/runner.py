@@ -33,11 +33,12 @@ from string import Template
 import numpy as np
 
 from foamcouple import atomic, data
-from foamcouple.errors import FoamcoupleError, warn
+from foamcouple.errors import FoamcoupleError
 from foamcouple.foam import solver_log
 from foamcouple.foam.casedir import latest_time_dir
 from foamcouple.foam.dictionary import set_entries
 from foamcouple.foam.library import SOLVER, built_path, library_file, solver_file
+from foamcouple.foam.scan import warn_executable_entries
 from foamcouple.foam.quoting import foam_comment, foam_number
 from foamcouple.foam.solver_log import SolverLogAnalyzer, controlled_fields, fatal_error
 from foamcouple.progress import RunReport
@@ -268,40 +269,12 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
                         wall_time_s=wall, end_time=log.end_time, residual_history=log.residual_history())
 
 
-_EXECUTABLE = re.compile(r"\bsystemCall\b|#codeStream\b|#calc\b|\bcode(Include|Options|Libs)?\s*#\{|\blibs\s*\(([^)]*)\)")
-OWN_LIBRARIES = {"libparticleSources.so", "libfieldFunctionObjects.so"}  # what foamcouple's dictionaries load
-
-
-def executable_entries(case_dir: str | Path) -> list[str]:
-    """``file: entry`` for every place in system/ and constant/ that makes OpenFOAM run code: systemCall,
-    #codeStream, #calc, coded entries, and libs other than foamcouple's fvOption."""
-    found = []
-    case_dir = Path(case_dir)
-    for path in sorted([*case_dir.glob("system/*"), *case_dir.glob("constant/*")]):
-        if not path.is_file() or path.stat().st_size > 1_000_000:
-            continue
-        text = path.read_text(errors="replace")
-        for match in _EXECUTABLE.finditer(text):
-            libs = match.group(2)
-            if libs is not None and set(re.findall(r'"([^"]*)"', libs)) <= OWN_LIBRARIES:
-                continue
-            found.append(f"{path.relative_to(case_dir)}: {match.group(0).strip()[:60]}")
-    return found
-
-
-def warn_executable_entries(case_dir: str | Path) -> None:
-    """A case is code, like any OpenFOAM case: say so when its dictionaries run more than foamcouple wrote."""
-    found = executable_entries(case_dir)
-    if found:
-        warn(f"{case_dir}: the dictionaries run code foamcouple did not write ({'; '.join(found[:4])}"
-             f"{'; ...' if len(found) > 4 else ''}): run only cases you trust", stacklevel=2)
-
-
 def mesh_case(case_dir: str | Path) -> None:
-    """blockMesh and checkMesh (once: skipped when the mesh exists); warns first when the dictionaries run
-    code foamcouple did not write (:func:`warn_executable_entries`)."""
+    """blockMesh and checkMesh (once: skipped when the mesh exists); warns first when the dictionaries may run
+    code foamcouple did not write (:func:`foamcouple.foam.scan.warn_executable_entries`, with the environment
+    OpenFOAM will run with)."""
     case_dir = Path(case_dir)
-    warn_executable_entries(case_dir)
+    warn_executable_entries(case_dir, openfoam_env())
     if (case_dir / "constant" / "polyMesh" / "owner").is_file():
         return
     run_app(case_dir, "blockMesh")

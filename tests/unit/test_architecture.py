@@ -41,7 +41,7 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
     12 errors | atomic | user_cache  the error and warning types; atomic file writes; the user's cache directory
 
 Inside ``foam`` (a layer of its own above):
-``foam.gas | foam.coupled_gas → foam.case | foam.summary → foam.fields → foam.runner →
+``foam.gas | foam.coupled_gas → foam.case | foam.summary → foam.fields → foam.runner → foam.scan →
 foam.casedir | foam.library | foam.solver_log | foam.quoting → foam.dictionary``.
 
 An import may go to a lower layer, or stay inside its own entry (``post.report → post.inputs``); entries of
@@ -84,6 +84,7 @@ FOAM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.foam.case", "foamcouple.foam.summary"),
     ("foamcouple.foam.fields",),
     ("foamcouple.foam.runner",),
+    ("foamcouple.foam.scan",),
     ("foamcouple.foam.casedir", "foamcouple.foam.library", "foamcouple.foam.solver_log", "foamcouple.foam.quoting"),
     ("foamcouple.foam.dictionary",),
 )

@@ -28,6 +28,7 @@ PYTHON_PACKAGES = (
     ("meshio", "meshio", "reads the gas fields written by foamToVTK"),
     ("pyvista", "pyvista", "the particle snapshots, post's picture"),
     ("PyFoam", "PyFoam", "solver logs and dictionaries: foam/solver_log.py, foam/dictionary.py"),
+    ("foamlib", "foamlib", "the scan of a case for code it runs: foam/scan.py"),
     ("rich", "rich", "progress bars"),
     ("matplotlib", "matplotlib", "post's plots"),
     ("tomli-w", "tomli_w", "writes scene.toml"),

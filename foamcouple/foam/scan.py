@@ -31,8 +31,8 @@ string), keeps every directive in order (a multi-mapping), keeps regular-express
 binary format quickly (a 4000-cell riser's whole case in ~0.1 s); PyFoam fails on entry-level ``#calc`` and on
 ``polyMesh`` files, drops regular-expression keywords from its mapping and takes ~1.4 s for the same case.
 Neither parses ``#codeStream`` (the file is then reported as "could not be checked", with the line), and both
-keep only the last of two entries with the same keyword: foamlib warns, and the scan counts that file as
-"could not be checked" too, since the first entry (a ``#calc`` among them) would go unread.
+keep only the last of two entries with the same keyword: foamlib warns, and the scan reports that as "could
+not be checked" beside what it found, since the first entry (a ``#calc`` in it, say) went unread.
 """
 
 from __future__ import annotations
@@ -328,42 +328,46 @@ class _CaseScan:
         except (OSError, EOFError, gzip.BadGzipFile) as exc:
             return _Parsed(failure=f"cannot read it: {one_line(str(exc))[:100]}", header=True)
         try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("error")  # foamlib warns when it keeps only the last of two entries
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
                 tree = FoamFile.loads(data, include_header=True)
-        except Exception as exc:  # noqa: BLE001 - foamlib's decode errors, duplicate-entry warnings, odd input
+        except Exception as exc:  # noqa: BLE001 - foamlib's decode errors, and plain ones on odd input
             lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
             return _Parsed(failure=one_line(" ".join(lines[:2]))[:160], header=_has_header(data))
-        if not _is_dict(tree):
-            tree = {None: tree}
-        walk = _FileScan(self, path, tree)
-        walk.walk(tree)
+        walk = _FileScan(self, path, tree if _is_dict(tree) else {None: tree})
+        walk.walk(walk.tree)
+        for warning in caught:  # foamlib keeps only the last of two entries with one keyword
+            walk.parsed.findings.append(f"could not be checked ({one_line(str(warning.message))[:160]})")
         return walk.parsed
 
     def run(self, roots: list[Path]) -> list[str]:
         """Read ``roots`` and every file their directives reach; the findings in reading order."""
         queue = list(roots)
-        order: list[Path] = []
+        order: list[tuple[Path, Path]] = []
         while queue:
             path = queue.pop(0)  # as OpenFOAM opens it: its includes are relative to this name
             real = path.resolve()
             if real in self.parsed or self.trusted(real):
                 continue
             self.parsed[real] = parsed = self.read(path)
-            order.append(real)
+            order.append((path, real))
             for target in parsed.targets:
                 self.reached.add(target.resolve())
                 queue.append(target)
         found = []
-        for path in order:
-            parsed, label = self.parsed[path], self.label(path)
+        for path, real in order:
+            parsed, label = self.parsed[real], self.label(path)
             found += [f"{label}: {finding}" for finding in parsed.findings]
-            if parsed.failure is not None and (parsed.header or path in self.reached):
+            if parsed.failure is not None and (parsed.header or real in self.reached):
                 found.append(f"{label}: could not be checked ({parsed.failure})")
         return found
 
     def label(self, path: Path) -> str:
-        return str(path.relative_to(self.case_dir)) if path.is_relative_to(self.case_dir) else str(path)
+        """``path`` relative to the case where it is inside (by name, or once its links are resolved)."""
+        for candidate in (Path(os.path.abspath(path)), path.resolve()):
+            if candidate.is_relative_to(self.case_dir):
+                return str(candidate.relative_to(self.case_dir))
+        return str(path.resolve())
 
 
 def _files(directory: Path) -> Iterator[Path]:

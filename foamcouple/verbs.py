@@ -187,6 +187,11 @@ def post(case_dir: str | Path) -> dict:
     """``foamcouple post``: summary.json and the plots of a finished (or interrupted) run."""
     case_dir = Path(case_dir)
     scene = read_case_scene(case_dir)
+    if scene.has_gas:  # post runs foamToVTK on the case: the scan a run makes comes first here too
+        from foamcouple.foam.runner import openfoam_env
+        from foamcouple.foam.scan import warn_executable_entries
+
+        warn_executable_entries(case_dir, openfoam_env())
     try:
         return scene.scene_kind.post(scene, case_dir)  # the kind's post (foamcouple/scenes/)
     except OSError as exc:

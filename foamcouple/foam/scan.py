@@ -56,17 +56,17 @@ from foamcouple.foam.casedir import time_dirs
 OWN_LIBRARIES = frozenset({"libparticleSources.so", "libfieldFunctionObjects.so"})
 
 #: Directives that include a file: name -> how the name is found (relative to the including file, in the
-#: installation's etc, or as a function object's dictionary).
+#: installation's etc, or as a function object's dictionary). ``#includeEntry`` and ``#includeFuncEtc`` are not
+#: OpenFOAM 1912's (it stops on them); they are followed in case another release reads them.
 _INCLUDES = {"include": "file", "includeIfPresent": "file", "sinclude": "file", "includeEntry": "file",
              "includeEtc": "etc", "sincludeEtc": "etc", "includeFunc": "func", "includeFuncEtc": "func-etc"}
-#: Directives that compile and run code.
+#: Directives that compile and run code (``#calcEntry``: not OpenFOAM 1912's name for ``#calc``, flagged alike).
 _CODE_DIRECTIVES = frozenset({"codeStream", "calc", "calcEntry"})
 #: Directives that only change how the dictionary is read (OpenFOAM 1912's functionEntries).
-_READ_DIRECTIVES = frozenset({"inputMode", "default", "merge", "overwrite", "warn", "error", "protect", "remove",
-                              "eval"})
+_READ_DIRECTIVES = frozenset({"inputMode", "default", "merge", "overwrite", "warn", "error", "remove", "eval"})
 #: A keyword holding C++ that a coded entry compiles (``code``, ``codeExecute``, ``codeInclude``, ``localCode``, ...).
 _CODE_KEY = re.compile(r"code|code[A-Z]\w*|localCode")
-#: The time directories read besides the latest: OpenFOAM's initial conditions.
+#: The directories always read (``0/``: the initial conditions); the latest time directory is read besides.
 _SCANNED_DIRS = ("system", "constant", "0")
 #: How deep a ``$macro`` chain is followed before the value counts as unknown.
 _MACRO_DEPTH = 16

@@ -4,8 +4,11 @@ process dies) that every verb writing into a case holds while it writes — ``ru
 the holder's verb and pid, so two runs never interleave their outputs and no case is replaced or cleaned
 under a running solver.
 
-The lock file holds ``<pid> <verb>`` of its holder; :func:`lock_holder` reads it without creating anything, for
-``status`` and ``monitor`` (a case is *running* only while a ``run`` holds it).
+The lock file holds ``<pid> <verb>`` of its holder while it is held and nothing after (so a verb that wrote no
+other file leaves the case as it found it); :func:`lock_holder` reads it without creating anything, for
+``status`` and ``monitor`` (a case is *running* only while a ``run`` holds it). A run that creates the output
+directory for its lock and then fails before it writes anything else takes the lock and the directories it
+created away again: a refused run writes nothing.
 """
 
 from __future__ import annotations
@@ -42,10 +45,11 @@ class CaseLock:
     def __init__(self, out_dir: Path, case_dir: Path, verb: str, *, create: bool = True) -> None:
         self.path, self.case_dir, self.verb, self.create = Path(out_dir) / LOCK_NAME, Path(case_dir), verb, create
         self._file = None
+        self._created: list[Path] = []  # the directories __enter__ made for the lock, innermost first
 
     def __enter__(self) -> "CaseLock":
         if self.create:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._created = _make_dirs(self.path.parent)
         elif not self.path.is_file():
             return self
         handle = open(self.path, "a+")
@@ -55,6 +59,7 @@ class CaseLock:
             handle.seek(0)
             holder = _parse(handle.read())
             handle.close()
+            _remove_dirs(self._created)
             raise FoamcoupleError(busy_message(self.case_dir, holder, self.verb)) from None
         handle.seek(0)
         handle.truncate()
@@ -64,9 +69,35 @@ class CaseLock:
         return self
 
     def __exit__(self, *exc) -> None:
-        if self._file is not None:
+        if self._file is None:
+            return
+        if self._created and [p.name for p in self.path.parent.iterdir()] == [LOCK_NAME]:
+            self.path.unlink()  # still held: a verb that tries now fails on the lock, not on the missing file
             self._file.close()
-            self._file = None
+            _remove_dirs(self._created)
+        else:
+            self._file.truncate(0)
+            self._file.close()
+        self._file = None
+
+
+def _make_dirs(path: Path) -> list[Path]:
+    """``mkdir -p path``; returns the directories it created, innermost first."""
+    created = []
+    while not path.is_dir():
+        created.append(path)
+        path = path.parent
+    for directory in reversed(created):
+        directory.mkdir(exist_ok=True)
+    return created
+
+
+def _remove_dirs(created: list[Path]) -> None:
+    for directory in created:  # innermost first; only while empty
+        try:
+            directory.rmdir()
+        except OSError:
+            return
 
 
 def busy_message(case_dir: Path, holder: Holder, verb: str) -> str:

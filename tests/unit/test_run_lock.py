@@ -77,3 +77,16 @@ with CaseLock(Path(sys.argv[1]), Path(sys.argv[1]), sys.argv[2]):
     print("locked", flush=True)
     time.sleep(600)
 """
+
+
+def test_a_released_lock_names_nobody_and_a_holder_that_wrote_nothing_leaves_nothing(tmp_path):
+    out = tmp_path / "postProcessing" / "foamcouple"
+    with CaseLock(out, tmp_path, "run"):
+        assert (out / LOCK_NAME).read_text() == f"{os.getpid()} run"
+    assert list(tmp_path.iterdir()) == []  # the lock made postProcessing/foamcouple, and nothing else came
+    with CaseLock(out, tmp_path, "run"):
+        (out / "history.csv").write_text("a run's output")
+    assert (out / LOCK_NAME).read_text() == "" and (out / "history.csv").is_file()
+    with CaseLock(out, tmp_path, "post"):  # the directory was there: its lock file stays, empty
+        pass
+    assert sorted(p.name for p in out.iterdir()) == ["history.csv", LOCK_NAME] and (out / LOCK_NAME).read_text() == ""

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from foamcouple import verbs
 from foamcouple.errors import FoamcoupleError, format_warning, one_line
-from foamcouple.scene import builtin_scenes, load_scene
+from foamcouple.scene import builtin_scenes, load_scene, read_case_scene
 from foamcouple.verbs import ASIDE_PREFIX, INTERRUPTED, NOT_CONVERGED, STAGING_PREFIX  # noqa: F401 (the CLI's names)
 
 
@@ -28,9 +28,11 @@ def _setup(args: argparse.Namespace) -> None:
 def _run(args: argparse.Namespace) -> int:
     case_dir = Path(args.case)
     if args.dry_run:
-        print(verbs.case_scene(case_dir, np=args.np).to_toml(), end="")
+        scene = read_case_scene(case_dir, args.overrides)
+        print((scene.replace(**{"run.np": args.np}) if args.np else scene).to_toml(), end="")
         return 0
-    return 0 if verbs.run(case_dir, np=args.np, restart=args.restart) else NOT_CONVERGED
+    converged = verbs.run(case_dir, np=args.np, restart=args.restart, overrides=tuple(args.overrides))
+    return 0 if converged else NOT_CONVERGED
 
 
 def _post(args: argparse.Namespace) -> None:
@@ -120,7 +122,9 @@ def _keys(args: argparse.Namespace) -> None:
     rows = key_reference()
     columns = ["key", "default", "valid", "meaning"]
     if args.scene is not None:
-        values = load_scene(args.scene, args.overrides).to_dict()
+        case = Path(args.scene)
+        scene = (read_case_scene(case, args.overrides) if case.is_dir() else load_scene(args.scene, args.overrides))
+        values = scene.to_dict()
         for row in rows:
             section, key = row["key"].split(".", 1)
             value = values.get(section, {}).get(key)
@@ -131,7 +135,8 @@ def _keys(args: argparse.Namespace) -> None:
     for row in rows:
         print("  ".join(row[c].ljust(widths.get(c, 0)) for c in columns).rstrip())
     if args.scene is not None:
-        print(f"(value: scene {args.scene}{' with the overrides' if args.overrides else ''}; * differs from the default)")
+        what = f"case {args.scene}" if case.is_dir() else f"scene {args.scene}"
+        print(f"(value: {what}{' with the overrides' if args.overrides else ''}; * differs from the default)")
 
 
 def version_text() -> str:
@@ -198,6 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--dry-run", action="store_true", help="print the resolved scene and stop")
     run.add_argument("--restart", action="store_true",
                      help="start a coupled run over: its time directories and state are moved aside, not deleted")
+    run.add_argument("overrides", nargs="*", metavar="section.key=value",
+                     help="change the case's scene first, as setup would have written it (recorded in scene.toml; "
+                          "the run resumes when its checkpoint still fits, else it starts over and says so)")
     run.set_defaults(func=_run)
 
     post = verb("post", "write summary.json and the plots of a finished or interrupted run",
@@ -225,7 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     keys = verb("keys", "list the scene keys with their defaults, valid values and meaning")
     keys.add_argument("scene", nargs="?", default=None,
-                      help="also show this scene's value of every key (" + scene_help + ")")
+                      help="also show this scene's (or this case directory's) value of every key (" + scene_help + ")")
     keys.add_argument("overrides", nargs="*", metavar="section.key=value", help=OVERRIDES_HELP)
     keys.add_argument("--markdown", action="store_true", help="print the README's markdown table instead")
     keys.set_defaults(func=_keys)

@@ -31,9 +31,10 @@ def case_files(case_dir: Path) -> list[str]:
     return sorted(found)
 
 
-def write_manifest(case_dir: Path) -> None:
-    """Record every file now in ``case_dir`` (a freshly written case) as setup's, the manifest included."""
-    files = sorted({*case_files(case_dir), MANIFEST})
+def write_manifest(case_dir: Path, files: set[str] | None = None) -> None:
+    """Record ``files`` (default: every file now in ``case_dir``, a freshly written case) as setup's, the manifest
+    included."""
+    files = sorted({*(case_files(case_dir) if files is None else files), MANIFEST})
     atomic.write_json(Path(case_dir) / MANIFEST, {"written_by": "foamcouple setup", "files": files})
 
 

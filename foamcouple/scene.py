@@ -377,7 +377,10 @@ def load_scene(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] 
         raise FoamcoupleError(
             f"scene '{name_or_path}' is neither a built-in scene ({', '.join(builtin_scenes())}) nor a TOML file"
         )
-    data = _read_toml(path)
+    return _with_overrides(_read_toml(path), overrides)
+
+
+def _with_overrides(data: dict, overrides: list[str] | tuple[str, ...]) -> Scene:
     for text in overrides:
         dotted, value = parse_override(text)
         section, key = _split_dotted(dotted)
@@ -387,12 +390,16 @@ def load_scene(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] 
     return scene_from_dict(data)
 
 
-def read_case_scene(case_dir: Path) -> Scene:
-    """The resolved scene a ``foamcouple setup`` wrote into a case directory."""
-    path = Path(case_dir) / "scene.toml"
+def read_case_scene(case_dir: Path, overrides: list[str] | tuple[str, ...] = ()) -> Scene:
+    """The resolved scene a ``foamcouple setup`` wrote into a case directory, with ``section.key=value``
+    overrides applied (validated as setup's are)."""
+    case_dir = Path(case_dir)
+    path = case_dir / "scene.toml"
     if not path.is_file():
+        if not case_dir.exists():
+            raise FoamcoupleError(f"{case_dir} does not exist: create a case with 'foamcouple setup SCENE -o {case_dir}'")
         raise FoamcoupleError(f"{case_dir} is not a foamcouple case (no scene.toml): create one with 'foamcouple setup'")
-    return scene_from_dict(_read_toml(path))
+    return _with_overrides(_read_toml(path), overrides)
 
 
 def key_reference() -> list[dict[str, str]]:

@@ -20,6 +20,7 @@ import tempfile
 from pathlib import Path
 
 from foamcouple import atomic
+from foamcouple.case_change import change_case
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple.foam.casedir import output_dir, run_outputs
 from foamcouple.manifest import MANIFEST, case_files, foreign_entries, read_manifest, write_manifest
@@ -226,16 +227,20 @@ def case_scene(case_dir: str | Path, *, np: int = 0) -> Scene:
     return scene.replace(**{"run.np": np}) if np else scene
 
 
-def run(case_dir: str | Path, *, np: int = 0, restart: bool = False) -> bool:
+def run(case_dir: str | Path, *, np: int = 0, restart: bool = False, overrides: tuple[str, ...] = ()) -> bool:
     """``foamcouple run``: a box, a coupled riser (resumable; ``restart`` starts it over) or a gas-only case,
-    under the case lock (:mod:`foamcouple.run_lock`). An older ``summary.json`` goes first: it describes a run
-    that this one replaces or continues. Returns whether the run met its convergence tests (always True for a
-    box and a gas-only case)."""
+    under the case lock (:mod:`foamcouple.run_lock`). ``overrides`` (``section.key=value``) change the case's
+    scene first (:mod:`foamcouple.case_change`: recorded in scene.toml; the run starts over when the checkpoint
+    no longer fits). An older ``summary.json`` goes first: it describes a run that this one replaces or
+    continues. Returns whether the run met its convergence tests (always True for a box and a gas-only case)."""
     case_dir = Path(case_dir)
     scene = case_scene(case_dir, np=np)
     out = output_dir(case_dir)
     try:
         with CaseLock(out, case_dir, "run"):
+            if overrides:
+                scene, changed = change_case(case_dir, overrides)
+                scene, restart = scene.replace(**{"run.np": np}) if np else scene, restart or changed
             (out / SUMMARY).unlink(missing_ok=True)
             return bool(scene.scene_kind.run(scene, case_dir, restart=restart))  # the kind's run (scenes/)
     except OSError as exc:

@@ -22,8 +22,8 @@ two-iteration riser) and never raises (zero tracebacks); no temp or staging file
 ``foamcouple: ...`` naming the damaged file (or, for a checkpoint pointing at an older time, the newer time
 directories) and the way out (``foamcouple run ...`` or ``--restart``), and the case byte for byte unchanged but
 for what the command documents it writes (post: nothing, it checks every file before writing; run: its
-``run.lock``, the gas it reads back, ``vtk-read/`` and ``log.foamToVTK``, and ``coupling.json``/``history.csv``
-when writing the other one failed). On success: nothing changed but the command's outputs (post: its
+``run.lock``, the gas it reads back, ``vtk-read/`` and ``log.foamToVTK``, the ``summary.json`` it supersedes (deleted
+when it starts), and ``coupling.json``/``history.csv`` when writing the other one failed). On success: nothing changed but the command's outputs (post: its
 ``summary.json``, a JSON object, and the PNGs, a box's summary.json too, with its provenance; run:
 ``coupling.json``, ``history.csv`` and the read-back).
 
@@ -75,7 +75,8 @@ POST_WRITES = {"riser": {f"{OUT}/{n}" for n in ("summary.json", "alpha_axial.png
 RUN_READ_BACK = re.compile(rf"^({OUT}/run\.lock|{OUT}/vtk-read(/.*)?|log\.foamToVTK)$")
 # a finished run writes the first two again (checkpoint); every run, refused ones too, appends to its log and
 # ends its status (issue 15)
-RUN_WRITES = {f"{OUT}/coupling.json", f"{OUT}/history.csv", "log.foamcouple", f"{OUT}/status.json"}
+RUN_WRITES = {f"{OUT}/coupling.json", f"{OUT}/history.csv", "log.foamcouple", f"{OUT}/status.json",
+              f"{OUT}/summary.json"}  # every run deletes the summary it supersedes when it starts (README, Safety)
 TEMP = re.compile(r"^\..*\.tmp$|^\.tmp_|^\.foamcouple-(staging|old)-")
 STATS = {"examples": 0, "codes": {}}
 

@@ -14,6 +14,7 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
     3  verbs | doctor | status | clean
                                      setup / run / post as plain functions; the environment check; where a
                                      run stands; removing a run's outputs
+       case_change                   run CASE key=value: a set-up case's scene changed in place
     4  scenes.*                      the scene kinds' plug-ins (riser, pipe, box, the wedge scenes' common
                                      part): their write_case / run / post call the layers below; the verbs
                                      reach them through the registry (scenes, layer 10), not by import
@@ -68,6 +69,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.post.validation", "foamcouple.post.sensitivity"),
     ("foamcouple.post.study",),
     ("foamcouple.verbs", "foamcouple.doctor", "foamcouple.status", "foamcouple.clean"),
+    ("foamcouple.case_change",),
     ("foamcouple.scenes.*",),
     ("foamcouple.coupling.*", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
     ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume", "foamcouple.uniform_gas"),

@@ -246,26 +246,52 @@ def _with_kind_defaults(data: dict[str, Any]) -> dict[str, Any]:
     return merged
 
 
+#: ints of more bits than this are named by their size in errors (repr of an int over 4300 digits raises)
+SHOWN_BITS = 80
+#: strings longer than this are cut in errors (an override of 5000 digits is read as a string)
+SHOWN_CHARS = 40
+
+
+def shown(value: Any) -> str:
+    """``repr(value)`` for an error line; a long int as ``an integer of about 401 digits``, a long string cut."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > SHOWN_BITS:
+        digits = int(value.bit_length() * math.log10(2)) + 1
+        return f"{'a negative' if value < 0 else 'an'} integer of about {digits} digits"
+    if isinstance(value, str) and len(value) > SHOWN_CHARS:
+        return f"{value[:SHOWN_CHARS]!r}… ({len(value)} characters)"
+    return repr(value)
+
+
+def _as_float(name: str, value: int) -> float:
+    """An int given for a float key, as a float; beyond float range (|value| >= 2**1024) one line, not an
+    OverflowError."""
+    try:
+        return float(value)
+    except OverflowError:
+        raise FoamcoupleError(f"{name} = {shown(value)}: beyond the float range (|value| < 1.8e308): give a "
+                              "finite number within the key's bounds ('foamcouple keys')") from None
+
+
 def _check_value(section: str, f: dataclasses.Field, value: Any, kind: type) -> Any:
     name = f"{section}.{f.name}"
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
+        value = _as_float(name, value)
     if (isinstance(value, bool) and kind is not bool) or not isinstance(value, kind):
-        raise FoamcoupleError(f"{name} = {value!r}: expected {kind.__name__}")
+        raise FoamcoupleError(f"{name} = {shown(value)}: expected {kind.__name__}")
     meta = f.metadata
     choices = _choices(meta)
     if choices and value not in choices:
-        raise FoamcoupleError(f"{name} = {value!r}: valid choices are {', '.join(choices)}")
+        raise FoamcoupleError(f"{name} = {shown(value)}: valid choices are {', '.join(choices)}")
     if kind in (int, float):
         if isinstance(value, float) and not math.isfinite(value):
             raise FoamcoupleError(f"{name} = {value!r}: must be finite")
         low, high = meta.get("low"), meta.get("high")
         if low is not None and (value < low or (meta["low_open"] and value == low)):
             bound = ">" if meta["low_open"] else ">="
-            raise FoamcoupleError(f"{name} = {value!r}: must be {bound} {low}")
+            raise FoamcoupleError(f"{name} = {shown(value)}: must be {bound} {low}")
         if high is not None and (value > high or (meta["high_open"] and value == high)):
             bound = "<" if meta["high_open"] else "<="
-            raise FoamcoupleError(f"{name} = {value!r}: must be {bound} {high}")
+            raise FoamcoupleError(f"{name} = {shown(value)}: must be {bound} {high}")
     return value
 
 
@@ -437,6 +463,10 @@ MAX_THREADS = 1024
 #: rows of box.csv in memory (~300 MB).
 MAX_STEPS = 100_000_000
 MAX_BOX_ROWS = 1_000_000
+#: sub-cycles one collision cell may take in one step (beyond them the step is refused, naming particles.dt)
+MAX_SUB_CYCLES = 100_000
+#: a flight of more than 2**52 box lengths per step leaves no bit of the wrapped position (x - L floor(x/L))
+FLIGHT_LIMIT = 2.0**52
 
 
 def _check_input_limits(scene: Scene) -> None:
@@ -452,7 +482,7 @@ def _check_input_limits(scene: Scene) -> None:
         for f in fields(cls):
             value = getattr(values, f.name)
             if isinstance(value, int) and not isinstance(value, bool) and value > INT_MAX:
-                raise FoamcoupleError(f"{section}.{f.name} = {value}: must be < 2**63")
+                raise FoamcoupleError(f"{section}.{f.name} = {shown(value)}: must be < 2**63")
     cells, what = scene.scene_kind.cells(scene)
     if cells > MAX_CELLS:
         raise FoamcoupleError(f"{what}: at most {MAX_CELLS}")

@@ -33,16 +33,15 @@ from foamcouple.batch_means import batch_standard_error
 from foamcouple.backends.numba.moments import SUM_C4, SUM_CXX, SUM_CZZ, SUM_ROT, peculiar_moments
 from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import CARRIED_WITHOUT_DISPERSION, Cloud
-from foamcouple.collider import MAX_SUB_CYCLES, Collider, CollisionCounters, one_sided_bias_warning
+from foamcouple.collider import Collider, CollisionCounters, one_sided_bias_warning
 from foamcouple.errors import WARNING_PREFIX, FoamcoupleError, warn
 from foamcouple.foam.casedir import output_dir
 from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
-from foamcouple.physics.collision import COLLISION_SCHEMES
-from foamcouple.physics.g0 import check_closure, radial_distribution
+from foamcouple.physics.g0 import radial_distribution
 from foamcouple.progress import RunReport
 from foamcouple.provenance import provenance
-from foamcouple.scene import Scene
+from foamcouple.scene import FLIGHT_LIMIT, Scene
 from foamcouple.timers import PhaseTimers
 
 COLUMNS = ("t", "T", "Txx", "Tyy", "Tzz", "Trot", "collisions", "a2")
@@ -107,38 +106,12 @@ def _free_flight(cloud: Cloud, dt: float, mesh: PeriodicBoxMesh) -> None:
                          *mesh.flight_grid)
 
 
-def _check(scene: Scene) -> None:
-    col = scene.collisions
-    COLLISION_SCHEMES.pick(col.scheme)
-    check_closure(col.g0, col.alpha_max)
-    if col.g0 != "none" and scene.box.volume_fraction >= col.alpha_max:
-        raise FoamcoupleError(
-            f"box.volume_fraction = {scene.box.volume_fraction} is not below collisions.alpha_max = {col.alpha_max}"
-        )
-    if scene.particles.diameter >= scene.box.length / scene.box.cells:
-        raise FoamcoupleError("particles.diameter is not smaller than the box cell: lower box.cells")
-    box, d = scene.box, scene.particles.diameter
-    # n = 6 alpha/(pi d^3) and the parcel weight n L^3/N must be floats (d = 1e-300: d^3 = 0; 1e-100: n^2 = inf)
-    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
-        n = np.float64(6.0) * box.volume_fraction / (np.pi * np.float64(d) ** 3)
-        weight = n * np.float64(box.length) ** 3 / scene.particles.parcels
-        pair_rate = n * n * np.pi * np.float64(d) ** 2  # Z / (<g> g0 / 2): finite for the kinetic theory
-    if not (0.0 < n < np.inf and 0.0 < weight < np.inf and np.isfinite(pair_rate)):
-        raise FoamcoupleError(
-            f"particles.diameter = {d:g} m at box.volume_fraction = {box.volume_fraction:g} gives a number density "
-            f"6 alpha/(pi d^3) = {float(n):.3g} /m^3 (parcel weight {float(weight):.3g}) beyond floating point: "
-            "raise particles.diameter")
-
-
-#: a flight of more than 2**52 box lengths per step leaves no bit of the wrapped position (x - L floor(x/L))
-FLIGHT_LIMIT = 2.0**52
-
-
 def _check_flight(cloud: Cloud, dt: float, length: float) -> None:
     """One step's flight must stay within what a float position resolves (FLIGHT_LIMIT box lengths), else the
     periodic wrap returns round-off (or NaN, and a cell id out of range). Bound: the speed one parcel would have
     with all of the box's energy (translational and rotational, about the zero mean velocity; equal parcels):
-    collisions conserve momentum and never add energy, free flight does not change it."""
+    collisions conserve momentum and never add energy, free flight does not change it. The scene's check
+    (:mod:`foamcouple.scenes.box`) bounds the expected energy at setup; this one the drawn cloud's."""
     v = cloud.live("velocity")
     d = cloud.live("diameter")
     omega = cloud.live("omega")
@@ -158,8 +131,8 @@ def box_steps(scene: Scene) -> int:
 
 
 def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
-    """Run the box scene in memory; ``progress(step, steps)`` is called after each step if given."""
-    _check(scene)
+    """Run the box scene in memory; ``progress(step, steps)`` is called after each step if given (the scene's
+    own limits, time steps and sub-cycles included, were checked when it was read: :mod:`foamcouple.scenes.box`)."""
     box, particles, col = scene.box, scene.particles, scene.collisions
     # run.threads, as the tracker does: the kernels' parallel regions otherwise use every core, and on a
     # loaded machine their spin-waits cost ~60 ms per step (2 parcels, 3000 steps: 186 s against 2.5 s)
@@ -183,13 +156,6 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     theory_rate = kinetic.collision_rate(number_density, particles.diameter, first["T"], g0)
     nu0 = kinetic.collision_frequency(number_density, particles.diameter, first["T"], g0)
     nu_dt = nu0 * dt
-    # the collision stage sub-cycles a step so that each cell's acceptance bound (>= its nu dt) stays below
-    # collisions.max_probability, at most MAX_SUB_CYCLES times: beyond that a cell would be refused mid-run
-    if col.scheme != "off" and not nu_dt / col.max_probability <= MAX_SUB_CYCLES:
-        raise FoamcoupleError(
-            f"particles.dt = {dt:g} s is nu0 dt = {nu_dt:.3g} collision times per step, more than the "
-            f"{MAX_SUB_CYCLES} sub-cycles of collisions.max_probability = {col.max_probability:g} a step may take: "
-            f"lower particles.dt (nu0 dt = 0.1 is particles.dt = {0.1 / nu0:.3g} s)")
     # one cell: its parcels come back to it, nothing mixes them with others' (a closed cell)
     cell_side = box.length / box.cells if box.cells > 1 else math.inf
     warnings = [w for w in [one_sided_bias_warning(

@@ -46,7 +46,7 @@ from foamcouple.cloud import Cloud
 from foamcouple.errors import FoamcoupleError
 from foamcouple.physics.collision import COLLISION_SCHEMES
 from foamcouple.physics.g0 import radial_distribution
-from foamcouple.scene import Scene
+from foamcouple.scene import MAX_SUB_CYCLES, Scene
 
 #: predicted collision-rate deficit of nanbu_babovsky above which :func:`one_sided_bias_warning` warns
 #: (the box tests resolve ~0.5 %; the model's deficit is within x0.7-1.5 of the measured one)
@@ -218,8 +218,6 @@ _CAND, _ACC, _COLL, _REAL, _SUB, _PMAX, _ABOVE, _INVALID, _NEEDED = (
                                       "max_probability", "probabilities_above_one", "invalid_probabilities",
                                       "needed_sub_cycles"))
 
-#: sub-cycles one cell may take in one step (beyond them the step is refused, naming particles.dt)
-MAX_SUB_CYCLES = 100_000
 
 
 def collide(

@@ -6,10 +6,11 @@ The rules (``foamcouple/scenes/box.py`` ``Box.check``, ``foamcouple/box.py``):
   ``box.end_time`` (before, dt = 1e300 ran ONE step of 1e300 s, dt = 1 ran 1 s for an end time of 0.2 s) and
   give at most ``MAX_STEPS`` steps (dt = 1e-300 never ended; end/dt may even be inf);
 * the collision stage sub-cycles a step so that each cell's acceptance bound stays below
-  ``collisions.max_probability``, at most ``MAX_SUB_CYCLES`` times a step: a larger nu0 dt is refused before
-  the run, and the kernel no longer turns a sub-cycle count beyond int64 into "no sub-cycle at all" (it did:
+  ``collisions.max_probability``, at most ``MAX_SUB_CYCLES`` times a step: a larger nu0 dt is refused by
+  ``setup`` (issue 32: the scene's check, nu0 at the scene's temperatures; it was the run's), and the kernel no longer turns a sub-cycle count beyond int64 into "no sub-cycle at all" (it did:
   ``particles.diameter=1e-30`` printed "no collisions (2.71e+31 parcel collisions expected)");
-* one step's flight must stay within what a float position resolves (2**52 box lengths);
+* one step's flight must stay within what a float position resolves (2**52 box lengths): ``setup`` refuses it
+  from the scene's temperatures, the run from the drawn cloud's;
 * a large nu0 dt within the cap is a correct result (the box is homogeneous, the sub-cycles are exact).
 
 Each refusal is one line ``foamcouple: ...`` (exit code 2) naming the key and the fix, and writes nothing.
@@ -21,6 +22,7 @@ import json
 
 import numpy as np
 import pytest
+import tomli_w
 
 from foamcouple.collider import MAX_SUB_CYCLES, collide
 from foamcouple.box import _initial_cloud, simulate_box
@@ -28,7 +30,7 @@ from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
 from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
-from foamcouple.scene import MAX_BOX_ROWS, MAX_STEPS, load_scene
+from foamcouple.scene import MAX_BOX_ROWS, MAX_STEPS, load_scene, parse_override
 
 SMALL = ("particles.parcels=2000", "box.cells=4")  # 31 parcels per cell
 
@@ -78,7 +80,7 @@ def test_run_refuses_a_case_whose_scene_was_edited_to_dt_1e300(tmp_path, capsys)
 @pytest.mark.parametrize(
     "overrides, words",
     [
-        # one step of 1e300 s passes the step rules; its flight does not fit a float position
+        # one step of 1e300 s passes the step rules; its flight does not fit a float position (checked first)
         (["box.end_time=1e300", "particles.dt=1e300"], ["particles.dt = 1e+300", "2**52 box lengths",
                                                         "lower particles.dt"]),
         (["box.end_time=1e300", "particles.dt=1e300", "collisions.scheme=off"], ["particles.dt = 1e+300", "2**52"]),
@@ -93,15 +95,26 @@ def test_run_refuses_a_case_whose_scene_was_edited_to_dt_1e300(tmp_path, capsys)
     ],
     ids=["flight", "flight-no-collisions", "sub-cycles", "sub-cycles-int64", "d3-underflow", "n2-overflow"],
 )
-def test_run_refuses_what_the_box_cannot_resolve_in_one_line(tmp_path, capsys, overrides, words):
+def test_setup_refuses_what_the_box_cannot_resolve_in_one_line(tmp_path, capsys, overrides, words):
+    """Refused by the scene's check (issue 32: these passed setup and were refused only by run); a case whose
+    scene.toml was edited to them is refused by ``run --dry-run`` and ``run`` alike, before anything is written."""
     case = tmp_path / "box"
-    assert main(["setup", "box", "-o", str(case), *SMALL, *overrides]) == 0
-    capsys.readouterr()
-    assert main(["run", str(case)]) == 2
+    assert main(["setup", "box", "-o", str(case), *SMALL, *overrides]) == 2
     line = _one_line(capsys)
     assert all(w in line for w in words), line
-    assert not (case / "postProcessing" / "foamcouple" / "summary.json").exists()
-    assert not (case / "postProcessing" / "foamcouple" / "box.csv").exists()
+    assert not case.exists()
+    assert main(["setup", "box", "-o", str(case), *SMALL]) == 0
+    edited = load_scene("box", SMALL).to_dict()
+    for override in overrides:
+        dotted, value = parse_override(override)
+        section, key = dotted.split(".")
+        edited[section][key] = value
+    (case / "scene.toml").write_text(tomli_w.dumps(edited))
+    for verb in (["run", "--dry-run"], ["run"]):
+        capsys.readouterr()
+        assert main([*verb, str(case)]) == 2
+        assert _one_line(capsys) == line
+    assert sorted(p.name for p in case.iterdir()) == ["scene.toml"]  # nothing written
 
 
 def test_one_step_as_long_as_the_run_is_a_correct_sub_cycled_result(tmp_path, capsys):
@@ -158,11 +171,14 @@ def test_the_kernel_refuses_a_sub_cycle_count_beyond_int64():
 
 
 def test_simulate_box_runs_a_heavily_sub_cycled_step_and_refuses_beyond_the_cap():
-    """The pre-check's boundary is nu0 dt / max_probability = MAX_SUB_CYCLES: 1/20 of it runs (thousands of
-    sub-cycles, the rate still kinetic theory's), 1.01 times it is refused before any step."""
+    """The pre-check's boundary is nu0 dt / max_probability = MAX_SUB_CYCLES, nu0 at the scene's temperature
+    (the scene's check, since issue 32: setup refuses it): 1/20 of it runs (thousands of sub-cycles, the rate
+    still kinetic theory's), 1.01 times it is refused before any step."""
     base = load_scene("box").replace(**{"particles.parcels": 200, "box.cells": 1, "box.end_time": 1.0,
                                         "particles.dt": 1.0})
-    nu0 = simulate_box(base.replace(**{"box.end_time": 1e-3, "particles.dt": 1e-3})).summary["nu_dt"] / 1e-3
+    b = base.box
+    nu0 = kinetic.collision_frequency(kinetic.number_density(b.volume_fraction, base.particles.diameter),
+                                      base.particles.diameter, (b.Txx + b.Tyy + b.Tzz) / 3.0)
     limit = MAX_SUB_CYCLES * base.collisions.max_probability / nu0
     with pytest.raises(FoamcoupleError, match="sub-cycles of collisions.max_probability"):
         simulate_box(base.replace(**{"particles.dt": 1.01 * limit, "box.end_time": 1.01 * limit}))

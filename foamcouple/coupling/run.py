@@ -28,7 +28,7 @@ from foamcouple.coupling.console import ConsoleTable
 from foamcouple.coupling.files import RunFiles, particle_fields
 from foamcouple.coupling.guards import Guards
 from foamcouple.coupling.window import WindowResult, track_window
-from foamcouple.foam.casedir import output_dir
+from foamcouple.foam.casedir import output_dir, require_setup_files
 from foamcouple.foam.coupled_gas import FoamGasStep
 from foamcouple.gas_field import GasField
 from foamcouple.gas_step import GasSolve, GasStep, Sources
@@ -303,6 +303,7 @@ def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart
     move the previous results aside (the gas logs of its outer iterations with them) and start over. Reports
     through a :class:`~foamcouple.progress.RunReport` (log.foamcouple, progress, status.json)."""
     case_dir = Path(case_dir)
+    require_setup_files(case_dir)  # before the lock and the report write into it
     out = output_dir(case_dir)
     set_threads(scene.run.threads)
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)

@@ -35,6 +35,22 @@ def time_dirs(case_dir: str | Path) -> list[Path]:
     return [path for _, path in sorted(found) if path.is_dir()]
 
 
+#: what ``foamcouple setup`` writes that every gas run needs: the initial fields and the mesh and run controls
+SETUP_FILES = ("0", "system/controlDict", "system/blockMeshDict")
+
+
+def require_setup_files(case_dir: str | Path) -> None:
+    """A one-line error naming the first of :data:`SETUP_FILES` missing from ``case_dir`` (a ``0/`` removed
+    by hand was an IndexError deep in the coupled run), with the way back: set the case up again."""
+    case_dir = Path(case_dir)
+    for relative in SETUP_FILES:
+        path = case_dir / relative
+        if not (path.is_dir() if relative == "0" else path.is_file()):
+            what = "0/ (the initial fields)" if relative == "0" else relative
+            raise FoamcoupleError(f"{case_dir}: the case has no {what}: set it up again with 'foamcouple setup "
+                                  f"{case_dir / 'scene.toml'} -o {case_dir} --force' (its results are replaced)")
+
+
 def latest_time_dir(case_dir: str | Path) -> Path:
     dirs = time_dirs(case_dir)
     if not dirs:

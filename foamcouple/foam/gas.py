@@ -12,8 +12,7 @@ import time
 from pathlib import Path
 
 from foamcouple import atomic
-from foamcouple.errors import FoamcoupleError
-from foamcouple.foam.casedir import output_dir
+from foamcouple.foam.casedir import output_dir, require_setup_files
 from foamcouple.foam.library import openfoam_version
 from foamcouple.foam.runner import mesh_case, openfoam_bin_dir, run_gas_solver
 from foamcouple.foam.summary import gas_summary
@@ -22,16 +21,10 @@ from foamcouple.provenance import provenance
 from foamcouple.scene import Scene
 
 
-def _require_case(case_dir: Path) -> None:
-    for relative in ("system/controlDict", "system/blockMeshDict", "0"):
-        if not (case_dir / relative).exists():
-            raise FoamcoupleError(f"{case_dir} is not a foamcouple OpenFOAM case (no {relative}): run 'foamcouple setup'")
-
-
 def run_gas_case(scene: Scene, case_dir: str | Path) -> dict:
     """Mesh, solve the gas to convergence and write ``postProcessing/foamcouple/summary.json``."""
     case_dir = Path(case_dir)
-    _require_case(case_dir)
+    require_setup_files(case_dir)
     openfoam_bin_dir()  # no OpenFOAM: the one-line error before anything is written
     out = output_dir(case_dir)
     with RunReport.for_scene(scene, case_dir, out) as report:

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, get_type_hints
 
+import numpy as np
 import tomli_w
 
 from foamcouple import data, scenes
@@ -338,12 +339,16 @@ def _check_turbulence_modulation(scene: Scene) -> None:
 
 
 def _smallest_radial_cell(geometry: Geometry) -> float:
+    """The smallest cell side of the wedge mesh; nan where the geometry is beyond floating point (a
+    diameter of 1e308: the graded faces overflow), which the caller refuses."""
     from foamcouple.mesh import graded_faces
 
     radius = 0.5 * geometry.diameter
-    r = graded_faces(radius, geometry.cells_radial, geometry.radial_grading)
+    with np.errstate(over="ignore", invalid="ignore"):
+        r = graded_faces(radius, geometry.cells_radial, geometry.radial_grading)
+        sides = r[1:] - r[:-1]
     dz = geometry.length / geometry.cells_axial
-    return float(min(min(r[1:] - r[:-1]), dz))
+    return float(min(min(sides), dz)) if np.all(np.isfinite(sides)) else math.nan
 
 
 def parse_override(text: str) -> tuple[str, Any]:

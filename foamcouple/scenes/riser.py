@@ -3,6 +3,8 @@ two-way to the particles, or the gas alone (``coupling.mode = off``)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from foamcouple.errors import FoamcoupleError
@@ -32,6 +34,10 @@ class Riser(WedgeKind):
         from foamcouple.scene import _smallest_radial_cell
 
         dr_min = _smallest_radial_cell(scene.geometry)
+        if not math.isfinite(dr_min):
+            raise FoamcoupleError(f"geometry.diameter = {scene.geometry.diameter:g} m with geometry.cells_radial = "
+                                  f"{scene.geometry.cells_radial}: the cell sizes are beyond floating point: use "
+                                  "physical values")
         if scene.particles.diameter >= dr_min:
             raise FoamcoupleError(
                 f"particles.diameter = {scene.particles.diameter} m is not smaller than the smallest cell "
@@ -58,12 +64,13 @@ def _check_inflow(scene) -> None:
                               "both must be > 0 for a riser with particles (they set the parcel weight)")
     with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
         mass = np.float64(p.density) * np.pi * np.float64(p.diameter) ** 3 / 6.0
-        resident = np.float64(p.mass_flux) * np.pi * (0.5 * g.diameter) ** 2 * g.length / p.velocity
+        resident = np.float64(p.mass_flux) * np.pi * (0.5 * np.float64(g.diameter)) ** 2 * g.length / p.velocity
         weight = resident / (p.parcels * mass)
     if not (0.0 < mass < np.inf and 0.0 < weight < np.inf):
         raise FoamcoupleError(f"particles.diameter = {p.diameter:g} m, particles.density = {p.density:g} and "
-                              f"particles.mass_flux = {p.mass_flux:g} give a particle mass {float(mass):.3g} kg and "
-                              f"a parcel weight up to {float(weight):.3g} beyond floating point: use physical values")
+                              f"particles.mass_flux = {p.mass_flux:g} in a riser of geometry.diameter = {g.diameter:g} m "
+                              f"and geometry.length = {g.length:g} m give a particle mass {float(mass):.3g} kg and a "
+                              f"parcel weight up to {float(weight):.3g} beyond floating point: use physical values")
 
 
 KIND = register(Riser())

@@ -263,8 +263,9 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument("-o", "--output", default="validation", help="validation directory (default: validation)")
     validate.add_argument("--loadings", type=_names, default=["tsuji-eta1", "tsuji-eta2", "tsuji-eta4"],
                           help="comma-separated scenes (default: tsuji-eta1,tsuji-eta2,tsuji-eta4)")
-    validate.add_argument("--switch-loadings", type=_names, default=["tsuji-eta4"],
-                          help="scenes that also run every physics switch (default: tsuji-eta4)")
+    validate.add_argument("--switch-loadings", type=_names, default=None,
+                          help="scenes of --loadings that also run every physics switch (default: tsuji-eta4 when "
+                               "it is among them)")
     validate.add_argument("--switches", type=_names, default=None,
                           help="comma-separated switches to run (default: all; 'none' for none)")
     _add_engine(validate)

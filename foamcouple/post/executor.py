@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import logging
 import os
+import re
 import threading
 import time
 import uuid
@@ -28,6 +29,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.scene import MAX_THREADS
 
 #: the environment of a LocalCluster's worker processes: one thread for every numerical library
 WORKER_ENVIRONMENT = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1, "NUMBA_NUM_THREADS": 1}
@@ -35,19 +37,56 @@ WORKER_ENVIRONMENT = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_
 CONNECT_TIMEOUT = 20
 #: at most one progress line per this many seconds (a failure and the last call are always said)
 PROGRESS_INTERVAL = 1.0
+#: at most this many local worker processes (--workers; the scene's bound on threads and ranks)
+MAX_WORKERS = MAX_THREADS
+#: a scheduler address as ``dask scheduler`` prints it: [tcp:// or ws://]HOST:PORT, HOST a name, IPv4 or [IPv6]
+_ADDRESS = re.compile(r"(?:(?P<protocol>[a-z]+)://)?"
+                      r"(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9._-]*[A-Za-z0-9])?)"
+                      r":(?P<port>[0-9]{1,5})")
+#: the protocols Dask knows that --scheduler refuses, and why
+_REFUSED_PROTOCOLS = {
+    "tls": "needs a dask Security object with certificates, which foamcouple does not take",
+    "wss": "needs a dask Security object with certificates, which foamcouple does not take",
+    "ucx": "needs the UCX communication package (distributed-ucxx), which foamcouple does not use",
+    "inproc": "reaches only a scheduler inside this process; use --workers N for a local cluster",
+}
+_ACCEPTED_PROTOCOLS = ("tcp", "ws")
+
+
+def check_scheduler(address: str) -> None:
+    """One line unless ``address`` is a Dask scheduler address foamcouple can connect to without more
+    configuration: ``tcp://HOST:PORT``, ``ws://HOST:PORT`` or ``HOST:PORT`` (tcp), port 1-65535. tls and wss
+    need certificates (a Security object the command line does not take), ucx a package foamcouple does not
+    use, inproc a scheduler in this very process; the empty address used to run in this process silently."""
+    shown = repr(address[:80]) + ("…" if len(address) > 80 else "")
+    fix = "give tcp://HOST:PORT or HOST:PORT, the address 'dask scheduler' prints (e.g. tcp://127.0.0.1:8786)"
+    found = _ADDRESS.fullmatch(address)
+    protocol = found["protocol"] if found else (address.split("://", 1)[0] if "://" in address else None)
+    if protocol in _REFUSED_PROTOCOLS:
+        raise FoamcoupleError(f"--scheduler {shown}: {protocol}:// {_REFUSED_PROTOCOLS[protocol]}: {fix}")
+    if found is None or (protocol is not None and protocol not in _ACCEPTED_PROTOCOLS):
+        raise FoamcoupleError(f"--scheduler {shown} is not a Dask scheduler address: {fix}")
+    if len(found["host"]) > 253:  # a DNS name's limit
+        raise FoamcoupleError(f"--scheduler {shown}: the host name is longer than 253 characters: {fix}")
+    if not 1 <= int(found["port"]) <= 65535:
+        raise FoamcoupleError(f"--scheduler {shown}: port {int(found['port'])} is not in 1-65535: {fix}")
 
 
 @dataclass(frozen=True)
 class Engine:
     """How to execute: in-process (neither set), ``workers`` local Dask worker processes, or the Dask
-    scheduler at ``scheduler`` (``tcp://host:8786``)."""
+    scheduler at ``scheduler`` (``tcp://host:8786``); both checked when made (:func:`check_scheduler`), so a
+    verb that makes its engine before its first run refuses a bad one before any run."""
 
     workers: int = 0
     scheduler: str | None = None
 
     def __post_init__(self) -> None:
-        if self.workers < 0:
-            raise FoamcoupleError(f"--workers {self.workers}: give a number of worker processes >= 1")
+        if not 0 <= self.workers <= MAX_WORKERS:
+            raise FoamcoupleError(f"--workers {self.workers}: give a number of worker processes from 1 to "
+                                  f"{MAX_WORKERS} (0 or none: in this process)")
+        if self.scheduler is not None:
+            check_scheduler(self.scheduler)
         if self.workers and self.scheduler:
             raise FoamcoupleError("--workers and --scheduler: give one (--workers starts a local cluster, "
                                   "--scheduler uses a running one)")

@@ -38,8 +38,10 @@ import numpy as np
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, warn
 from foamcouple.post.executor import Engine, execute
-from foamcouple.post.study import OUTPUTS, engine_of, flat_figures, run_cases, write_csv
-from foamcouple.scene import load_scene, parse_override
+from foamcouple.post.profiles import WALL_CORE_HEIGHTS
+from foamcouple.post.study import (MAX_RUNS, OUTPUTS, check_runs, engine_of, flat_figures, output_directory,
+                                   run_cases, write_csv)
+from foamcouple.scene import INT_MAX, load_scene, parse_override
 
 #: default outputs per scene kind (any other kind: the study's figures)
 DEFAULT_OUTPUTS = {"box": ("collision_rate_measured",)}
@@ -78,9 +80,15 @@ def problem_of(inputs: Sequence[Input]) -> dict:
 
 
 def saltelli_sample(inputs: Sequence[Input], samples: int, seed: int) -> np.ndarray:
-    """The N (D + 2) parameter rows of Saltelli's scheme (N = ``samples``, a power of two)."""
+    """The N (D + 2) parameter rows of Saltelli's scheme (N = ``samples``, a power of two; at most MAX_RUNS rows,
+    counted before any is drawn; ``seed`` >= 0)."""
     if samples < 2 or samples & (samples - 1):
         raise FoamcoupleError(f"--samples {samples}: give a power of two >= 2 (the Sobol' sequence's balance)")
+    if samples * (len(inputs) + 2) > MAX_RUNS:
+        raise FoamcoupleError(f"--samples {samples} with {len(inputs)} inputs is {samples * (len(inputs) + 2):.3g} runs "
+                              f"(N (inputs + 2)): at most {MAX_RUNS}: fewer samples")
+    if not 0 <= seed <= INT_MAX:
+        raise FoamcoupleError(f"--seed {seed}: give an integer from 0 to 2**63 - 1")
     from SALib.sample import sobol
 
     return sobol.sample(problem_of(inputs), samples, calc_second_order=False, seed=seed)
@@ -173,25 +181,103 @@ def _scene_runs(args: argparse.Namespace, inputs: Sequence[Input], rows: np.ndar
     return runs
 
 
-def run_sensitivity(args: argparse.Namespace) -> list[dict]:
-    """``foamcouple sensitivity``: the runs of the Saltelli sample of the scene, then the indices, the table,
-    the plot and the CSV files."""
-    if args.resamples < 1 or not 0.0 < args.confidence < 1.0:
+#: the numbers each kind of summary.json may hold at its top (and the study's flat figures), by what it
+#: describes: README "summary.json" (tests/smoke/test_summary_keys.py holds the table against real summaries,
+#: tests/unit/test_sensitivity_outputs.py these against the table). Some appear only in some runs (a two-way
+#: riser's budget residuals, a pipe's dp_dz, Haff's tau): those are checked again after the runs.
+SUMMARY_NUMBERS = {
+    "riser": ("outer_iterations", "dp_total_Pa", "dp_gas_only_Pa", "dp_solids_weight_Pa", "dp_solids_acceleration_Pa",
+              "dp_drag_on_gas_Pa", "dp_particle_wall_stress_Pa", "dp_pressure_force_on_particles_Pa",
+              "dp_gas_wall_shear_change_Pa", "dp_budget_residual_Pa", "drag_budget_residual_Pa", "solids_holdup_kg",
+              "solids_holdup_mean_kg", "mass_injected_kg", "mass_left_kg", "mass_balance_error", "parcels_lost",
+              "parcel_weight", "parcels_resident", "particle_time_s", "wall_time_s", "alpha_mean",
+              "alpha_bottom_over_top", *(f"alpha_wall_over_core_{h:g}" for h in WALL_CORE_HEIGHTS)),
+    "gas": ("iterations", "Uc_over_Ub", "dp_dz", "dp_total_Pa", "wall_time_s"),
+    "box": ("parcel_weight", "parcels", "parcels_per_cell", "number_density", "volume_fraction", "g0", "steps", "dt",
+            "end_time", "initial_temperature", "final_temperature", "nu_dt", "collision_rate_measured",
+            "collision_rate_theory", "collision_rate_ratio", "collision_rate_tolerance", "parcel_collisions",
+            "mean_sub_cycles", "wall_time", "threads", "parcel_steps_per_second_collide", "haff_tau_theory",
+            "haff_tau_fit", "haff_tau_ratio"),
+}
+
+
+def summary_kind(scene) -> str | None:
+    """Which summary.json ``scene`` writes (SUMMARY_NUMBERS' key): a box, a riser with particles and a gas, the
+    gas alone; None for a scene kind of a plug-in, whose summary foamcouple does not know."""
+    if scene.scene.kind == "box":
+        return "box"
+    if scene.scene.kind not in ("riser", "vertical_pipe", "pipe") or not scene.has_gas:
+        return None
+    return "riser" if scene.has_particles else "gas"
+
+
+def check_outputs(names: list[str] | None, scene) -> list[str]:
+    """``--outputs`` (None: the kind's defaults) before any run: given, each once, each a number the scene's
+    summary.json may hold."""
+    if names is None:
+        return list(DEFAULT_OUTPUTS.get(scene.scene.kind, OUTPUTS))
+    if not names:
+        raise FoamcoupleError("--outputs: give comma-separated summary.json figures (or leave it out: the defaults)")
+    repeated = [name for name in names if names.count(name) > 1]
+    if repeated:
+        raise FoamcoupleError(f"--outputs {repeated[0]}: named twice: name each output once")
+    kind = summary_kind(scene)
+    offered = SUMMARY_NUMBERS.get(kind) if kind else None
+    unknown = [name for name in names if offered is not None and name not in offered]
+    if unknown:
+        raise FoamcoupleError(f"--outputs {unknown[0][:60]!r}: a {kind} summary.json has no such number; valid are "
+                              f"{', '.join(offered)}")
+    return list(names)
+
+
+#: at most this many bootstrap draws in all (--resamples x --samples values per output and index)
+MAX_BOOTSTRAP = 10**8
+
+
+@dataclass(frozen=True)
+class SensitivityPlan:
+    """What a sensitivity analysis runs, every argument checked before its first run."""
+
+    inputs: list[Input]
+    outputs: list[str]
+    runs: list[dict]
+    out: Path
+    engine: Engine
+
+
+def plan_sensitivity(args: argparse.Namespace) -> SensitivityPlan:
+    """The analysis of ``args`` (``foamcouple sensitivity``'s arguments), checked whole, nothing run or written:
+    the engine, the output directory, the bootstrap's settings, the inputs, the sample, every run's scene and
+    the outputs."""
+    engine = engine_of(args)
+    out = output_directory(args.output, f"sensitivity-{Path(args.scene).stem}")
+    if not 1 <= args.resamples or not 0.0 < args.confidence < 1.0:
         raise FoamcoupleError(f"--resamples {args.resamples} --confidence {args.confidence}: give resamples >= 1 and "
                               "a confidence level between 0 and 1 (e.g. 0.95)")
+    if args.resamples * args.samples > MAX_BOOTSTRAP:
+        raise FoamcoupleError(f"--resamples {args.resamples} x --samples {args.samples}: at most {MAX_BOOTSTRAP:g} "
+                              "bootstrap draws: fewer resamples")
     inputs = [parse_input(text) for text in args.vary]
     if not inputs:
         raise FoamcoupleError("foamcouple sensitivity needs at least one --vary section.key=LOW:HIGH")
-    out = Path(args.output or f"sensitivity-{Path(args.scene).stem}")
-    rows = saltelli_sample(inputs, args.samples, args.seed)
-    runs = _scene_runs(args, inputs, rows)
-    outputs = args.outputs or list(DEFAULT_OUTPUTS.get(runs[0]["scene"].scene.kind, OUTPUTS))
+    problem_of(inputs)  # each key once
+    runs = _scene_runs(args, inputs, saltelli_sample(inputs, args.samples, args.seed))
+    outputs = check_outputs(args.outputs, runs[0]["scene"])
+    check_runs(runs, engine)
+    return SensitivityPlan(inputs, outputs, runs, out, engine)
+
+
+def run_sensitivity(args: argparse.Namespace) -> list[dict]:
+    """``foamcouple sensitivity``: the runs of the Saltelli sample of the scene, then the indices, the table,
+    the plot and the CSV files."""
+    plan = plan_sensitivity(args)
+    inputs, outputs, runs, out = plan.inputs, plan.outputs, plan.runs, plan.out
     print(f"foamcouple: sensitivity of {', '.join(outputs)} to {', '.join(i.key for i in inputs)}: "
           f"{len(runs)} runs (N = {args.samples}, {len(inputs)} inputs) in {out}")
-    run_cases(runs, out, engine_of(args), what="sensitivity")
+    run_cases(runs, out, plan.engine, what="sensitivity")
     results = [summary_outputs(run["summary"]) for run in runs]
     missing = [o for o in outputs if o not in results[0]]
-    if missing:
+    if missing:  # one a summary of its kind may hold, this one does not (a one-way riser's budget residual)
         valid = ", ".join(sorted(k for k in results[0] if not k.endswith("_se")))
         raise FoamcoupleError(f"--outputs {missing[0]}: not in {runs[0]['name']}'s summary.json; valid are {valid}")
     write_csv(out / "samples.csv", [{"run": run["name"], **run["overrides"],

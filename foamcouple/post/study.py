@@ -22,8 +22,10 @@ import json
 import math
 import os
 import sys
+import tempfile
 import warnings
 from contextlib import redirect_stderr, redirect_stdout
+from dataclasses import dataclass
 from pathlib import Path
 
 from foamcouple import atomic, verbs
@@ -31,7 +33,7 @@ from foamcouple.errors import FoamcoupleError, format_warning, one_line
 from foamcouple.foam.casedir import output_dir
 from foamcouple.post import plots
 from foamcouple.post.executor import Engine, execute
-from foamcouple.scene import load_scene, parse_override, read_case_scene
+from foamcouple.scene import Scene, load_scene, parse_override, read_case_scene
 
 NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
 LOG_LINES = 10  # the last lines of a failed run's log that the study prints
@@ -39,24 +41,43 @@ OUTPUTS = ("alpha_bottom_over_top", "alpha_wall_over_core_2.5", "alpha_wall_over
            "dp_total_Pa", "solids_holdup_mean_kg")
 
 
-def _values(text: str, key: str) -> list:
+#: at most this many runs in a study, a validation or a sensitivity analysis (each is a case directory)
+MAX_RUNS = 100_000
+#: a run's directory name and its log's (NAME.log) must fit the file system's 255 bytes
+MAX_NAME_BYTES = 251
+
+
+def _values(text: str, key: str, flag: str) -> list:
     if not text:
-        raise FoamcoupleError(f"--vary {key}= needs at least one value")
+        raise FoamcoupleError(f"{flag}: give at least one value of {key} (comma-separated)")
     return [parse_override(f"{key}={item}")[1] for item in text.split(",")]
 
 
 def study_grid(args: argparse.Namespace) -> list[dict]:
-    """The list of override dicts, one per run: the cartesian product of every swept key."""
+    """The list of override dicts, one per run: the cartesian product of every swept key (each key swept once,
+    at most MAX_RUNS runs, counted before the product is built)."""
     axes: dict[str, list] = {}
-    if args.parcels:
-        axes["particles.parcels"] = _values(args.parcels, "particles.parcels")
-    if args.dt:
-        axes["particles.dt"] = _values(args.dt, "particles.dt")
+
+    def sweep(key: str, text: str, flag: str) -> None:
+        key = key.strip()
+        if key in axes:
+            raise FoamcoupleError(f"{flag}: {key} is swept twice: --parcels, --dt and the --vary options name "
+                                  "each key at most once")
+        axes[key] = _values(text, key, flag)
+
+    if args.parcels is not None:
+        sweep("particles.parcels", args.parcels, "--parcels")
+    if args.dt is not None:
+        sweep("particles.dt", args.dt, "--dt")
     for item in args.vary:
         if "=" not in item:
             raise FoamcoupleError(f"--vary '{item}' must be section.key=v1,v2")
         key, values = item.split("=", 1)
-        axes[key.strip()] = _values(values, key.strip())
+        sweep(key, values, f"--vary '{item}'")
+    count = math.prod(len(values) for values in axes.values())
+    if count > MAX_RUNS:
+        raise FoamcoupleError(f"the study sweeps {count:.3g} runs ({' x '.join(str(len(v)) for v in axes.values())}): "
+                              f"at most {MAX_RUNS}: sweep fewer values")
     keys = list(axes)
     return [dict(zip(keys, combo)) for combo in itertools.product(*axes.values())] or [{}]
 
@@ -73,39 +94,100 @@ def _finest(runs: list[dict], run: dict) -> dict:
     return min(group, key=lambda r: (-r["scene"].particles.parcels, r["scene"].particles.dt))
 
 
-def run_study(args: argparse.Namespace) -> list[dict]:
+@dataclass(frozen=True)
+class StudyPlan:
+    """What a study runs, every argument checked before its first run: the runs (each scene resolved), the
+    study directory, the engine, and the scene the plots' titles describe."""
+
+    runs: list[dict]
+    out: Path
+    engine: Engine
+    base: Scene
+
+
+def plan_study(args: argparse.Namespace) -> StudyPlan:
+    """The study of ``args`` (``foamcouple study``'s arguments), checked whole and nothing run or written: the
+    engine, the study directory, the grid, every run's scene and directory name."""
+    engine = engine_of(args)
+    out = output_directory(args.output, f"study-{Path(args.scene).stem}")
     base = [str(o) for o in args.overrides]
-    out = Path(args.output or f"study-{Path(args.scene).stem}")
     runs = []
     for index, overrides in enumerate(study_grid(args)):
         texts = base + [f"{k}={json.dumps(v) if isinstance(v, str) else v}" for k, v in overrides.items()]
-        scene = load_scene(args.scene, texts)  # validate every run before running any
-        runs.append({"name": _run_name(index, overrides), "overrides": overrides, "texts": texts, "scene": scene})
-    run_cases(runs, out, engine_of(args), what="study")
-    rows = _table(runs)
-    write_csv(out / "study.csv", rows)
-    _plots(out, runs, rows, load_scene(args.scene, base))
-    print(f"foamcouple: study of {len(runs)} runs in {out}: " + ", ".join(p.name for p in sorted(out.glob("*.csv")) +
-                                                                   sorted(out.glob("*.png"))))
+        runs.append({"name": _run_name(index, overrides), "overrides": overrides, "texts": texts,
+                     "scene": load_scene(args.scene, texts)})
+    check_runs(runs, engine)
+    try:
+        titled = load_scene(args.scene, base)
+    except FoamcoupleError:  # the base alone may be invalid where each run's swept key makes it valid
+        titled = runs[0]["scene"]
+    return StudyPlan(runs, out, engine, titled)
+
+
+def run_study(args: argparse.Namespace) -> list[dict]:
+    plan = plan_study(args)
+    run_cases(plan.runs, plan.out, plan.engine, what="study")
+    rows = _table(plan.runs)
+    write_csv(plan.out / "study.csv", rows)
+    _plots(plan.out, plan.runs, rows, plan.base)
+    print(f"foamcouple: study of {len(plan.runs)} runs in {plan.out}: " + ", ".join(
+        p.name for p in sorted(plan.out.glob("*.csv")) + sorted(plan.out.glob("*.png"))))
     return rows
 
 
 def engine_of(args: argparse.Namespace) -> Engine:
-    """The executor of ``--workers`` / ``--scheduler`` (neither: this process)."""
+    """The executor of ``--workers`` / ``--scheduler`` (neither: this process), checked (:class:`Engine`)."""
     return Engine(workers=getattr(args, "workers", None) or 0, scheduler=getattr(args, "scheduler", None))
 
 
-def run_cases(runs: list[dict], out: Path, engine: Engine, *, what: str) -> None:
-    """Run (or reuse) every run in ``out/<name>`` on ``engine`` and set ``run["summary"]``. Every run is tried;
-    the failed ones are then said with the end of their logs and are one error naming them all (a rerun
-    reuses the finished runs and resumes the others)."""
-    out = out.absolute()  # a Dask worker's current directory is not ours
+def output_directory(given: str | None, default: str) -> Path:
+    """``-o``'s directory (``default`` when not given), checked before any run: not empty, an existing
+    directory or a new name, where a directory can be created (the runs' cases)."""
+    text = default if given is None else given
+    if not text.strip() or "\x00" in text:
+        raise FoamcoupleError(f"-o {text!r}: give a directory name (default: {default})")
+    out = Path(text)
+    try:
+        if out.exists() and not out.is_dir():
+            raise FoamcoupleError(f"-o {text}: exists and is not a directory: give a directory")
+        parent = next(p for p in (out.absolute(), *out.absolute().parents) if p.exists())
+    except OSError as exc:  # a name too long for the file system
+        raise FoamcoupleError(f"-o {text[:80]}: {exc.strerror or exc}: give another directory") from None
+    try:  # a directory made and removed again: what the runs will do there (os.access is True for root, on /proc)
+        os.rmdir(tempfile.mkdtemp(prefix=".foamcouple-probe-", dir=parent))
+    except OSError as exc:
+        raise FoamcoupleError(f"-o {text}: cannot create a directory in {parent} ({exc.strerror or exc}): give "
+                              "another directory") from None
+    return out
+
+
+def check_runs(runs: list[dict], engine: Engine) -> None:
+    """Before any run: at most MAX_RUNS, names that fit a directory and unique, and on Dask one thread each."""
+    if len(runs) > MAX_RUNS:
+        raise FoamcoupleError(f"{len(runs)} runs: at most {MAX_RUNS}: fewer samples or values")
+    for run in runs:
+        if len(run["name"].encode("utf-8", "surrogateescape")) > MAX_NAME_BYTES:
+            raise FoamcoupleError(f"run name {run['name'][:60]}… is longer than {MAX_NAME_BYTES} bytes (its directory "
+                                  "and log): sweep fewer keys or shorter values")
+    names = [run["name"] for run in runs]
+    if len(set(names)) != len(names):
+        repeated = next(name for name in names if names.count(name) > 1)
+        raise FoamcoupleError(f"run {repeated} twice: name each scene or value once")
     if engine.distributed:
         threaded = [r for r in runs if r["scene"].run.threads != 1]
         if threaded:
             raise FoamcoupleError(f"run.threads = {threaded[0]['scene'].run.threads} in {threaded[0]['name']}: on "
                                   "--workers or --scheduler every run has one thread (one run per worker process): "
                                   "drop run.threads")
+
+
+def run_cases(runs: list[dict], out: Path, engine: Engine, *, what: str) -> None:
+    """Run (or reuse) every run in ``out/<name>`` on ``engine`` and set ``run["summary"]`` (:func:`check_runs`
+    first, as each verb's plan did). Every run is tried;
+    the failed ones are then said with the end of their logs and are one error naming them all (a rerun
+    reuses the finished runs and resumes the others)."""
+    out = out.absolute()  # a Dask worker's current directory is not ours
+    check_runs(runs, engine)
     for run in runs:
         run["case"] = str(out / run["name"])
         run["log"] = str(out / "logs" / f"{run['name']}.log") if engine.distributed else None

@@ -21,13 +21,15 @@ import argparse
 import csv
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
 from foamcouple.post import plots
-from foamcouple.post.study import engine_of, run_cases, write_csv
+from foamcouple.post.executor import Engine
+from foamcouple.post.study import check_runs, engine_of, output_directory, run_cases, write_csv
 from foamcouple.scene import load_scene
 
 #: scene -> η, U_b [m/s] and the paper's figures: gas centre velocity, U_c/U_b, gas at r/R = 0.95, particle
@@ -101,23 +103,76 @@ def _row(run: dict, summary: dict) -> dict:
     return row
 
 
+#: the loadings that run every physics switch unless --switch-loadings says otherwise (those of them validated)
+SWITCH_LOADINGS = ("tsuji-eta4",)
+
+
+def _scene_names(names: list[str], flag: str) -> list[str]:
+    """``--loadings`` or ``--switch-loadings``: validation scenes, each once."""
+    for name in names:
+        if name not in REFERENCE:
+            raise FoamcoupleError(f"{flag} {name[:60]!r}: not a validation scene; valid are {', '.join(REFERENCE)}")
+        if names.count(name) > 1:
+            raise FoamcoupleError(f"{flag}: {name} named twice: name each scene once")
+    return names
+
+
+def _switches(names: list[str] | None) -> list[str]:
+    """``--switches``: None is all of them, ``none`` none; else known switches, each once."""
+    if names is None:
+        return list(SWITCHES)
+    if not names:
+        raise FoamcoupleError(f"--switches: give comma-separated switches ({', '.join(SWITCHES)}) or 'none'")
+    if names == ["none"]:
+        return []
+    for name in names:
+        if name not in SWITCHES:
+            raise FoamcoupleError(f"--switches {name[:60]!r}: valid are {', '.join(SWITCHES)} (or 'none' alone)")
+        if names.count(name) > 1:
+            raise FoamcoupleError(f"--switches: {name} named twice: name each switch once")
+    return names
+
+
+@dataclass(frozen=True)
+class ValidationPlan:
+    """What a validation runs, every argument checked before its first run."""
+
+    runs: list[dict]
+    out: Path
+    engine: Engine
+
+
+def plan_validation(args: argparse.Namespace) -> ValidationPlan:
+    """The validation of ``args`` (``foamcouple validate``'s arguments), checked whole, nothing run or written:
+    the engine, the output directory, the loadings (at least one), the switch loadings (among them), the
+    switches and every run's scene."""
+    engine = engine_of(args)
+    out = output_directory(args.output, "validation")
+    if not args.loadings:
+        raise FoamcoupleError(f"--loadings: give comma-separated validation scenes ({', '.join(REFERENCE)})")
+    loadings = _scene_names(args.loadings, "--loadings")
+    if args.switch_loadings is None:
+        switch_loadings = [name for name in SWITCH_LOADINGS if name in loadings]
+    else:
+        switch_loadings = _scene_names(args.switch_loadings, "--switch-loadings")
+        outside = [name for name in switch_loadings if name not in loadings]
+        if outside:
+            raise FoamcoupleError(f"--switch-loadings {outside[0]}: not among --loadings ({', '.join(loadings)}): "
+                                  "add it there")
+    runs = validation_runs(loadings, switch_loadings, _switches(args.switches), [str(o) for o in args.overrides])
+    check_runs(runs, engine)
+    return ValidationPlan(runs, out, engine)
+
+
 def validate(args: argparse.Namespace) -> list[dict]:
     """Run (or reuse) every validation run, then write validation.csv, validation.md and the profile plot."""
-    args.switches = list(SWITCHES) if args.switches is None else [s for s in args.switches if s != "none"]
-    unknown = [s for s in args.switches if s not in SWITCHES]
-    if unknown:
-        raise FoamcoupleError(f"--switch {unknown[0]!r}: valid are {', '.join(SWITCHES)}")
-    for name in args.loadings + args.switch_loadings:
-        if name not in REFERENCE:
-            raise FoamcoupleError(f"validation scene {name!r}: valid are {', '.join(REFERENCE)}")
-    out = Path(args.output)
-    runs = validation_runs(args.loadings, args.switch_loadings, args.switches, [str(o) for o in args.overrides])
-    run_cases(runs, out, engine_of(args), what="validation")
-    rows = [_row(run, run["summary"]) for run in runs]
-    write_csv(out / "validation.csv", rows)
-    atomic.write_text(out / "validation.md", markdown_table(rows))
-    _plot_profiles(out, runs)
-    print(f"foamcouple: validation of {len(runs)} runs in {out}: validation.csv, validation.md, "
+    plan = plan_validation(args)
+    run_cases(plan.runs, plan.out, plan.engine, what="validation")
+    rows = [_row(run, run["summary"]) for run in plan.runs]
+    write_csv(plan.out / "validation.csv", rows)
+    atomic.write_text(plan.out / "validation.md", markdown_table(rows))
+    _plot_profiles(plan.out, plan.runs)
+    print(f"foamcouple: validation of {len(plan.runs)} runs in {plan.out}: validation.csv, validation.md, "
           "validation_profiles.png")
     return rows
 

@@ -64,15 +64,17 @@ def test_workers_and_scheduler_give_the_in_process_results(tmp_path, capsys):
 
 
 def test_a_failed_run_is_reported_with_its_log_and_the_others_finish(tmp_path, capsys):
-    """A box at T = 3e10 m²/s² passes the scene's checks but fails its run on the worker (nu0 dt beyond the
-    sub-cycles a step may take); the other run finishes and the study names the failed one."""
-    code = main(["study", "box", "-o", str(tmp_path / "s"), "--workers", "2", "--vary", "box.Txx=0.01,1e11",
+    """A box at Txx = 1e10 m²/s² passes the scene's checks (nu0 dt / max_probability = 3.9e4 sub-cycles at the
+    scene's temperature, within 1e5) but fails its run on the worker (the drawn cells' acceptance bounds need up
+    to 2.2e5: the kernel's refusal, which needs the cloud); the other run finishes and the study names the
+    failed one. (Txx = 1e11 failed the run's nu0 dt check here; since issue 32 setup refuses it.)"""
+    code = main(["study", "box", "-o", str(tmp_path / "s"), "--workers", "2", "--vary", "box.Txx=0.01,1e10",
                  "box.end_time=0.01", "box.cells=2", "particles.parcels=300"])
     err = capsys.readouterr().err
     assert code == 2
-    failed = "run001_Txx=100000000000.0"
+    failed = "run001_Txx=10000000000.0"
     assert sorted(_summaries(tmp_path / "s")) == ["run000_Txx=0.01"]
-    assert f"study run {failed} failed: at 'run' of" in err and "collision times per step" in err
+    assert f"study run {failed} failed: at 'run' of" in err and "sub-cycles (limit 100000)" in err
     assert f"the end of its log {tmp_path / 's' / 'logs' / failed}.log" in err
     assert f"1 of 2 study runs failed ({failed}; see above)" in err
 

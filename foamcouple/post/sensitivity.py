@@ -251,17 +251,18 @@ def plan_sensitivity(args: argparse.Namespace) -> SensitivityPlan:
     the outputs."""
     engine = engine_of(args)
     out = output_directory(args.output, f"sensitivity-{Path(args.scene).stem}")
-    if not 1 <= args.resamples or not 0.0 < args.confidence < 1.0:
+    if args.resamples < 1 or not 0.0 < args.confidence < 1.0:
         raise FoamcoupleError(f"--resamples {args.resamples} --confidence {args.confidence}: give resamples >= 1 and "
                               "a confidence level between 0 and 1 (e.g. 0.95)")
-    if args.resamples * args.samples > MAX_BOOTSTRAP:
-        raise FoamcoupleError(f"--resamples {args.resamples} x --samples {args.samples}: at most {MAX_BOOTSTRAP:g} "
-                              "bootstrap draws: fewer resamples")
     inputs = [parse_input(text) for text in args.vary]
     if not inputs:
         raise FoamcoupleError("foamcouple sensitivity needs at least one --vary section.key=LOW:HIGH")
     problem_of(inputs)  # each key once
-    runs = _scene_runs(args, inputs, saltelli_sample(inputs, args.samples, args.seed))
+    sample = saltelli_sample(inputs, args.samples, args.seed)
+    if args.resamples * args.samples > MAX_BOOTSTRAP:
+        raise FoamcoupleError(f"--resamples {args.resamples} x --samples {args.samples}: at most {MAX_BOOTSTRAP:g} "
+                              "bootstrap draws: fewer resamples")
+    runs = _scene_runs(args, inputs, sample)
     outputs = check_outputs(args.outputs, runs[0]["scene"])
     check_runs(runs, engine)
     return SensitivityPlan(inputs, outputs, runs, out, engine)

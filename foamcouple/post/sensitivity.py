@@ -39,8 +39,8 @@ from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, warn
 from foamcouple.post.executor import Engine, execute
 from foamcouple.post.profiles import WALL_CORE_HEIGHTS
-from foamcouple.post.study import (MAX_RUNS, OUTPUTS, check_runs, engine_of, flat_figures, output_directory,
-                                   run_cases, write_csv)
+from foamcouple.post.study import (MAX_RUNS, OUTPUTS, check_runs, engine_of, flat_figures, known_once,
+                                   output_directory, run_cases, write_csv)
 from foamcouple.scene import INT_MAX, load_scene, parse_override
 
 #: default outputs per scene kind (any other kind: the study's figures)
@@ -218,16 +218,9 @@ def check_outputs(names: list[str] | None, scene) -> list[str]:
         return list(DEFAULT_OUTPUTS.get(scene.scene.kind, OUTPUTS))
     if not names:
         raise FoamcoupleError("--outputs: give comma-separated summary.json figures (or leave it out: the defaults)")
-    repeated = [name for name in names if names.count(name) > 1]
-    if repeated:
-        raise FoamcoupleError(f"--outputs {repeated[0]}: named twice: name each output once")
     kind = summary_kind(scene)
-    offered = SUMMARY_NUMBERS.get(kind) if kind else None
-    unknown = [name for name in names if offered is not None and name not in offered]
-    if unknown:
-        raise FoamcoupleError(f"--outputs {unknown[0][:60]!r}: a {kind} summary.json has no such number; valid are "
-                              f"{', '.join(offered)}")
-    return list(names)
+    return known_once(names, "--outputs", SUMMARY_NUMBERS.get(kind) if kind else None,
+                      f"a {kind} summary.json has no such number")
 
 
 #: at most this many bootstrap draws in all (--resamples x --samples values per output and index)

@@ -26,6 +26,7 @@ import tempfile
 import warnings
 from contextlib import redirect_stderr, redirect_stdout
 from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
 
 from foamcouple import atomic, verbs
@@ -159,6 +160,17 @@ def output_directory(given: str | None, default: str) -> Path:
         raise FoamcoupleError(f"-o {text}: cannot create a directory in {parent} ({exc.strerror or exc}): give "
                               "another directory") from None
     return out
+
+
+def known_once(names: list[str], flag: str, valid: Sequence[str] | None, what: str = "") -> list[str]:
+    """The items of a comma-separated option ``flag``: each named once and, unless ``valid`` is None, one of
+    ``valid`` (``what``: what an unknown one is not, for its one-line error)."""
+    for name in names:
+        if valid is not None and name not in valid:
+            raise FoamcoupleError(f"{flag} {name[:60]!r}: {what or 'unknown'}; valid are {', '.join(valid)}")
+        if names.count(name) > 1:
+            raise FoamcoupleError(f"{flag}: {name[:60]} named twice: name each once")
+    return names
 
 
 def check_runs(runs: list[dict], engine: Engine) -> None:

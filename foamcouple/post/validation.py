@@ -29,7 +29,7 @@ from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
 from foamcouple.post import plots
 from foamcouple.post.executor import Engine
-from foamcouple.post.study import check_runs, engine_of, output_directory, run_cases, write_csv
+from foamcouple.post.study import check_runs, engine_of, known_once, output_directory, run_cases, write_csv
 from foamcouple.scene import load_scene
 
 #: scene -> η, U_b [m/s] and the paper's figures: gas centre velocity, U_c/U_b, gas at r/R = 0.95, particle
@@ -107,30 +107,13 @@ def _row(run: dict, summary: dict) -> dict:
 SWITCH_LOADINGS = ("tsuji-eta4",)
 
 
-def _scene_names(names: list[str], flag: str) -> list[str]:
-    """``--loadings`` or ``--switch-loadings``: validation scenes, each once."""
-    for name in names:
-        if name not in REFERENCE:
-            raise FoamcoupleError(f"{flag} {name[:60]!r}: not a validation scene; valid are {', '.join(REFERENCE)}")
-        if names.count(name) > 1:
-            raise FoamcoupleError(f"{flag}: {name} named twice: name each scene once")
-    return names
-
-
 def _switches(names: list[str] | None) -> list[str]:
     """``--switches``: None is all of them, ``none`` none; else known switches, each once."""
     if names is None:
         return list(SWITCHES)
     if not names:
         raise FoamcoupleError(f"--switches: give comma-separated switches ({', '.join(SWITCHES)}) or 'none'")
-    if names == ["none"]:
-        return []
-    for name in names:
-        if name not in SWITCHES:
-            raise FoamcoupleError(f"--switches {name[:60]!r}: valid are {', '.join(SWITCHES)} (or 'none' alone)")
-        if names.count(name) > 1:
-            raise FoamcoupleError(f"--switches: {name} named twice: name each switch once")
-    return names
+    return [] if names == ["none"] else known_once(names, "--switches", list(SWITCHES), "not a switch ('none' alone)")
 
 
 @dataclass(frozen=True)
@@ -150,11 +133,12 @@ def plan_validation(args: argparse.Namespace) -> ValidationPlan:
     out = output_directory(args.output, "validation")
     if not args.loadings:
         raise FoamcoupleError(f"--loadings: give comma-separated validation scenes ({', '.join(REFERENCE)})")
-    loadings = _scene_names(args.loadings, "--loadings")
+    loadings = known_once(args.loadings, "--loadings", list(REFERENCE), "not a validation scene")
     if args.switch_loadings is None:
         switch_loadings = [name for name in SWITCH_LOADINGS if name in loadings]
     else:
-        switch_loadings = _scene_names(args.switch_loadings, "--switch-loadings")
+        switch_loadings = known_once(args.switch_loadings, "--switch-loadings", list(REFERENCE),
+                                     "not a validation scene")
         outside = [name for name in switch_loadings if name not in loadings]
         if outside:
             raise FoamcoupleError(f"--switch-loadings {outside[0]}: not among --loadings ({', '.join(loadings)}): "

@@ -58,7 +58,7 @@ def test_each_scene_writes_its_kind_of_summary(scene, overrides, kind):
 @pytest.mark.parametrize("names, words", [(["typo"], ["--outputs 'typo'", "a box summary.json has no such number",
                                                       "collision_rate_measured"]),
                                           ([], ["--outputs: give comma-separated"]),
-                                          (["parcels", "parcels"], ["--outputs parcels: named twice"]),
+                                          (["parcels", "parcels"], ["--outputs: parcels named twice"]),
                                           (["dp_total_Pa"], ["--outputs 'dp_total_Pa'"])])
 def test_a_box_refuses_outputs_it_has_not(names, words):
     with pytest.raises(FoamcoupleError) as refused:

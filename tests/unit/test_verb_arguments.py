@@ -61,7 +61,7 @@ def test_scheduler_addresses_dask_takes_without_more_configuration(address):
 
 @pytest.mark.parametrize("argv, words", [
     (["validate", "--loadings", ""], ["--loadings: give comma-separated validation scenes"]),
-    (["validate", "--loadings", "tsuji-eta1,tsuji-eta1"], ["tsuji-eta1 named twice"]),
+    (["validate", "--loadings", "tsuji-eta1,tsuji-eta1"], ["--loadings: tsuji-eta1 named twice"]),
     (["validate", "--loadings", "tsuji-eta1", "--switch-loadings", "tsuji-eta4"], ["not among --loadings"]),
     (["validate", "--switches", ""], ["--switches: give"]),
     (["validate", "--switches", "none,one-way"], ["--switches 'none'"]),

@@ -20,6 +20,19 @@ settings.register_profile("foamcouple", derandomize=True)
 settings.load_profile("foamcouple")
 
 
+#: Hang guards, not time limits (issue 32: the quick bench's 120 s subprocess timeout failed four tests on a
+#: machine at load 8-20): a test that must not wait forever waits hang_guard(quiet time), where the quiet time is
+#: the wait on an idle machine, measured and written beside the call.
+HANG_GUARD_FACTOR = 20
+HANG_GUARD_MIN_S = 600.0
+
+
+def hang_guard(quiet_s: float) -> float:
+    """Seconds a wait whose quiet time is ``quiet_s`` may take before the test calls it hung: 20 times the
+    quiet time, at least 10 minutes (only a hang, never a busy machine, reaches it)."""
+    return max(HANG_GUARD_MIN_S, HANG_GUARD_FACTOR * quiet_s)
+
+
 def foamcouple_cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
     """``python -m foamcouple.cli ARGS`` as a user runs it."""
     return subprocess.run([sys.executable, "-m", "foamcouple.cli", *args], capture_output=True, text=True, env=env)

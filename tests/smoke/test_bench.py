@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.conftest import hang_guard
+
 BENCH = Path(__file__).resolve().parents[2] / "bench"
 REQUIRED_KEYS = ("full_step_1thread", "full_step_1thread_cpu", "full_step_2threads", "speedup_2threads",
                  "ratio_vs_dpmfoam", "ratio_vs_dpmfoam_collisions", "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5",
@@ -30,7 +32,8 @@ def quick_bench(tmp_path_factory) -> tuple[subprocess.CompletedProcess, dict]:
     """``bench/run.py --quick --no-peer`` once for the module: (its process, its results.json)."""
     output = tmp_path_factory.mktemp("bench") / "results.json"
     proc = subprocess.run([sys.executable, str(BENCH / "run.py"), "--quick", "--no-peer", "--output", str(output)],
-                          capture_output=True, text=True, timeout=120, check=False)
+                          capture_output=True, text=True, check=False,
+                          timeout=hang_guard(48))  # hang guard: quiet 13-48 s measured (2 cores, kernels cached)
     assert proc.returncode == 0, proc.stderr[-2000:]
     return proc, json.loads(output.read_text())
 
@@ -104,7 +107,7 @@ def test_quick_box_collides_nu_dt_over_two_per_parcel_step(quick_bench, scheme):
 def test_entry_point_prints_its_figures_from_the_shared_problem(script, arguments):
     # Act
     proc = subprocess.run([sys.executable, str(BENCH / script), *arguments], capture_output=True, text=True,
-                          timeout=120, check=False)
+                          timeout=hang_guard(1.4), check=False)  # hang guard: quiet 1.3-1.4 s (kernels cached)
     # Assert
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "parcel-steps/s" in proc.stdout
@@ -163,8 +166,8 @@ def test_ideal_piece_stand_ins_are_exp_log_and_sincos_to_round_off_over_their_ra
 def test_ideal_piece_prints_the_estimate_beside_the_kernels_piece():
     # Act
     proc = subprocess.run([sys.executable, str(BENCH / "ideal_piece.py"), "--parcels", "4000", "--drag-parcels", "2000",
-                           "--elements", "512", "--dpmfoam", "3.76e5"], capture_output=True, text=True, timeout=180,
-                          check=False)
+                           "--elements", "512", "--dpmfoam", "3.76e5"], capture_output=True, text=True,
+                          timeout=hang_guard(4), check=False)  # hang guard: quiet 4 s
     # Assert
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "vectorised piece, optimistic estimate" in proc.stdout and "the kernel's piece" in proc.stdout

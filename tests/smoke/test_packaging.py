@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from foamcouple.foam import library
+from tests.conftest import hang_guard
 
 CHECKOUT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.skipif(
@@ -27,8 +28,10 @@ pytestmark = pytest.mark.skipif(
     reason="this venv's setuptools cannot build a wheel offline (needs setuptools>=70.1): run 'make venv'")
 
 
-def _run(cmd: list[str], cwd: Path, env: dict[str, str], timeout: float = 60) -> subprocess.CompletedProcess:
-    return subprocess.run([str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+def _run(cmd: list[str], cwd: Path, env: dict[str, str], quiet_s: float = 3) -> subprocess.CompletedProcess:
+    """``cmd`` under a hang guard of its quiet time ``quiet_s`` (python -c, setup: < 1 s measured; doctor: 14 s)."""
+    return subprocess.run([str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True,
+                          timeout=hang_guard(quiet_s))
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +45,8 @@ def installed(tmp_path_factory) -> dict:
     shutil.copytree(CHECKOUT / "foamcouple", source / "foamcouple",
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     venv = root / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=60)
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True,
+                   timeout=hang_guard(3))  # hang guard: quiet < 3 s (with the pip install below: 2.9 s measured)
     python = venv / "bin" / "python"
     site = Path(subprocess.run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                                capture_output=True, text=True, check=True).stdout.strip())
@@ -53,7 +57,8 @@ def installed(tmp_path_factory) -> dict:
     elsewhere = root / "elsewhere"
     elsewhere.mkdir()
     proc = _run([python, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation", "--no-index",
-                 "--ignore-installed", "--disable-pip-version-check", source], elsewhere, env, timeout=120)
+                 "--ignore-installed", "--disable-pip-version-check", source], elsewhere, env,
+                quiet_s=3)  # pip builds and installs the wheel: < 3 s
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return {"venv": venv, "python": python, "site": site, "env": env, "cwd": elsewhere, "root": root}
 
@@ -84,7 +89,7 @@ def test_setup_riser_from_the_install(installed):
 
 def test_doctor_from_the_install(installed):
     env = dict(installed["env"], XDG_CACHE_HOME=str(installed["root"] / "xdg"))
-    proc = _run(["foamcouple", "doctor"], installed["cwd"], env)
+    proc = _run(["foamcouple", "doctor"], installed["cwd"], env, quiet_s=15)
     assert "[ok] package data: scenes box, pipe, riser, riser-nocollisions" in proc.stdout, proc.stdout
     assert str(installed["site"]) in proc.stdout and "[ok] python PyFoam" in proc.stdout
     # a plain install keeps its fvOption in the user's cache, and says how to build it there
@@ -94,7 +99,7 @@ def test_doctor_from_the_install(installed):
     assert proc.returncode == 2 and proc.stderr.startswith("foamcouple: some pieces are missing")
     if library.is_current():
         env["FOAMCOUPLE_CACHE"] = str(library.cache_root())
-        proc = _run(["foamcouple", "doctor"], installed["cwd"], env)
+        proc = _run(["foamcouple", "doctor"], installed["cwd"], env, quiet_s=15)
         assert "[ok] fvOption library" in proc.stdout and "[ok] package data" in proc.stdout, proc.stdout
         assert proc.returncode == (2 if "MISSING" in proc.stdout else 0), proc.stdout + proc.stderr
         proc = _run(["foamcouple", "libdir"], installed["cwd"], env)

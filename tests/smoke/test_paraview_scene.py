@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import foamcouple_cli
+from tests.conftest import foamcouple_cli, hang_guard
 
 pytestmark = [pytest.mark.openfoam,
               pytest.mark.skipif(shutil.which("pvbatch") is None, reason="pvbatch is installed by 'make system'")]
@@ -41,7 +41,7 @@ def cases(tmp_path_factory) -> dict[str, Path]:
 
 def _info(case: Path, *args: str) -> dict:
     proc = subprocess.run(["pvbatch", "paraview_scene.py", "--info", *args], cwd=case, capture_output=True,
-                          text=True, timeout=120)
+                          text=True, timeout=hang_guard(10))  # hang guard: quiet 3-7 s measured (a test's --info calls)
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
@@ -103,17 +103,18 @@ def display(tmp_path_factory):
     with os.fdopen(read_end, "rb") as ready:
         number = ready.readline().strip()  # empty: the server exited before it was ready
     if not number:
-        server.wait(timeout=10)
+        server.wait(timeout=hang_guard(1))  # hang guard: it has exited already (quiet: 0 s)
         pytest.fail(f"Xvfb did not start: {log.read_text(errors='replace')[-500:]}")
     yield f":{number.decode()}"
     server.terminate()
-    server.wait(timeout=30)
+    server.wait(timeout=hang_guard(1))  # hang guard: Xvfb stops on SIGTERM at once (quiet < 1 s)
 
 
 @pytest.mark.parametrize("mode", ["two-way", "off"])
 def test_screenshot(cases, mode, tmp_path, display):
     picture = tmp_path / "scene.png"
     proc = subprocess.run(["pvbatch", "paraview_scene.py", "--screenshot", str(picture)], cwd=cases[mode],
-                          capture_output=True, text=True, timeout=120, env={**os.environ, "DISPLAY": display})
+                          capture_output=True, text=True, env={**os.environ, "DISPLAY": display},
+                          timeout=hang_guard(15))  # hang guard: quiet 7-9 s measured (pvbatch rendering the picture)
     assert proc.returncode == 0, proc.stderr
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and picture.stat().st_size > 10_000

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import foamcouple_cli, read_summary
+from tests.conftest import foamcouple_cli, hang_guard, read_summary
 from tests.physics.box_common import FULL
 
 pytestmark = pytest.mark.openfoam
@@ -95,7 +95,8 @@ def test_one_way_writes_no_sources(one_way):
 def test_paraview_opens_case_and_particle_series(two_way):
     series = two_way / "postProcessing" / "foamcouple" / "particles" / "particles.vtp.series"
     proc = subprocess.run(["pvbatch", str(Path(__file__).with_name("paraview_check.py")), str(two_way / "case.foam"),
-                           str(series)], capture_output=True, text=True, timeout=120)
+                           str(series)], capture_output=True, text=True,
+                          timeout=hang_guard(10))  # hang guard: quiet ~3-7 s (pvbatch reading the case; estimated)
     assert proc.returncode == 0, proc.stderr
     found = json.loads(proc.stdout.strip().splitlines()[-1])
     for name in (*PARTICLE_FIELDS, "U", "p", "particleForce"):
@@ -126,7 +127,7 @@ def test_kill_and_resume_reproduces_the_uninterrupted_run(two_way, tmp_path, whe
         checkpoint = case / "postProcessing" / "foamcouple" / "checkpoint.npz"
         proc = subprocess.Popen([sys.executable, "-m", "foamcouple.cli", "run", str(case)], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL, start_new_session=True)
-        deadline = time.time() + 300
+        deadline = time.time() + hang_guard(20)  # hang guard: quiet ~20 s (the tiny riser's first iteration; estimated)
         while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
             time.sleep(0.05)
         time.sleep(delay)  # now inside outer iteration 1 (gas solve, tracking or writing)

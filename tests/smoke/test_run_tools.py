@@ -16,7 +16,7 @@ import pytest
 
 from foamcouple.foam.dictionary import read_dictionary, set_entries
 from foamcouple.resume import RunLock
-from tests.conftest import foamcouple_cli
+from tests.conftest import foamcouple_cli, hang_guard
 
 pytestmark = pytest.mark.openfoam
 
@@ -137,8 +137,10 @@ def test_status_of_a_case_not_run_and_of_a_finished_run(ran):
     assert "coupling.tolerance" in text and "per outer iteration" in text
 
 
-def _wait(predicate, proc, seconds: float = 240.0):
-    deadline = time.monotonic() + seconds
+def _wait(predicate, proc, quiet_s: float = 20.0):
+    """Until ``predicate()``, while ``proc`` runs, under a hang guard of the quiet time ``quiet_s`` (the tiny
+    riser reaching a phase or its first checkpoint: seconds to ~20 s; the whole test: 59 s measured)."""
+    deadline = time.monotonic() + hang_guard(quiet_s)
     while time.monotonic() < deadline:
         if predicate():
             return
@@ -166,7 +168,7 @@ def test_status_and_monitor_follow_a_running_run_and_see_it_killed_and_resumed(t
         assert monitor.poll() is None  # it follows the run while the run runs
         proc.kill()  # as a crash or a killed batch job would
         proc.wait()
-        out, err = monitor.communicate(timeout=60)
+        out, err = monitor.communicate(timeout=hang_guard(2))  # hang guard: it stops within an interval (0.5 s)
         assert monitor.returncode == 0, err  # ... and stops when nobody holds the run's lock
         assert png.read_bytes().startswith(b"\x89PNG")
     finally:

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from foamcouple.cli import main
-from tests.conftest import foamcouple_cli
+from tests.conftest import foamcouple_cli, hang_guard
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 from dask_processes import dask_processes  # noqa: E402  (bench/: the scheduler and workers as separate processes)
@@ -96,7 +96,7 @@ def test_a_run_killed_with_its_worker_resumes_and_finished_runs_are_kept(tmp_pat
                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         try:
             # Act: kill the worker once a run has finished and another is in its second outer iteration
-            deadline = time.monotonic() + 240
+            deadline = time.monotonic() + hang_guard(25)  # hang guard: quiet ~25 s (one run done, one in iteration 1; estimated)
             killed = None
             while killed is None and time.monotonic() < deadline and study.poll() is None:
                 finished = set(_files(out))
@@ -108,7 +108,7 @@ def test_a_run_killed_with_its_worker_resumes_and_finished_runs_are_kept(tmp_pat
             assert killed is not None, "no run reached its second outer iteration with another finished"
         finally:
             os.killpg(study.pid, signal.SIGKILL)
-            study.wait(timeout=30)
+            study.wait(timeout=hang_guard(1))  # hang guard: SIGKILLed, reaped at once (quiet: 0 s)
     before = _files(out)
     history = (killed / "postProcessing" / "foamcouple" / "history.csv").read_text().splitlines()
     assert killed.name not in before and len(history) == 2  # header and outer iteration 0

@@ -5,12 +5,13 @@ fail before anything is allocated (``geometry.cells_radial=10**12`` once built a
 
 from __future__ import annotations
 
-import time
+from unittest import mock
 
 import pytest
 
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
+from foamcouple.mesh import graded_faces
 from foamcouple.scene import MAX_CELLS, MAX_PARCELS, load_scene
 
 
@@ -60,9 +61,14 @@ def test_bad_scene_files_are_one_line(tmp_path, capsys, content, words):
     ],
 )
 def test_sizes_are_bounded_in_setup(tmp_path, capsys, override, words):
-    began = time.perf_counter()
-    _setup_fails(tmp_path, capsys, "riser", "coupling.mode=off", override, words=words)
-    assert time.perf_counter() - began < 2.0  # checked before the grid is built
+    """Checked before a grid beyond MAX_CELLS is built (the riser with particles builds its radial grid in the
+    scene's check; not timed since issue 32: a busy machine may take any time)."""
+    def small_grid(length, n, expansion_ratio):
+        assert n <= MAX_CELLS, f"a grid of {n} cells was built"
+        return graded_faces(length, n, expansion_ratio)
+
+    with mock.patch("foamcouple.mesh.graded_faces", side_effect=small_grid):
+        _setup_fails(tmp_path, capsys, "riser", override, words=words)
 
 
 def test_box_cells_are_bounded():

@@ -85,8 +85,9 @@ def saltelli_sample(inputs: Sequence[Input], samples: int, seed: int) -> np.ndar
     if samples < 2 or samples & (samples - 1):
         raise FoamcoupleError(f"--samples {samples}: give a power of two >= 2 (the Sobol' sequence's balance)")
     if samples * (len(inputs) + 2) > MAX_RUNS:
-        raise FoamcoupleError(f"--samples {samples} with {len(inputs)} inputs is {samples * (len(inputs) + 2):.3g} runs "
-                              f"(N (inputs + 2)): at most {MAX_RUNS}: fewer samples")
+        runs = samples * (len(inputs) + 2)
+        raise FoamcoupleError(f"--samples {samples} with {len(inputs)} inputs is {runs:.3g} runs (N (inputs + 2)): "
+                              f"at most {MAX_RUNS}: fewer samples")
     if not 0 <= seed <= INT_MAX:
         raise FoamcoupleError(f"--seed {seed}: give an integer from 0 to 2**63 - 1")
     from SALib.sample import sobol

@@ -179,8 +179,8 @@ def check_runs(runs: list[dict], engine: Engine) -> None:
         raise FoamcoupleError(f"{len(runs)} runs: at most {MAX_RUNS}: fewer samples or values")
     for run in runs:
         if len(run["name"].encode("utf-8", "surrogateescape")) > MAX_NAME_BYTES:
-            raise FoamcoupleError(f"run name {run['name'][:60]}… is longer than {MAX_NAME_BYTES} bytes (its directory "
-                                  "and log): sweep fewer keys or shorter values")
+            raise FoamcoupleError(f"run name {run['name'][:60]}… is longer than {MAX_NAME_BYTES} bytes (its "
+                                  "directory and log): sweep fewer keys or shorter values")
     names = [run["name"] for run in runs]
     if len(set(names)) != len(names):
         repeated = next(name for name in names if names.count(name) > 1)

@@ -68,8 +68,8 @@ def _check_inflow(scene) -> None:
         weight = resident / (p.parcels * mass)
     if not (0.0 < mass < np.inf and 0.0 < weight < np.inf):
         raise FoamcoupleError(f"particles.diameter = {p.diameter:g} m, particles.density = {p.density:g} and "
-                              f"particles.mass_flux = {p.mass_flux:g} in a riser of geometry.diameter = {g.diameter:g} m "
-                              f"and geometry.length = {g.length:g} m give a particle mass {float(mass):.3g} kg and a "
+                              f"particles.mass_flux = {p.mass_flux:g} in a riser of geometry.diameter = "
+                              f"{g.diameter:g} m and geometry.length = {g.length:g} m give a particle mass {float(mass):.3g} kg and a "
                               f"parcel weight up to {float(weight):.3g} beyond floating point: use physical values")
 
 

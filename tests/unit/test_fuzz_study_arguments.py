@@ -54,7 +54,8 @@ def _option(name: str, values) -> st.SearchStrategy:
 
 def _engine() -> st.SearchStrategy:
     return st.tuples(_option("--workers", st.sampled_from(WORKERS)),
-                     _option("--scheduler", st.one_of(st.sampled_from(SCHEDULERS), free_text))).map(lambda t: t[0] + t[1])
+                     _option("--scheduler", st.one_of(st.sampled_from(SCHEDULERS), free_text)),
+                     ).map(lambda t: t[0] + t[1])
 
 
 def _study() -> st.SearchStrategy:

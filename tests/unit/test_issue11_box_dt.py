@@ -7,7 +7,8 @@ The rules (``foamcouple/scenes/box.py`` ``Box.check``, ``foamcouple/box.py``):
   give at most ``MAX_STEPS`` steps (dt = 1e-300 never ended; end/dt may even be inf);
 * the collision stage sub-cycles a step so that each cell's acceptance bound stays below
   ``collisions.max_probability``, at most ``MAX_SUB_CYCLES`` times a step: a larger nu0 dt is refused by
-  ``setup`` (issue 32: the scene's check, nu0 at the scene's temperatures; it was the run's), and the kernel no longer turns a sub-cycle count beyond int64 into "no sub-cycle at all" (it did:
+  ``setup`` (issue 32: the scene's check, nu0 at the scene's temperatures; it was the run's), and the kernel no
+  longer turns a sub-cycle count beyond int64 into "no sub-cycle at all" (it did:
   ``particles.diameter=1e-30`` printed "no collisions (2.71e+31 parcel collisions expected)");
 * one step's flight must stay within what a float position resolves (2**52 box lengths): ``setup`` refuses it
   from the scene's temperatures, the run from the drawn cloud's;

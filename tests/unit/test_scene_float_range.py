@@ -58,8 +58,8 @@ def test_run_dry_run_of_a_scene_beyond_float_range_is_one_line(tmp_path, capsys,
     section, name = key.split(".")
     text = (case / "scene.toml").read_text()
     head, _, rest = text.partition(f"[{section}]\n")
-    (case / "scene.toml").write_text(f"{head}[{section}]\n{name} = {HUGE}\n" +
-                                     "".join(line + "\n" for line in rest.splitlines() if not line.startswith(f"{name} =")))
+    kept = "".join(line + "\n" for line in rest.splitlines() if not line.startswith(f"{name} ="))
+    (case / "scene.toml").write_text(f"{head}[{section}]\n{name} = {HUGE}\n{kept}")
     capsys.readouterr()
     for verb in (["run", "--dry-run"], ["run"]):
         assert main([*verb, str(case)]) == 2

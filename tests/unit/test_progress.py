@@ -135,11 +135,15 @@ def test_a_box_run_reports_like_the_others(tmp_path, capsys):
 
 
 def test_a_failed_box_run_ends_failed(tmp_path):
-    scene = load_scene("box").replace(**{"box.end_time": 0.01, "particles.diameter": 0.5})
-    with pytest.raises(FoamcoupleError, match="lower box.cells"):
+    # Txx = 1e10 passes the scene's sub-cycle check (nu0 at the scene's temperature) but its drawn cells need more
+    # sub-cycles than a step may take: the kernel refuses the run (a particle larger than a cell, this test's
+    # failure before issue 32, is now refused by the scene)
+    scene = load_scene("box").replace(**{"box.end_time": 0.01, "box.cells": 2, "particles.parcels": 300,
+                                         "box.Txx": 1e10})
+    with pytest.raises(FoamcoupleError, match=r"sub-cycles \(limit 100000\)"):
         run_box(scene, tmp_path)
     status = _status(tmp_path / "postProcessing" / "foamcouple")
-    assert status["state"] == "failed" and "lower box.cells" in status["message"]
+    assert status["state"] == "failed" and "lower particles.dt" in status["message"]
 
 
 def test_the_box_warnings_reach_the_log(tmp_path):

@@ -5,7 +5,8 @@ tiny box are run to the end once per module. Each example copies the finished ca
 to three of the files these commands read back, and calls ``foamcouple.cli.main`` in-process:
 
 * riser: ``checkpoint.npz``, ``statistics.npz`` (also missing on a finished case), ``coupling.json``,
-  ``history.csv``, ``particles/particles.vtp.series``; box: ``box.csv``, ``summary.json``;
+  ``history.csv``, ``particles/particles.vtp.series``, and (removed whole: issue 32) what setup wrote that a run
+  needs, ``0/``, ``system/controlDict``, ``system/blockMeshDict``; box: ``box.csv``, ``summary.json``;
 * damage: delete, empty, truncate at a drawn offset, drawn random bytes, flipped bytes, appended bytes, a
   directory in its place, and valid-but-wrong content: an npz with an array dropped, of the wrong shape or
   dtype (strings, pickled objects, complex), NaN/inf/negative values, cell ids out of range, the checkpoint's
@@ -68,6 +69,8 @@ TINY_RISER = ("geometry.cells_radial=4", "geometry.cells_axial=10", "particles.p
 TINY_BOX = ("particles.parcels=400", "box.cells=2", "box.end_time=0.01", "box.output_interval=2")
 RISER_FILES = [f"{OUT}/checkpoint.npz", f"{OUT}/statistics.npz", f"{OUT}/coupling.json", f"{OUT}/history.csv",
                f"{OUT}/particles/particles.vtp.series"]
+#: what setup wrote that a run needs (issue 32: a removed 0/ was an IndexError in the coupled run): removed whole
+SETUP_TARGETS = ["0", "system/controlDict", "system/blockMeshDict"]
 BOX_FILES = [f"{OUT}/box.csv", f"{OUT}/summary.json"]
 POST_WRITES = {"riser": {f"{OUT}/{n}" for n in ("summary.json", "alpha_axial.png", "alpha_radial.png",
                                                  "convergence.png", "particles_snapshot.png")},
@@ -301,6 +304,15 @@ def _damage(draw, path: Path) -> str:
     return how
 
 
+def _remove(path: Path) -> str:
+    """Remove what setup wrote (a directory or a file)."""
+    if path.is_dir():
+        shutil.rmtree(path)
+    else:
+        path.unlink()
+    return "removed"
+
+
 # --- the property -------------------------------------------------------------------------------------------------
 
 def _snapshot(root: Path) -> dict[str, str]:
@@ -330,7 +342,7 @@ def _call(argv: list[str]) -> tuple[int, str, str]:
 @given(data=st.data())
 def test_damaged_run_files_never_traceback_or_half_write(finished, data):
     kind = data.draw(st.sampled_from(["riser", "riser", "riser", "box"]), label="kind")
-    files = RISER_FILES if kind == "riser" else BOX_FILES
+    files = RISER_FILES + SETUP_TARGETS if kind == "riser" else BOX_FILES
     targets = data.draw(st.lists(st.sampled_from(files), min_size=1, max_size=3, unique=True), label="targets")
     commands = data.draw(st.sampled_from([["post"], ["run"], ["run", "post"]]) if kind == "riser"
                          else st.just(["post"]), label="commands")
@@ -338,7 +350,7 @@ def test_damaged_run_files_never_traceback_or_half_write(finished, data):
     case = sandbox / kind
     try:
         shutil.copytree(finished[kind], case, symlinks=True)
-        damage = {t: _damage(data.draw, case / t) for t in targets}
+        damage = {t: _remove(case / t) if t in SETUP_TARGETS else _damage(data.draw, case / t) for t in targets}
         note(f"damage: {damage}")
         for verb in commands:
             before = _snapshot(case)
@@ -354,7 +366,9 @@ def test_damaged_run_files_never_traceback_or_half_write(finished, data):
             if code == 2:
                 lines = err.splitlines()
                 assert len(lines) == 1 and lines[0].startswith("foamcouple: "), context
-                assert str(case) in lines[0] and ("foamcouple run" in lines[0] or "--restart" in lines[0]), context
+                removed = set(targets) & set(SETUP_TARGETS)  # the way back: set the case up again
+                fixes = ("foamcouple run", "--restart") + (("foamcouple setup",) if removed else ())
+                assert str(case) in lines[0] and any(fix in lines[0] for fix in fixes), context
                 # it names the damaged file (or, for a checkpoint naming an older time, the newer time directories)
                 assert any(Path(t).name in lines[0] for t in targets) or "time directories" in lines[0], context
                 allowed = {k for k in changed if verb == "run" and (RUN_READ_BACK.match(k) or k in RUN_WRITES)}

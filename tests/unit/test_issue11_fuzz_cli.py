@@ -51,7 +51,7 @@ SPECIAL_VALUES = [
     "10**12", "1e12", "1000000000000", "100000000000000000000000", str(2**63), str(2**63 - 1), str(-(2**63)),
     "1e308", "1e400", "-1e400", "nan", "inf", "-inf", "+nan", "0", "-0", "-1", "1", "2", "0.5", "1e-320",
     "true", "false", "[1, 2]", "{a = 1}", '"x"', "'x'", '"riser"', "box", "pipe", "riser", "off", "two-way",
-    "babovsky_pairs", "9" * 5000, "[" * 3000, '"\\u0000"', "x\ntouch PWNED\n#", '"a */ functions { systemCall }"',
+    "babovsky_pairs", "9" * 5000, "1" + "0" * 400, "-1" + "0" * 400, "[" * 3000, '"\\u0000"', "x\ntouch PWNED\n#", '"a */ functions { systemCall }"',
     '#include "/etc/passwd"', "\udcff", "é", "🙂", "", " ", "1979-05-27", '"' + "a" * 65 + '"', "my riser 2",
 ]
 
@@ -69,6 +69,7 @@ override = st.one_of(
 
 toml_value = st.one_of(
     st.integers(min_value=-(2**80), max_value=2**80),
+    st.sampled_from([10**400, -(10**400), 2**1024, 10**4000]),  # beyond the float range (issue 32)
     st.floats(allow_nan=True, allow_infinity=True),
     st.booleans(),
     st.text(max_size=12),

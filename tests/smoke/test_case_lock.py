@@ -17,10 +17,10 @@ from pathlib import Path
 import pytest
 
 from foamcouple.run_lock import running_pid
-from tests.conftest import foamcouple_cli
+from tests.conftest import foamcouple_cli, hang_guard
 
 SMALL_GAS = ("geometry.cells_radial=4", "geometry.cells_axial=8")
-HANG_GUARD_S = 600  # a hang guard only: the lock is taken within ~2 s of the start on a quiet machine
+HANG_GUARD_S = hang_guard(2)  # a hang guard only: the lock is taken within ~2 s of the start on a quiet machine
 
 
 def _start_paused(case: Path) -> subprocess.Popen:

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from foamcouple.cli import main
-from tests.conftest import foamcouple_cli
+from tests.conftest import foamcouple_cli, hang_guard
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 from dask_processes import dask_processes  # noqa: E402  (bench/: the scheduler and workers as separate processes)
@@ -64,15 +64,17 @@ def test_workers_and_scheduler_give_the_in_process_results(tmp_path, capsys):
 
 
 def test_a_failed_run_is_reported_with_its_log_and_the_others_finish(tmp_path, capsys):
-    """A box at T = 3e10 m²/s² passes the scene's checks but fails its run on the worker (nu0 dt beyond the
-    sub-cycles a step may take); the other run finishes and the study names the failed one."""
-    code = main(["study", "box", "-o", str(tmp_path / "s"), "--workers", "2", "--vary", "box.Txx=0.01,1e11",
+    """A box at Txx = 1e10 m²/s² passes the scene's checks (nu0 dt / max_probability = 3.9e4 sub-cycles at the
+    scene's temperature, within 1e5) but fails its run on the worker (the drawn cells' acceptance bounds need up
+    to 2.2e5: the kernel's refusal, which needs the cloud); the other run finishes and the study names the
+    failed one. (Txx = 1e11 failed the run's nu0 dt check here; since issue 32 setup refuses it.)"""
+    code = main(["study", "box", "-o", str(tmp_path / "s"), "--workers", "2", "--vary", "box.Txx=0.01,1e10",
                  "box.end_time=0.01", "box.cells=2", "particles.parcels=300"])
     err = capsys.readouterr().err
     assert code == 2
-    failed = "run001_Txx=100000000000.0"
+    failed = "run001_Txx=10000000000.0"
     assert sorted(_summaries(tmp_path / "s")) == ["run000_Txx=0.01"]
-    assert f"study run {failed} failed: at 'run' of" in err and "collision times per step" in err
+    assert f"study run {failed} failed: at 'run' of" in err and "sub-cycles (limit 100000)" in err
     assert f"the end of its log {tmp_path / 's' / 'logs' / failed}.log" in err
     assert f"1 of 2 study runs failed ({failed}; see above)" in err
 
@@ -94,7 +96,7 @@ def test_a_run_killed_with_its_worker_resumes_and_finished_runs_are_kept(tmp_pat
                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         try:
             # Act: kill the worker once a run has finished and another is in its second outer iteration
-            deadline = time.monotonic() + 240
+            deadline = time.monotonic() + hang_guard(25)  # hang guard: quiet ~25 s (one run done, one in iteration 1; estimated)
             killed = None
             while killed is None and time.monotonic() < deadline and study.poll() is None:
                 finished = set(_files(out))
@@ -106,7 +108,7 @@ def test_a_run_killed_with_its_worker_resumes_and_finished_runs_are_kept(tmp_pat
             assert killed is not None, "no run reached its second outer iteration with another finished"
         finally:
             os.killpg(study.pid, signal.SIGKILL)
-            study.wait(timeout=30)
+            study.wait(timeout=hang_guard(1))  # hang guard: SIGKILLed, reaped at once (quiet: 0 s)
     before = _files(out)
     history = (killed / "postProcessing" / "foamcouple" / "history.csv").read_text().splitlines()
     assert killed.name not in before and len(history) == 2  # header and outer iteration 0

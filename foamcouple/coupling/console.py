@@ -38,4 +38,6 @@ class ConsoleTable:
                             f"'foamcouple post {self.name}' makes the plots")
         else:
             self.report.say(f"foamcouple: NOT converged after {iterations} outer iterations (coupling.max_iterations "
-                            f"= {max_iterations}), {wall_time:.0f} s: {advice}", error=True)
+                            f"= {max_iterations}), {wall_time:.0f} s: {advice}; change a key with 'foamcouple run "
+                            f"{self.name} key=value' (more outer iterations resume: coupling.max_iterations="
+                            f"{2 * max_iterations})", error=True)

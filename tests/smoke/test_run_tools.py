@@ -205,3 +205,21 @@ def test_a_run_drops_the_summary_of_the_run_it_continues(ran, tmp_path):
     assert not summary.exists()
     _cli_ok("post", str(copy))
     assert summary.is_file()
+
+
+def test_run_with_overrides_resumes_when_the_checkpoint_fits_and_starts_over_when_not(ran, tmp_path):
+    case, _ = ran
+    copy = tmp_path / "copy"
+    shutil.copytree(case, copy, symlinks=True)
+    history = copy / "postProcessing" / "foamcouple" / "history.csv"
+    rows = len(history.read_text().splitlines())
+    proc = _cli_ok("run", str(copy), "coupling.max_iterations=3", codes=(0, 3))
+    said = proc.stdout + proc.stderr
+    assert "coupling.max_iterations=3 recorded in scene.toml" in said and "starts over" not in said, said
+    assert "resuming" in said and len(history.read_text().splitlines()) == rows + 1  # one more outer iteration
+    assert not list(copy.glob("foamcouple-aside-*"))
+    proc = _cli_ok("run", str(copy), "coupling.max_iterations=1", "particles.parcels=700", codes=(0, 3))
+    said = proc.stdout + proc.stderr
+    assert "the run starts over" in said and list(copy.glob("foamcouple-aside-*")), said
+    assert "parcels = 700" in (copy / "scene.toml").read_text()
+    assert len(history.read_text().splitlines()) == 2  # the header and the new run's one outer iteration

@@ -216,9 +216,26 @@ def _nearest(name: str, valid: list[str]) -> str:
     return f"did you mean '{close[0]}'?" if close else f"valid: {', '.join(valid)}"
 
 
+def _dotted_keys() -> list[str]:
+    return [f"{section}.{f.name}" for section, cls in SECTIONS.items() for f in fields(cls)]
+
+
+def _nearest_key(section: str, key: str) -> str:
+    """The hint for an unknown ``section.key``, as a whole dotted key: the same name in another section, else the
+    nearest name in the section, else the section's names."""
+    names = {name: name.split(".", 1) for name in _dotted_keys()}
+    own = [k for sec, k in names.values() if sec == section]
+    close = [name for name, (_, k) in names.items() if k == key]
+    close = close or [f"{section}.{k}" for k in difflib.get_close_matches(key, own, n=1)]
+    return f"did you mean '{close[0]}'?" if close else f"valid: {', '.join(own)}"
+
+
 def _split_dotted(dotted: str) -> tuple[str, str]:
     if dotted.count(".") != 1:
-        raise FoamcoupleError(f"override '{dotted}' must be section.key=value (e.g. particles.dt=0.001)")
+        close = [name for name in _dotted_keys() if name.endswith("." + dotted)]
+        example = close[0] if close else "particles.dt"
+        raise FoamcoupleError(f"override '{dotted}' must be section.key=value (e.g. {example}="
+                              f"{'...' if close else '0.001'})")
     section, key = dotted.split(".")
     return section, key
 
@@ -310,7 +327,7 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
         kwargs = {}
         for key, value in values.items():
             if key not in by_name:
-                raise FoamcoupleError(f"unknown scene key '{section}.{key}': {_nearest(key, list(by_name))}")
+                raise FoamcoupleError(f"unknown scene key '{section}.{key}': {_nearest_key(section, key)}")
             kwargs[key] = _check_value(section, by_name[key], value, hints[key])
         built[section] = cls(**kwargs)
     scene = Scene(**built)

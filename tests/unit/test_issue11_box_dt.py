@@ -116,7 +116,7 @@ def test_setup_refuses_what_the_box_cannot_resolve_in_one_line(tmp_path, capsys,
         capsys.readouterr()
         assert main([*verb, str(case)]) == 2
         assert _one_line(capsys) == line
-    assert sorted(p.name for p in case.iterdir()) == ["scene.toml"]  # nothing written
+    assert sorted(p.name for p in case.iterdir()) == [MANIFEST, "scene.toml"]  # nothing written
 
 
 def test_one_step_as_long_as_the_run_is_a_correct_sub_cycled_result(tmp_path, capsys):

@@ -47,9 +47,17 @@ def test_bad_input_is_one_line_naming_the_key(override, named):
     assert named in message and "\n" not in message
 
 
-def test_unknown_key_suggests_the_nearest():
-    with pytest.raises(FoamcoupleError, match="did you mean 'velocity'"):
-        load_scene("riser", ["gas.velocty=8"])
+@pytest.mark.parametrize("override, hint", [
+    ("gas.velocty=8", "did you mean 'gas.velocity'?"),  # the nearest of the section, as the whole key
+    ("particles.parcles=3", "did you mean 'particles.parcels'?"),
+    ("gas.parcels=3", "did you mean 'particles.parcels'?"),  # the same name in another section
+    ("particles.zzzqqq=1", "valid: diameter, density, velocity"),
+    ("parcels=3", "e.g. particles.parcels="),  # a key without its section
+])
+def test_unknown_key_suggests_the_nearest_whole_key(override, hint):
+    with pytest.raises(FoamcoupleError) as info:
+        load_scene("riser", [override])
+    assert hint in str(info.value)
 
 
 def test_bad_choice_lists_the_valid_ones():

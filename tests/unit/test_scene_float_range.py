@@ -12,6 +12,7 @@ from typing import get_type_hints
 import pytest
 
 from foamcouple.cli import main
+from foamcouple.manifest import MANIFEST
 from foamcouple.scene import SECTIONS
 
 FLOAT_KEYS = [f"{section}.{f.name}" for section, cls in SECTIONS.items() for f in fields(cls)
@@ -64,4 +65,4 @@ def test_run_dry_run_of_a_scene_beyond_float_range_is_one_line(tmp_path, capsys,
     for verb in (["run", "--dry-run"], ["run"]):
         assert main([*verb, str(case)]) == 2
         _one_line(capsys, key)
-    assert sorted(p.name for p in case.iterdir()) == ["scene.toml"]
+    assert sorted(p.name for p in case.iterdir()) == [MANIFEST, "scene.toml"]  # nothing written

@@ -29,6 +29,7 @@ This module sits below the scene (tests/unit/test_architecture.py): a run hands 
 
 from __future__ import annotations
 
+import json
 import os
 import shlex
 import socket
@@ -84,6 +85,18 @@ def progress_interval() -> float:
         raise FoamcoupleError(f"${PROGRESS_INTERVAL_ENV} = {text!r} is not a number of seconds >= 0: "
                               "unset it or give e.g. 10")
     return value
+
+
+def last_run_state(out_dir: str | Path) -> str:
+    """How the last run of a case ended, as its ``status.json`` tells: "finished", or "interrupted" when it
+    stopped before its end (killed: its status still says running; Ctrl-C; an error). "finished" where there is
+    no status file (a box, a case run before status files). What ``post`` stamps on a summary (``run_state``): it
+    holds the case lock, so no run is going while it reads."""
+    try:
+        state = json.loads((Path(out_dir) / STATUS_FILE).read_text()).get("state")
+    except (OSError, ValueError, AttributeError):
+        return "finished"
+    return "finished" if state in (None, "finished") else "interrupted"
 
 
 def utc_now() -> str:

@@ -1,7 +1,8 @@
 """The PNG plots of ``foamcouple post`` and the pieces ``study`` and ``validate`` share (issue 15, item 6).
 
-Every plot says which case it shows: its title names the case directory and the settings that change the
-result (:func:`settings`). Monte Carlo errors are drawn as ±2 batch-means standard errors, a filled band or
+Every plot says which case it shows and whether its figures are final: its title names the case directory,
+the settings that change the result (:func:`settings`) and the run's verdict (:func:`foamcouple.post.verdict.verdict`:
+converged, NOT converged or interrupted). Monte Carlo errors are drawn as ±2 batch-means standard errors, a filled band or
 error bars; where the band is thinner than the line it surrounds, the legend says so (:func:`band_label`),
 so an invisible band reads as "small", never as "missing". Everything is drawn with matplotlib (Agg): no
 VTK render window, no X server.
@@ -69,11 +70,13 @@ def settings(scene) -> str:
     return ", ".join(parts)
 
 
-def title(ax, what: str, case: str | Path, text: str) -> None:
-    """``what`` over ``case`` (a directory: its name) and ``text`` (e.g. :func:`settings`), wrapped to the axes."""
+def title(ax, what: str, case: str | Path, text: str, verdict: str = "") -> None:
+    """``what`` (and the run's ``verdict``) over ``case`` (a directory: its name) and ``text`` (e.g.
+    :func:`settings`), wrapped to the axes."""
     width = max(30, int(ax.get_position().width * ax.figure.get_figwidth() * 16))
+    head = textwrap.fill(f"{what}: {verdict}" if verdict else what, width)
     body = textwrap.fill(f"{Path(case).resolve().name}: {text}", width)
-    ax.set_title(f"{what}\n{body}", fontsize=8.5)
+    ax.set_title(f"{head}\n{body}", fontsize=8.5)
 
 
 def _pixels_to_data(ax, points: float, axis: str) -> float:
@@ -101,7 +104,7 @@ def band_label(ax, full_widths: np.ndarray, axis: str, mark_points: float, what:
     return what
 
 
-def plot_axial(path: Path, summary: dict, case: Path, scene) -> Path:
+def plot_axial(path: Path, summary: dict, case: Path, scene, verdict: str) -> Path:
     """alpha_axial.png: the cross-section mean alpha against z with its ±2 SE band."""
     plt = pyplot()
     z, alpha = np.array(summary["alpha_mean_axial"], dtype=float).reshape(-1, 2).T
@@ -113,7 +116,7 @@ def plot_axial(path: Path, summary: dict, case: Path, scene) -> Path:
     ax.set_ylabel("z [m]")
     ax.set_ylim(0, scene.geometry.length)
     ax.grid(True, alpha=0.3)
-    title(ax, "solids volume fraction along the riser", case, settings(scene))
+    title(ax, "solids volume fraction along the riser", case, settings(scene), verdict)
     fig.tight_layout()
     band.set_label(band_label(ax, 2 * SE_FACTOR * se, "x", LINE_WIDTH))
     ax.legend(loc="upper right", fontsize=7.5)
@@ -121,7 +124,7 @@ def plot_axial(path: Path, summary: dict, case: Path, scene) -> Path:
 
 
 def plot_radial(path: Path, mesh: AxisymmetricMesh, alpha: np.ndarray, alpha_batches: np.ndarray, case: Path,
-                scene) -> Path:
+                scene, verdict: str) -> Path:
     """alpha_radial.png: alpha across the riser at :data:`RADIAL_HEIGHTS` (±HEIGHT_BAND rows each) with ±2 SE
     error bars from the window's batches (statistics.npz ``alpha_batches``)."""
     plt = pyplot()
@@ -140,7 +143,7 @@ def plot_radial(path: Path, mesh: AxisymmetricMesh, alpha: np.ndarray, alpha_bat
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
     title(ax, f"solids volume fraction across the riser (rows within ±{profiles.HEIGHT_BAND:g} m of z)", case,
-          settings(scene))
+          settings(scene), verdict)
     fig.tight_layout()
     for bars, height, se in drawn:
         bars.set_label(f"z = {height:g} m, " + band_label(ax, 2 * SE_FACTOR * se, "y", MARKER_SIZE,
@@ -182,16 +185,16 @@ def plot_history(path: Path, history: tuple[list[int], dict[str, list[float]]], 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     draw_convergence(ax, history, tolerance)
-    title(ax, f"convergence of the outer iterations: {verdict}", case, settings(scene))
+    title(ax, "convergence of the outer iterations", case, settings(scene), verdict)
     ax.legend(fontsize=7, loc="best")
     return save(plt, fig, path)
 
 
 def plot_snapshot(path: Path, snapshot: tuple[np.ndarray, np.ndarray], mesh: AxisymmetricMesh, case: Path,
-                  scene) -> Path:
-    """particles_snapshot.png: every parcel of the last snapshot at (r, z), coloured by speed, the riser cut
+                  scene, verdict: str) -> Path:
+    """particles_snapshot.png: every parcel of the last snapshot at (r/R, z), coloured by speed, the riser cut
     into height panels side by side (bottom at the left) so that its 1:36 shape fills the figure; r is
-    stretched against z by the factor the x label states. A side view of an axisymmetric cloud: a uniform
+    stretched against z by the factor the x label states (which also gives R in mm). A side view of an axisymmetric cloud: a uniform
     suspension has ∝ r parcels per unit r, the title says so."""
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
@@ -207,20 +210,21 @@ def plot_snapshot(path: Path, snapshot: tuple[np.ndarray, np.ndarray], mesh: Axi
     for index, ax in enumerate(axes[0]):
         bottom = index * height
         inside = (z >= bottom) & ((z < bottom + height) | (index == panels - 1))
-        ax.scatter(r[inside], z[inside], c=speed[inside], s=2.5, cmap="viridis", norm=norm, linewidths=0)
-        ax.set_xlim(0, mesh.radius)
+        ax.scatter(r[inside] / mesh.radius, z[inside], c=speed[inside], s=2.5, cmap="viridis", norm=norm,
+                   linewidths=0)
+        ax.set_xlim(0, 1)
         ax.set_ylim(bottom, bottom + height)
-        ax.set_xticks([0, mesh.radius / 2, mesh.radius], ["0", f"{mesh.radius / 2:.3g}", f"{mesh.radius:.3g}"],
-                      fontsize=7)
+        ax.set_xticks([0, 0.5, 1], ["0", "0.5", "1"], fontsize=7)
         ax.tick_params(axis="y", labelsize=7)
     axes[0][0].set_ylabel("z [m]")
     fig.colorbar(ScalarMappable(norm=norm, cmap="viridis"), ax=axes[0].tolist(), label="parcel speed [m/s]",
                  shrink=0.9)
-    fig.suptitle(textwrap.fill(f"last particle snapshot: all {len(r)} parcels at (r, z), coloured by speed (side "
-                               f"view: a uniform suspension shows ∝ r parcels per unit r) — "
+    fig.suptitle(textwrap.fill(f"last particle snapshot: {verdict}; all {len(r)} parcels at (r, z), coloured by "
+                               f"speed (side view: a uniform suspension shows ∝ r parcels per unit r) — "
                                f"{Path(case).resolve().name}: {settings(scene)}", int(fig.get_figwidth() * 16)),
                  fontsize=8.5)
-    label = "r [m] (radius stretched ×{:.1f} against z; panels: consecutive heights)"
+    label = (f"r / R [–] (R = {1e3 * mesh.radius:.4g} mm; radius stretched ×{{:.1f}} against z; panels: "
+             "consecutive heights)")
     fig.supxlabel(label.format(0.0), fontsize=8)  # the label's room; its figure is measured on the laid-out axes
     fig.get_layout_engine().execute(fig)  # the constrained layout alone, without rendering the figure
     box = axes[0][0].get_window_extent()
@@ -229,8 +233,21 @@ def plot_snapshot(path: Path, snapshot: tuple[np.ndarray, np.ndarray], mesh: Axi
     return save(plt, fig, path, layout=False)
 
 
-def plot_section(path: Path, table: dict[str, np.ndarray], case: Path, scene) -> Path:
-    """section_profiles.png: the gas and particle axial velocity across the measuring section (±2 SE band)."""
+def draw_reference(ax, reference: dict, particles: bool = True) -> None:
+    """The measured points of Tsuji, Morikawa & Shiomi (1984) on a profile plot of r/R (``reference``: a loading
+    of :data:`foamcouple.post.tsuji.REFERENCE`): the gas at the axis and at r/R = 0.95, with ``particles`` the
+    particles at the axis and at r/R = 0.93; validation_profiles.png's and section_profiles.png's."""
+    ax.plot([0.0, 0.95], [reference["gas_centre_velocity"], reference["gas_velocity_0.95R"]], "ks", mfc="none",
+            label="gas, Tsuji et al. 1984", clip_on=False)  # the axis point sits on the frame
+    if particles:
+        ax.plot([0.0, 0.93], [reference["particle_centre_velocity"], reference["particle_velocity_0.93R"]], "o",
+                color="C1", mfc="none", label="particles, Tsuji et al. 1984", clip_on=False)
+
+
+def plot_section(path: Path, table: dict[str, np.ndarray], height: float, case: Path, scene, verdict: str,
+                 reference: dict | None = None) -> Path:
+    """section_profiles.png: the gas and particle axial velocity across the measuring section at ``height`` [m]
+    (±2 SE band), with the measured points of ``reference`` (:func:`draw_reference`) when given."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     r = table["r_over_R"]
@@ -242,11 +259,13 @@ def plot_section(path: Path, table: dict[str, np.ndarray], case: Path, scene) ->
         if "particle_axial_velocity_se" in table:
             se = table["particle_axial_velocity_se"]
             band = ax.fill_between(r, v - SE_FACTOR * se, v + SE_FACTOR * se, color="C1", alpha=BAND_ALPHA, lw=0)
+    if reference is not None:
+        draw_reference(ax, reference, particles="particle_axial_velocity" in table)
     ax.set_xlabel("r / R [–]")
     ax.set_ylabel("axial velocity [m/s]")
     ax.set_xlim(0, 1)
     ax.grid(True, alpha=0.3)
-    title(ax, "axial velocity across the measuring section", case, settings(scene))
+    title(ax, f"axial velocity across the measuring section at z = {height:.4g} m", case, settings(scene), verdict)
     fig.tight_layout()
     if band is not None:
         band.set_label(band_label(ax, 2 * SE_FACTOR * se, "y", LINE_WIDTH))
@@ -254,7 +273,7 @@ def plot_section(path: Path, table: dict[str, np.ndarray], case: Path, scene) ->
     return save(plt, fig, path)
 
 
-def plot_box(path: Path, columns: dict[str, np.ndarray], case: Path, scene) -> Path:
+def plot_box(path: Path, columns: dict[str, np.ndarray], case: Path, scene, verdict: str) -> Path:
     """box_temperature.png: the box's temperatures against time."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
@@ -264,6 +283,6 @@ def plot_box(path: Path, columns: dict[str, np.ndarray], case: Path, scene) -> P
     ax.set_xlabel("t [s]")
     ax.set_ylabel("temperature [m²/s²]")
     ax.grid(True, alpha=0.3)
-    title(ax, "granular temperatures of the periodic box", case, settings(scene))
+    title(ax, "granular temperatures of the periodic box", case, settings(scene), verdict)
     ax.legend(fontsize=7.5)
     return save(plt, fig, path)

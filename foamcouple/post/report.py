@@ -6,7 +6,10 @@ counters; ``history.csv``: the outer iterations; the particle series) and writes
 PNG plots beside them (:mod:`foamcouple.post.plots`). A box plots its ``box.csv``; a gas-only case already
 has its summary. Every file is read and checked before anything is written (:mod:`foamcouple.post.inputs`).
 Every summary.json post writes carries a ``provenance`` block (:mod:`foamcouple.provenance`; README,
-"summary.json").
+"summary.json") and ``run_state`` (whether the run that wrote its inputs finished); a riser's also the outer
+iteration it describes. Every plot's title carries the verdict (:mod:`foamcouple.post.verdict`), post writes the
+one-page ``report.html`` (:mod:`foamcouple.post.page`) and ends with the verdict and the headline figures,
+warning of a result that is not final.
 """
 
 from __future__ import annotations
@@ -20,7 +23,9 @@ from foamcouple.foam.casedir import output_dir
 from foamcouple.foam.fields import read_gas_field
 from foamcouple.foam.library import openfoam_version
 from foamcouple.mesh import AxisymmetricMesh
-from foamcouple.post import inputs, plots, profiles, section
+from foamcouple.post import inputs, page, plots, profiles, section, verdict
+from foamcouple.post.tsuji import reference_of
+from foamcouple.progress import last_run_state
 from foamcouple.provenance import provenance
 from foamcouple.scene import Scene
 
@@ -31,18 +36,40 @@ def post_case(scene: Scene, case_dir: Path) -> dict:
     return scene.scene_kind.post(scene, Path(case_dir))  # the kind's post (foamcouple/scenes/): one below
 
 
-def with_provenance(scene: Scene, summary: dict) -> dict:
-    """``summary`` with its ``provenance`` block (the OpenFOAM version only for a scene with a gas)."""
+def stamped(scene: Scene, out: Path, summary: dict) -> dict:
+    """``summary`` with ``run_state`` (:func:`foamcouple.progress.last_run_state`: an interrupted run's summary
+    is not converged) and its ``provenance`` block (the OpenFOAM version only for a scene with a gas)."""
+    state = last_run_state(out)
+    summary = summary | {"run_state": state}
+    if state == "interrupted" and "converged" in summary:
+        summary["converged"] = False
     return summary | {"provenance": provenance(scene, openfoam_version() if scene.has_gas else None)}
+
+
+def verdict_of(summary: dict, scene: Scene) -> str:
+    """The verdict every plot title and the report carry (:func:`foamcouple.post.verdict.verdict`)."""
+    return verdict.verdict(summary, scene.coupling.max_iterations)
+
+
+def finish(scene: Scene, case_dir: Path, summary: dict, pngs: list[Path]) -> dict:
+    """The end of every post: report.html, the closing lines (verdict, headline figures, the report, ParaView)
+    and the warning of a summary that is not final."""
+    out = output_dir(case_dir)
+    said = verdict_of(summary, scene)
+    report = page.case_page(out, case_dir, summary, said, verdict.is_final(summary), plots.settings(scene), pngs)
+    for line in verdict.closing_lines(summary, scene.coupling.max_iterations, case_dir, report, scene.has_gas):
+        print(f"foamcouple: {line}")
+    verdict.warn_if_not_final(summary, scene.coupling.max_iterations, case_dir)
+    return summary
 
 
 def post_gas(scene: Scene, case_dir: Path) -> dict:
     """A gas-only case: its run wrote summary.json; read and check it, and write it again with its provenance."""
     out = output_dir(case_dir)
-    summary = with_provenance(scene, inputs.read_gas_summary(out, Path(case_dir)))
+    summary = stamped(scene, out, inputs.read_gas_summary(out, Path(case_dir)))
     atomic.write_json(out / "summary.json", summary)
     print(f"foamcouple: gas-only case; summary in {out / 'summary.json'}")
-    return summary
+    return finish(scene, Path(case_dir), summary, [])
 
 
 def post_riser(scene: Scene, case_dir: Path, with_section: bool = False) -> dict:
@@ -59,11 +86,13 @@ def post_gas_section(scene: Scene, case_dir: Path) -> dict:
     gas = read_gas_field(case_dir, scene)
     figures, table = section.section_figures(mesh, scene.gas.velocity, gas.u_z, gas.k)
     summary["measuring_section"] = figures
-    summary = with_provenance(scene, summary)
+    summary = stamped(scene, out, summary)
     atomic.write_json(out / "summary.json", summary)
-    paths = [_write_section_table(out, table), plots.plot_section(out / "section_profiles.png", table, case_dir, scene)]
+    png = plots.plot_section(out / "section_profiles.png", table, figures["section_height_m"], case_dir, scene,
+                             verdict_of(summary, scene), reference_of(scene))
+    paths = [_write_section_table(out, table), png]
     print(f"foamcouple: gas-only case; summary in {out / 'summary.json'}; {', '.join(str(p) for p in paths)}")
-    return summary
+    return finish(scene, Path(case_dir), summary, [png])
 
 
 def post_box(scene: Scene, case_dir: Path) -> dict:
@@ -71,11 +100,11 @@ def post_box(scene: Scene, case_dir: Path) -> dict:
     and checked before anything is written)."""
     out = output_dir(case_dir)
     columns, summary = inputs.read_box(out, Path(case_dir))
-    summary = with_provenance(scene, summary)
+    summary = stamped(scene, out, summary)
     atomic.write_json(out / "summary.json", summary)
-    path = plots.plot_box(out / "box_temperature.png", columns, Path(case_dir), scene)
+    path = plots.plot_box(out / "box_temperature.png", columns, Path(case_dir), scene, verdict_of(summary, scene))
     print(f"foamcouple: {path}; summary {out / 'summary.json'}")
-    return summary
+    return finish(scene, Path(case_dir), summary, [path])
 
 
 def riser_summary(scene: Scene, out: Path, stats: dict | None = None, run: dict | None = None) -> dict:
@@ -122,34 +151,29 @@ def _post_riser(scene: Scene, case_dir: Path, out: Path, with_section: bool = Fa
     points = inputs.read_snapshot(out, case_dir)
     gas = read_gas_field(case_dir, scene) if with_section else None
     summary = riser_summary(scene, out, stats, run)
-    written = []
+    summary["outer_iteration"] = history[0][-1] if history[0] else None  # the window statistics.npz holds
+    figures = table = None
     if gas is not None:
         figures, table = section.section_figures(mesh, scene.gas.velocity, gas.u_z, gas.k, stats["velocity"][:, 2],
                                                  stats["axial_velocity_batches"])
         summary["measuring_section"] = figures
-        written += [_write_section_table(out, table),
-                    plots.plot_section(out / "section_profiles.png", table, case_dir, scene)]
-    summary = with_provenance(scene, summary)
+    summary = stamped(scene, out, summary)
     atomic.write_json(out / "summary.json", summary)
-    written += [plots.plot_axial(out / "alpha_axial.png", summary, case_dir, scene),
+    said = verdict_of(summary, scene)
+    written = []
+    if table is not None:
+        written += [_write_section_table(out, table),
+                    plots.plot_section(out / "section_profiles.png", table, figures["section_height_m"], case_dir,
+                                       scene, said, reference_of(scene))]
+    written += [plots.plot_axial(out / "alpha_axial.png", summary, case_dir, scene, said),
                 plots.plot_radial(out / "alpha_radial.png", mesh, stats["alpha"], stats["alpha_batches"], case_dir,
-                                  scene),
-                plots.plot_history(out / "convergence.png", history, scene.coupling.tolerance, case_dir, scene,
-                                   _verdict(summary, scene))]
+                                  scene, said),
+                plots.plot_history(out / "convergence.png", history, scene.coupling.tolerance, case_dir, scene, said)]
     if points is not None:
-        written.append(plots.plot_snapshot(out / "particles_snapshot.png", points, mesh, case_dir, scene))
+        written.append(plots.plot_snapshot(out / "particles_snapshot.png", points, mesh, case_dir, scene, said))
     print(f"foamcouple: summary {out / 'summary.json'}")
     print(f"foamcouple: plots {', '.join(str(p) for p in written)}")
-    print(f"foamcouple: open {case_dir / 'case.foam'} and {out / 'particles' / 'particles.vtp.series'} in ParaView")
-    return summary
-
-
-def _verdict(summary: dict, scene: Scene) -> str:
-    """'converged after N outer iterations' or 'NOT converged after N of max' (coupling.json's verdict)."""
-    iterations = summary.get("outer_iterations")
-    if summary.get("converged"):
-        return f"converged after {iterations} outer iterations"
-    return f"NOT converged after {iterations} of coupling.max_iterations = {scene.coupling.max_iterations}"
+    return finish(scene, case_dir, summary, [p for p in written if p.suffix == ".png"])
 
 
 def _write_section_table(out: Path, table: dict[str, np.ndarray]) -> Path:

@@ -12,7 +12,7 @@ run's section figures, their Monte Carlo standard errors, the data and the diffe
 
 The reference figures are digitised from the paper's Figs. 7 and 9 (gas and particle axial velocity at
 the centre and near the wall; U_c/U_b); the published k-ε + stochastic-collision Euler–Lagrange code's
-U_c/U_b are given beside them (:data:`REFERENCE`).
+U_c/U_b are given beside them (:data:`foamcouple.post.tsuji.REFERENCE`).
 """
 
 from __future__ import annotations
@@ -28,21 +28,9 @@ from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
 from foamcouple.post import plots
 from foamcouple.post.study import engine_of, run_cases, write_csv
+from foamcouple.post.tsuji import REFERENCE
 from foamcouple.scene import load_scene
 
-#: scene -> η, U_b [m/s] and the paper's figures: gas centre velocity, U_c/U_b, gas at r/R = 0.95, particle
-#: centre velocity, particle at r/R = 0.93 [m/s]; ``el``: U_c/U_b of the published Euler–Lagrange code.
-REFERENCE = {
-    "tsuji-eta1": {"eta": 1.0, "U_b": 15.6, "gas_centre_velocity": 18.84, "gas_centre_over_bulk": 1.21,
-                   "gas_velocity_0.95R": 13.45, "particle_centre_velocity": 17.48, "particle_velocity_0.93R": 14.04,
-                   "el": 1.17},
-    "tsuji-eta2": {"eta": 2.1, "U_b": 15.3, "gas_centre_velocity": 17.36, "gas_centre_over_bulk": 1.14,
-                   "gas_velocity_0.95R": 12.24, "particle_centre_velocity": 16.06, "particle_velocity_0.93R": 12.93,
-                   "el": 1.14},
-    "tsuji-eta4": {"eta": 4.2, "U_b": 14.0, "gas_centre_velocity": 14.58, "gas_centre_over_bulk": 1.04,
-                   "gas_velocity_0.95R": 11.55, "particle_centre_velocity": 13.95, "particle_velocity_0.93R": 11.55,
-                   "el": 1.10},
-}
 FIGURES = ("gas_centre_over_bulk", "gas_centre_velocity", "gas_velocity_0.95R", "particle_centre_velocity",
            "particle_velocity_0.93R")
 #: the acceptance targets: |U_c/U_b − data| within this, particle centre velocity within this fraction
@@ -182,10 +170,7 @@ def _plot_profiles(out: Path, runs: list[dict]) -> None:
                 if se is not None:
                     band = (ax.fill_between(r, [a - 2 * b for a, b in zip(v, se)], [a + 2 * b for a, b in zip(v, se)],
                                             color="C1", alpha=plots.BAND_ALPHA, lw=0), [4 * b for b in se])
-        ax.plot([0.0, 0.95], [ref["gas_centre_velocity"], ref["gas_velocity_0.95R"]], "ks", mfc="none",
-                label="gas, Tsuji et al. 1984", clip_on=False)  # the axis point sits on the frame
-        ax.plot([0.0, 0.93], [ref["particle_centre_velocity"], ref["particle_velocity_0.93R"]], "o", color="C1",
-                mfc="none", label="particles, Tsuji et al. 1984", clip_on=False)
+        plots.draw_reference(ax, ref)
         ax.set_xlabel("r / R [–]")
         ax.set_xlim(0, 1)
         ax.grid(True, alpha=0.3)

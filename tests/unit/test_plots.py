@@ -67,7 +67,7 @@ def test_alpha_axial_draws_a_visible_band_and_labels_it(figures, tmp_path):
     alpha = 0.01 + 0.005 * np.exp(-z)
     for se, narrow in ((np.full_like(z, 1e-3), False), (np.full_like(z, 1e-7), True)):
         summary = {"alpha_mean_axial": [[a, b] for a, b in zip(z, alpha)], "alpha_mean_axial_se": list(se)}
-        plots.plot_axial(tmp_path / "a.png", summary, tmp_path / "case", RISER)
+        plots.plot_axial(tmp_path / "a.png", summary, tmp_path / "case", RISER, "converged")
         ax = figures[-1].axes[0]
         band = ax.collections[0]
         assert band.get_alpha() >= 0.3
@@ -78,7 +78,7 @@ def test_alpha_axial_draws_a_visible_band_and_labels_it(figures, tmp_path):
 def test_alpha_radial_has_error_bars_of_two_batch_standard_errors(figures, tmp_path):
     alpha, spread = _alpha(), 4e-4
     batches = np.array([alpha - spread, alpha + spread])  # two batches ±d: SE = std(ddof=1)/sqrt(2) = d
-    plots.plot_radial(tmp_path / "r.png", MESH, alpha, batches, tmp_path / "case", RISER)
+    plots.plot_radial(tmp_path / "r.png", MESH, alpha, batches, tmp_path / "case", RISER, "converged")
     ax = figures[-1].axes[0]
     assert len(ax.containers) == len(plots.RADIAL_HEIGHTS)
     for container, height in zip(ax.containers, plots.RADIAL_HEIGHTS):
@@ -112,13 +112,13 @@ def test_the_snapshot_is_a_scatter_of_every_parcel_with_axes_and_no_vtk(figures,
     points = np.column_stack((r * np.cos(theta), r * np.sin(theta), z))
     speed = 2 + 4 * z / MESH.length
     vtk_before = {m for m in sys.modules if "vtk" in m.lower() or "pyvista" in m}
-    plots.plot_snapshot(tmp_path / "s.png", (points, speed), MESH, tmp_path / "case", RISER)
+    plots.plot_snapshot(tmp_path / "s.png", (points, speed), MESH, tmp_path / "case", RISER, "converged")
     assert {m for m in sys.modules if "vtk" in m.lower() or "pyvista" in m} == vtk_before
     fig = figures[-1]
     panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
     assert len(panels) == 5  # 5 m of a 0.14 m radius: 1 m a panel
     assert sum(len(ax.collections[0].get_offsets()) for ax in panels) == n
-    assert panels[0].get_ylabel() == "z [m]" and panels[0].get_xlim() == (0, MESH.radius)
+    assert panels[0].get_ylabel() == "z [m]" and panels[0].get_xlim() == (0, 1)
     assert [ax.get_ylabel() for ax in fig.axes if ax not in panels] == ["parcel speed [m/s]"]
     box = panels[0].get_window_extent()
     stretch = (1.0 / box.height) / (MESH.radius / box.width)
@@ -127,5 +127,6 @@ def test_the_snapshot_is_a_scatter_of_every_parcel_with_axes_and_no_vtk(figures,
 
 
 def test_an_empty_snapshot_still_draws(figures, tmp_path):
-    plots.plot_snapshot(tmp_path / "s.png", (np.empty((0, 3)), np.empty(0)), MESH, tmp_path / "case", RISER)
+    plots.plot_snapshot(tmp_path / "s.png", (np.empty((0, 3)), np.empty(0)), MESH, tmp_path / "case", RISER,
+                        "converged")
     assert "all 0 parcels" in figures[-1].get_suptitle()

@@ -33,9 +33,11 @@ library: system venv
 test: system venv library
 	$(PY) -m pytest -n $(TEST_JOBS) --dist loadfile $(PYTEST_ARGS)
 
+# post ends with the verdict, the headline figures with their SEs, report.html and how to open ParaView; a run
+# that ends NOT converged (exit 3) is posted too: its verdict says so
 demo: system venv library
 	$(PY) -m foamcouple.cli setup riser -o $(DEMO_DIR) --force
-	$(PY) -m foamcouple.cli run $(DEMO_DIR)
+	$(PY) -m foamcouple.cli run $(DEMO_DIR) || test $$? -eq 3
 	$(PY) -m foamcouple.cli post $(DEMO_DIR)
 
 bench: system venv library

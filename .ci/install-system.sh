@@ -3,6 +3,7 @@
 # openfoam (+ openmpi-bin for --np, openfoam-examples for the DPMFoam peer benchmark): the gas solver; g++ + dpkg-dev: build the fvOption library against 'apt-get source openfoam';
 # paraview + python3-paraview: pvbatch opens case.foam and the particle series in the smoke tests; xvfb: the
 # X server Debian's ParaView 5.11 needs to render (xvfb-run -a pvbatch paraview_scene.py --screenshot).
+# chromium: the headless browser the report.html test opens the one-page reports in.
 set -euo pipefail
 
 # The deb-src entry 'apt-get source openfoam' needs, derived from the machine's own apt sources: every
@@ -73,7 +74,7 @@ derive_deb_src() {
 if [ "${1:-}" = "--print-deb-src" ]; then derive_deb_src; exit $?; fi
 
 need=()
-for pkg in openfoam openfoam-examples openmpi-bin g++ dpkg-dev paraview python3-paraview xvfb; do
+for pkg in openfoam openfoam-examples openmpi-bin g++ dpkg-dev paraview python3-paraview xvfb chromium; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 src_list=/etc/apt/sources.list.d/foamcouple-src.sources

@@ -28,7 +28,7 @@ th, td { border: 1px solid #ccc; padding: 0.2rem 0.5rem; text-align: left; }
 td.number { text-align: right; font-variant-numeric: tabular-nums; }
 figure { margin: 1rem 0; } img { max-width: 100%; border: 1px solid #eee; }
 figcaption { font-size: 0.85rem; color: #555; }
-.note { font-size: 0.85rem; color: #555; }
+.note { font-size: 0.85rem; color: #555; } .wide { overflow-x: auto; }
 """
 
 
@@ -101,7 +101,8 @@ def study_page(out: Path, rows: list[dict], pngs: list[Path], about: str, proven
     verdict = (f"{len(rows)} runs, all converged" if not unconverged else
                f"{len(unconverged)} of {len(rows)} runs NOT converged ({', '.join(unconverged)}): not final")
     columns = list(dict.fromkeys(k for row in rows for k in row))
-    sections = [("Runs", f"<p>{html.escape(about)}</p>" + table(columns, [[row.get(c) for c in columns] for row in rows])
+    runs = table(columns, [[row.get(c) for c in columns] for row in rows])
+    sections = [("Runs", f'<p>{html.escape(about)}</p><div class="wide">{runs}</div>'
                  + '<p class="note">The columns are study.csv\'s; <code>_se</code>: one batch-means standard '
                    "error, <code>_error</code>: relative error against the finest run of its group.</p>")]
     if pngs:

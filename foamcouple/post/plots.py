@@ -1,11 +1,11 @@
 """The PNG plots of ``foamcouple post`` and the pieces ``study`` and ``validate`` share (issue 15, item 6).
 
-Every plot says which case it shows and whether its figures are final: its title names the case directory,
-the settings that change the result (:func:`settings`) and the run's verdict (:func:`foamcouple.post.verdict.verdict`:
-converged, NOT converged or interrupted). Monte Carlo errors are drawn as ±2 batch-means standard errors, a filled band or
-error bars; where the band is thinner than the line it surrounds, the legend says so (:func:`band_label`),
-so an invisible band reads as "small", never as "missing". Everything is drawn with matplotlib (Agg): no
-VTK render window, no X server.
+Every plot says which case it shows and whether its figures are final: its title names the case directory, the
+settings that change the result (:func:`settings`) and the run's verdict
+(:func:`foamcouple.post.verdict.verdict`: converged, NOT converged or interrupted). Monte Carlo errors are
+drawn as ±2 batch-means standard errors, a filled band or error bars; where the band is thinner than the line
+it surrounds, the legend says so (:func:`band_label`), so an invisible band reads as "small", never as
+"missing". Everything is drawn with matplotlib (Agg): no VTK render window, no X server.
 """
 
 from __future__ import annotations
@@ -194,8 +194,8 @@ def plot_snapshot(path: Path, snapshot: tuple[np.ndarray, np.ndarray], mesh: Axi
                   scene, verdict: str) -> Path:
     """particles_snapshot.png: every parcel of the last snapshot at (r/R, z), coloured by speed, the riser cut
     into height panels side by side (bottom at the left) so that its 1:36 shape fills the figure; r is
-    stretched against z by the factor the x label states (which also gives R in mm). A side view of an axisymmetric cloud: a uniform
-    suspension has ∝ r parcels per unit r, the title says so."""
+    stretched against z by the factor the x label states (which also gives R in mm). A side view of an
+    axisymmetric cloud: a uniform suspension has ∝ r parcels per unit r, the title says so."""
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 

@@ -1,15 +1,16 @@
 """``foamcouple study``: run a scene over parcel counts, time steps and a grid of scene keys.
 
-Per run it records the wall time, the key outputs of ``summary.json`` with their Monte Carlo standard
-errors (batch means), and the error against the finest run of its group (most parcels, smallest Δt,
-same physics keys). Writes ``study.csv``, ``error_vs_time.png`` (log–log) and one
-``sweep_<key>.png`` per swept physics key (error bars ±2 SE); each plot's title names the study directory, the
-swept keys and the base scene's settings. Runs whose ``summary.json`` exists and whose case was set up
-from the same fully resolved scene are not run again, so an interrupted study resumes, and a study rerun
-with other base overrides reruns every run whose scene changed; a run interrupted mid-way (a killed worker)
-resumes from its checkpoint. The runs execute in this process, on a local Dask cluster (``--workers N``) or
-on a Dask scheduler (``--scheduler ADDRESS``): :mod:`foamcouple.post.executor`; a failed run is reported (with
-its log on Dask) and does not stop the others.
+Per run it records the wall time, the key outputs of ``summary.json`` with their Monte Carlo standard errors
+(batch means), and the error against the finest run of its group (most parcels, smallest Δt, same physics
+keys). Writes ``study.csv``, ``error_vs_time.png`` (log–log), one ``sweep_<key>.png`` per swept physics key
+(error bars ±2 SE) and ``report.html``, the table and the plots on one self-contained page with the base
+scene's provenance (:mod:`foamcouple.post.page`); each plot's title names the study directory, the swept keys
+and the base scene's settings. Runs whose ``summary.json`` exists and whose case was set up from the same
+fully resolved scene are not run again, so an interrupted study resumes, and a study rerun with other base
+overrides reruns every run whose scene changed; a run interrupted mid-way (a killed worker) resumes from its
+checkpoint. The runs execute in this process, on a local Dask cluster (``--workers N``) or on a Dask scheduler
+(``--scheduler ADDRESS``): :mod:`foamcouple.post.executor`; a failed run is reported (with its log on Dask)
+and does not stop the others.
 """
 
 from __future__ import annotations
@@ -29,8 +30,10 @@ from pathlib import Path
 from foamcouple import atomic, verbs
 from foamcouple.errors import FoamcoupleError, format_warning, one_line
 from foamcouple.foam.casedir import output_dir
-from foamcouple.post import plots
+from foamcouple.foam.library import openfoam_version
+from foamcouple.post import page, plots
 from foamcouple.post.executor import Engine, execute
+from foamcouple.provenance import provenance
 from foamcouple.scene import load_scene, parse_override, read_case_scene
 
 NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
@@ -84,9 +87,12 @@ def run_study(args: argparse.Namespace) -> list[dict]:
     run_cases(runs, out, engine_of(args), what="study")
     rows = _table(runs)
     write_csv(out / "study.csv", rows)
-    _plots(out, runs, rows, load_scene(args.scene, base))
+    scene = load_scene(args.scene, base)
+    about = _about(runs, scene)
+    pngs = _plots(out, runs, rows, about)
+    page.study_page(out, rows, pngs, about, provenance(scene, openfoam_version() if scene.has_gas else None))
     print(f"foamcouple: study of {len(runs)} runs in {out}: " + ", ".join(p.name for p in sorted(out.glob("*.csv")) +
-                                                                   sorted(out.glob("*.png"))))
+                                                                   sorted(out.glob("*.png"))) + ", report.html")
     return rows
 
 
@@ -239,19 +245,26 @@ def write_csv(path: Path, rows: list[dict]) -> None:
     atomic.write_text(path, buffer.getvalue())
 
 
-def _plots(out: Path, runs: list[dict], rows: list[dict], base) -> None:
-    """The study's plots; ``base``: the scene without the swept keys (its settings go into the titles)."""
+def _about(runs: list[dict], base) -> str:
+    """What the study is, for its titles and its page; ``base``: the scene without the swept keys."""
+    every = list(dict.fromkeys(k for r in runs for k in r["overrides"]))
+    return f"{len(runs)} runs, swept {', '.join(every) or 'nothing'}; base {plots.settings(base)}"
+
+
+def _plots(out: Path, runs: list[dict], rows: list[dict], about: str) -> list[Path]:
+    """The study's plots (their paths), titled with ``about``."""
     plt = plots.pyplot()
     every = list(dict.fromkeys(k for r in runs for k in r["overrides"]))
-    about = f"{len(runs)} runs, swept {', '.join(every) or 'nothing'}; base {plots.settings(base)}"
+    written = []
     if any(k in r["overrides"] for r in runs for k in NUMERICAL_KEYS):
-        _plot_error_vs_time(plt, out, rows, about)
+        written.append(_plot_error_vs_time(plt, out, rows, about))
     swept = [k for k in every if k not in NUMERICAL_KEYS]
-    for key in swept:
-        _plot_sweep(plt, out, runs, rows, key, [k for k in every if k != key], about)  # a line per parcels, dt too
+    for key in swept:  # a line per parcels, dt too
+        written.append(_plot_sweep(plt, out, runs, rows, key, [k for k in every if k != key], about))
+    return written
 
 
-def _plot_error_vs_time(plt, out: Path, rows: list[dict], about: str) -> None:
+def _plot_error_vs_time(plt, out: Path, rows: list[dict], about: str) -> Path:
     """Log–log error against the finest run of each group versus wall time, one marker per output."""
     fig, ax = plt.subplots(figsize=(6.5, 4.8))
     for key, marker in zip(OUTPUTS, "osD^v"):
@@ -268,10 +281,10 @@ def _plot_error_vs_time(plt, out: Path, rows: list[dict], about: str) -> None:
     plots.title(ax, "error against the finest run of each group", out, about)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
-    plots.save(plt, fig, out / "error_vs_time.png")
+    return plots.save(plt, fig, out / "error_vs_time.png")
 
 
-def _plot_sweep(plt, out: Path, runs: list[dict], rows: list[dict], key: str, others: list[str], about: str) -> None:
+def _plot_sweep(plt, out: Path, runs: list[dict], rows: list[dict], key: str, others: list[str], about: str) -> Path:
     """The key outputs against one swept key, ±2 SE bars; one line per combination of the other swept keys."""
     values = list(dict.fromkeys(r["overrides"][key] for r in runs))
     groups: dict[tuple, list[int]] = {}
@@ -293,4 +306,4 @@ def _plot_sweep(plt, out: Path, runs: list[dict], rows: list[dict], key: str, ot
     if axes[0].get_legend_handles_labels()[0]:
         axes[-1].legend(fontsize=6, loc="center left", bbox_to_anchor=(1.02, 0.5))
     fig.suptitle(f"{Path(out).resolve().name}: {about}", fontsize=9)
-    plots.save(plt, fig, out / f"sweep_{key.replace('.', '_')}.png")
+    return plots.save(plt, fig, out / f"sweep_{key.replace('.', '_')}.png")

@@ -9,6 +9,10 @@ beside them.
 
 from __future__ import annotations
 
+import functools
+
+from foamcouple.scene import load_scene
+
 #: scene -> η, U_b [m/s] and the paper's figures: gas centre velocity, U_c/U_b, gas at r/R = 0.95, particle
 #: centre velocity, particle at r/R = 0.93 [m/s]; ``el``: U_c/U_b of the published Euler–Lagrange code.
 REFERENCE = {
@@ -24,10 +28,18 @@ REFERENCE = {
 }
 
 
+@functools.cache
+def _scene_name(builtin: str) -> str:
+    """``scene.name`` of a built-in tsuji scene (what a case set up from it keeps in its scene.toml)."""
+    return load_scene(builtin, []).scene.name
+
+
 def reference_of(scene) -> dict | None:
-    """The measurements of ``scene``'s flow: its scene name's loading at the bulk velocity measured (a tsuji
-    scene whose ``gas.velocity`` was changed is another flow); None for any other scene."""
-    reference = REFERENCE.get(scene.scene.name)
-    if reference is None or abs(scene.gas.velocity - reference["U_b"]) > 1e-9 * reference["U_b"]:
-        return None
-    return reference
+    """The measurements of ``scene``'s flow: the loading of the built-in tsuji scene it was set up from (its
+    ``scene.name``) at the bulk velocity measured (one whose ``gas.velocity`` was changed is another flow);
+    None for any other scene."""
+    for builtin, reference in REFERENCE.items():
+        same_flow = abs(scene.gas.velocity - reference["U_b"]) <= 1e-9 * reference["U_b"]
+        if scene.scene.name == _scene_name(builtin) and same_flow:
+            return reference
+    return None

@@ -69,8 +69,8 @@ def headline(summary: dict) -> list[tuple[str, float, float | None, str]]:
             rows.append((key, float(value), errors.get(se_key) if se_key else None, unit))
         if key == "solids_holdup_mean_kg":
             errors = summary.get("standard_errors") or {}
-            rows += [(f"alpha_wall_over_core.{height}", float(value), errors.get(f"alpha_wall_over_core_{height}"), "–")
-                     for height, value in (summary.get("alpha_wall_over_core") or {}).items()
+            rows += [(f"alpha_wall_over_core.{height}", float(value),
+                      errors.get(f"alpha_wall_over_core_{height}"), "–") for height, value in (summary.get("alpha_wall_over_core") or {}).items()
                      if isinstance(value, (int, float))]
     return rows
 

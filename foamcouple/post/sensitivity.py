@@ -187,7 +187,8 @@ def _scene_runs(args: argparse.Namespace, inputs: Sequence[Input], rows: np.ndar
 #: tests/unit/test_sensitivity_outputs.py these against the table). Some appear only in some runs (a two-way
 #: riser's budget residuals, a pipe's dp_dz, Haff's tau): those are checked again after the runs.
 SUMMARY_NUMBERS = {
-    "riser": ("outer_iterations", "dp_total_Pa", "dp_gas_only_Pa", "dp_solids_weight_Pa", "dp_solids_acceleration_Pa",
+    "riser": ("outer_iterations", "outer_iteration", "dp_total_Pa", "dp_gas_only_Pa", "dp_solids_weight_Pa",
+              "dp_solids_acceleration_Pa",
               "dp_drag_on_gas_Pa", "dp_particle_wall_stress_Pa", "dp_pressure_force_on_particles_Pa",
               "dp_gas_wall_shear_change_Pa", "dp_budget_residual_Pa", "drag_budget_residual_Pa", "solids_holdup_kg",
               "solids_holdup_mean_kg", "mass_injected_kg", "mass_left_kg", "mass_balance_error", "parcels_lost",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import subprocess
@@ -31,6 +32,23 @@ def hang_guard(quiet_s: float) -> float:
     """Seconds a wait whose quiet time is ``quiet_s`` may take before the test calls it hung: 20 times the
     quiet time, at least 10 minutes (only a hang, never a busy machine, reaches it)."""
     return max(HANG_GUARD_MIN_S, HANG_GUARD_FACTOR * quiet_s)
+
+
+def tree_state(root: Path) -> dict[bytes, tuple]:
+    """Every entry below ``root`` (its path as bytes, undecodable names too) -> ("link", target), ("dir",) or
+    ("file", sha256): two states are equal when nothing below ``root`` was written, moved or removed."""
+    state = {}
+    for dirpath, dirnames, filenames in os.walk(root):
+        for name in dirnames + filenames:
+            path = Path(dirpath) / name
+            rel = os.fsencode(path.relative_to(root))
+            if path.is_symlink():
+                state[rel] = ("link", os.readlink(path))
+            elif path.is_dir():
+                state[rel] = ("dir",)
+            else:
+                state[rel] = ("file", hashlib.sha256(path.read_bytes()).hexdigest())
+    return state
 
 
 def foamcouple_cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:

@@ -13,7 +13,6 @@ tests: 250 each).
 
 from __future__ import annotations
 
-import hashlib
 import os
 import shutil
 import tempfile
@@ -25,6 +24,7 @@ from hypothesis import strategies as st
 
 from foamcouple.cli import main
 from foamcouple.manifest import MANIFEST
+from tests.conftest import tree_state
 
 EXAMPLES = int(os.environ.get("FOAMCOUPLE_FUZZ_EXAMPLES", "500")) // 2
 OUTCOMES: dict[str, set[int]] = {"setup": set(), "clean": set()}
@@ -47,21 +47,6 @@ def template(tmp_path_factory) -> Path:
     case = tmp_path_factory.mktemp("template") / "case"
     assert main(["setup", "riser", "-o", str(case), *SMALL]) == 0
     return case
-
-
-def _snapshot(root: Path) -> dict[str, tuple]:
-    state = {}
-    for dirpath, dirnames, filenames in os.walk(root):
-        for name in dirnames + filenames:
-            path = Path(dirpath) / name
-            rel = str(path.relative_to(root))
-            if path.is_symlink():
-                state[rel] = ("link", os.readlink(path))
-            elif path.is_dir():
-                state[rel] = ("dir",)
-            else:
-                state[rel] = ("file", hashlib.sha256(path.read_bytes()).hexdigest())
-    return state
 
 
 @st.composite
@@ -132,14 +117,14 @@ def test_force_deletes_nothing_but_what_foamcouple_wrote_or_the_user_named(templ
         named = sorted({name.rstrip("/").split("/")[0] if discard_all else name.rstrip("/") for name in foreign})
         discard = [arg for name in (named if discard_all else named[:1]) for arg in ("--discard", name)]
         discard += [arg for name in extra for arg in ("--discard", name)]
-        outside, before = _snapshot(shared), _snapshot(case)
+        outside, before = tree_state(shared), tree_state(case)
         code = main(["setup", "riser", "-o", str(case), "--force", *discard, *SMALL])
         assert code in (0, 2)
         OUTCOMES["setup"].add(code)
-        assert _snapshot(shared) == outside  # nothing outside the case, ever
+        assert tree_state(shared) == outside  # nothing outside the case, ever
         if code == 2:
             _one_line(capsys)
-            assert _snapshot(case) == before
+            assert tree_state(case) == before
         else:
             capsys.readouterr()
             assert not extra and (discard_all or len(foreign) <= 1)  # every foreign entry was named
@@ -153,7 +138,7 @@ def test_force_deletes_nothing_but_what_foamcouple_wrote_or_the_user_named(templ
 def test_clean_never_reaches_out_of_the_case_and_keeps_the_users_files(template, capsys, layout):
     with tempfile.TemporaryDirectory(prefix="fc-fuzz-clean-") as scratch:
         case, shared = _build(Path(scratch), template, layout)
-        outside = _snapshot(shared)
+        outside = tree_state(shared)
         users = [case / place / name for place, name in layout["files"]
                  if (case / place / name).is_file() and not (case / place / name).is_symlink()
                  and not any(p.is_symlink() for p in (case / place / name).parents)]
@@ -165,7 +150,7 @@ def test_clean_never_reaches_out_of_the_case_and_keeps_the_users_files(template,
             _one_line(capsys)
         else:
             capsys.readouterr()
-        assert _snapshot(shared) == outside
+        assert tree_state(shared) == outside
         assert all(path.read_text() == "the user's" for path in users)
 
 

@@ -19,7 +19,6 @@ Derandomized (tests/conftest.py): the same examples on every run. FOAMCOUPLE_FUZ
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import io
 import os
 import shutil
@@ -35,6 +34,7 @@ from hypothesis import strategies as st
 
 from foamcouple.cli import ASIDE_PREFIX, STAGING_PREFIX, main
 from foamcouple.scene import SECTIONS
+from tests.conftest import tree_state
 
 EXAMPLES = int(os.environ.get("FOAMCOUPLE_FUZZ_EXAMPLES", "500"))
 SHM = Path("/dev/shm")
@@ -136,21 +136,6 @@ def readonly_dir():
         shutil.rmtree(path, ignore_errors=True)
 
 
-def _snapshot(root: Path) -> dict[str, tuple]:
-    state = {}
-    for dirpath, dirnames, filenames in os.walk(root):
-        for name in dirnames + filenames:
-            path = Path(dirpath) / name
-            rel = os.fsencode(path.relative_to(root))
-            if path.is_symlink():
-                state[rel] = ("link", os.readlink(path))
-            elif path.is_dir():
-                state[rel] = ("dir",)
-            else:
-                state[rel] = ("file", hashlib.sha256(path.read_bytes()).hexdigest())
-    return state
-
-
 def _populate(box: Path, scene_bytes: bytes) -> None:
     (box / "work").mkdir()
     (box / "work" / "notes.txt").write_text("mine")
@@ -216,14 +201,14 @@ def test_setup_never_tracebacks_and_never_half_writes(readonly_dir, scene_bytes,
         out = _output_path(box, output, readonly_dir)
         argv = ["setup", _scene_arg(box, scene_choice), "-o", out, *(["--force"] if force else []),
                 *(SMALL if small else []), *overrides]
-        before = _snapshot(box)
+        before = tree_state(box)
         ro_before = sorted(os.listdir(readonly_dir)) if readonly_dir else []
         stderr, stdout = io.StringIO(), io.StringIO()
         with contextlib.redirect_stderr(stderr), contextlib.redirect_stdout(stdout):
             code = main(argv)  # an exception here is a traceback for the user: the test fails with it
         CALLS["n"] += 1
         CALLS["exit"][code] = CALLS["exit"].get(code, 0) + 1
-        after = _snapshot(box)
+        after = tree_state(box)
 
         assert code in (0, 2), (argv, code, stderr.getvalue())
         leftovers = [k for k in after if os.path.basename(k).startswith((os.fsencode(STAGING_PREFIX),

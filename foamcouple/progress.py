@@ -7,11 +7,14 @@ with ``with``):
 * :meth:`RunReport.say` prints a console line (the outer-iteration table, the resume and final lines) and
   appends it to ``log.foamcouple`` in the case (a header line with the date and the command per run
   invocation); warnings issued during the run go there too, as the user reads them;
-* :meth:`RunReport.task` is the progress of one long phase (the gas solve, the tracking): on a terminal a
-  transient rich bar on stderr (as foamlib's ``_cases/_run.py`` does); off a terminal (nohup, tee, a batch
-  job, CI) plain lines on stderr, one per phase start and end of an outer iteration (:meth:`RunReport.note`)
-  and during a phase one at most every :data:`PROGRESS_INTERVAL_ENV` seconds (default 10);
-  ``log.foamcouple`` gets those lines either way;
+* :meth:`RunReport.note` is a phase's start or end line (``foamcouple: iteration 0: tracking finished ...``,
+  the gas solve's with the path of its log) and :meth:`RunReport.task` the progress of one long phase (the gas
+  solve, the tracking). On a terminal the lines go to stderr and stay in the scrollback, each bar stays below
+  its start line once done (a rich bar, as foamlib's ``_cases/_run.py`` draws: the label, the amount done in
+  the task's unit, the details, the rate and the time left); off a terminal (nohup, tee, a batch job, CI) the
+  same lines on stderr (those of an outer iteration's phases only) and, in place of a bar, a line at most every
+  :data:`PROGRESS_INTERVAL_ENV` seconds (default 10). ``log.foamcouple`` gets those lines either way. The
+  outer iteration is said once per line, as its prefix (``iteration 0: particles``), never in a label;
 * :meth:`RunReport.update` and :meth:`RunReport.phase` keep ``postProcessing/foamcouple/status.json``
   (:data:`STATUS_FILE`, written atomically at every phase change and at most every :data:`STATUS_INTERVAL`
   seconds in between) for ``foamcouple status`` / ``monitor``; an exception leaving the ``with`` block
@@ -29,6 +32,7 @@ This module sits below the scene (tests/unit/test_architecture.py): a run hands 
 
 from __future__ import annotations
 
+import math
 import os
 import shlex
 import socket
@@ -42,8 +46,8 @@ from pathlib import Path
 
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TaskProgressColumn, TextColumn,
-                           TimeElapsedColumn)
+from rich.progress import BarColumn, Progress, ProgressColumn, Task, TextColumn
+from rich.text import Text
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, format_warning, one_line
@@ -61,14 +65,42 @@ DEFAULT_PROGRESS_INTERVAL = 10.0
 STATUS_INTERVAL = 2.0
 
 
-def progress_bar(label: str, enabled: bool | None = None, *, counted: bool = True) -> Progress:
-    """A transient bar on stderr, ``label ━━━━ n/total details elapsed`` (``counted=False``: a percentage in
-    place of n/total); ``enabled=None`` means: if stderr is a terminal."""
+class PaceColumn(ProgressColumn):
+    """How fast a counted task goes and how long it has left (``0.012 s/s  0:00:31 left``; ``unit``: what it
+    counts, ``s`` for simulated seconds), the time it took once finished; an uncounted one: the time so far."""
+
+    def __init__(self, unit: str | None) -> None:
+        super().__init__()
+        self.unit = unit
+
+    def render(self, task: Task) -> Text:
+        if task.finished or self.unit is None:
+            return Text(_clock(task.finished_time if task.finished else task.elapsed), style="progress.elapsed")
+        rate = f"{task.speed:.3g} {self.unit}/s" if task.speed else "? " + f"{self.unit}/s"
+        left = task.time_remaining
+        return Text(f"{rate}  {_clock(left) if left is not None else '?'} left", style="progress.remaining")
+
+
+def _clock(seconds: float | None) -> str:
+    """``h:mm:ss`` (``0:00:00`` for None)."""
+    minutes, second = divmod(int(seconds or 0), 60)
+    return f"{minutes // 60:d}:{minutes % 60:02d}:{second:02d}"
+
+
+def progress_bar(label: str, enabled: bool | None = None, *, counted: bool = True, unit: str = "",
+                 console: Console | None = None) -> Progress:
+    """A bar on stderr (or ``console``) that stays once done, ``label ━━━━ amount details pace``: the amount as
+    :meth:`ProgressTask.amount` writes it, the pace a :class:`PaceColumn` (in ``unit`` per second, steps when
+    none; ``counted=False``: a fraction, the time so far only); ``enabled=None`` means: if stderr is a
+    terminal."""
     if enabled is None:
         enabled = sys.stderr.isatty()
-    amount = MofNCompleteColumn() if counted else TaskProgressColumn()
-    return Progress(TextColumn(escape(label)), BarColumn(), amount, TextColumn("{task.fields[details]}", markup=False),
-                    TimeElapsedColumn(), console=Console(stderr=True), disable=not enabled, transient=True)
+    return Progress(TextColumn(escape(label)), BarColumn(bar_width=30),
+                    TextColumn("{task.fields[amount]}", markup=False),
+                    TextColumn("{task.fields[details]}", markup=False),
+                    PaceColumn((unit or "steps") if counted else None),
+                    console=console if console is not None else Console(stderr=True), disable=not enabled,
+                    transient=False)
 
 
 def progress_interval() -> float:
@@ -102,18 +134,19 @@ def command_line() -> str:
 class ProgressTask:
     """The progress of one phase (:meth:`RunReport.task`): :meth:`update` or :meth:`advance` it."""
 
-    def __init__(self, report: "RunReport", label: str, total: float, counted: bool, bar: Progress | None):
-        self.report, self.label, self.total, self.counted = report, label, total, counted
+    def __init__(self, report: "RunReport", label: str, total: float, counted: bool, bar: Progress | None,
+                 unit: str = ""):
+        self.report, self.label, self.total, self.counted, self.unit = report, label, total, counted, unit
         self.completed = 0.0
         self._bar = bar
-        self._handle = bar.add_task(label, total=total, details="") if bar is not None else None
+        self._handle = bar.add_task(label, total=total, details="", amount=self.amount()) if bar is not None else None
         self._last_line = time.monotonic()
 
     def update(self, completed: float, details: str = "") -> None:
         """Set the amount done (of ``total``) and the details shown beside it (residuals, ...)."""
         self.completed = completed
         if self._bar is not None:
-            self._bar.update(self._handle, completed=completed, details=details)
+            self._bar.update(self._handle, completed=completed, details=details, amount=self.amount())
         now = time.monotonic()
         if now - self._last_line >= self.report.interval:
             self._last_line = now
@@ -123,9 +156,15 @@ class ProgressTask:
         self.update(self.completed + steps)
 
     def amount(self) -> str:
-        """``n/total (p %)`` or ``p %``."""
+        """``n/total (p %)``, in the task's unit ``0.100/0.400 s (25 %)`` (three figures of the total), or
+        ``p %``."""
         percent = 100.0 * self.completed / self.total if self.total else 100.0
-        return f"{self.completed:.0f}/{self.total:.0f} ({percent:.0f} %)" if self.counted else f"{percent:.0f} %"
+        if not self.counted:
+            return f"{percent:.0f} %"
+        if not self.unit:
+            return f"{self.completed:.0f}/{self.total:.0f} ({percent:.0f} %)"
+        digits = max(0, 2 - math.floor(math.log10(self.total))) if self.total > 0 else 0
+        return f"{self.completed:.{digits}f}/{self.total:.{digits}f} {self.unit} ({percent:.0f} %)"
 
 
 class RunReport:
@@ -140,6 +179,7 @@ class RunReport:
         self.status_path = Path(out_dir) / STATUS_FILE if out_dir is not None else None
         self.progress = progress
         self.terminal = sys.stderr.isatty() if terminal is None else terminal
+        self.console = Console(stderr=True)  # the lines and bars on a terminal: a line goes above a live bar
         self.interval = progress_interval()
         self.iteration: int | None = None  # the outer iteration in progress (coupled runs; None: no prefix)
         self._wall_base, self._wall_mark = 0.0, time.monotonic()  # the wall time: base + time since the mark
@@ -194,13 +234,20 @@ class RunReport:
         self._log(text)
 
     def note(self, text: str, *, during: bool = False) -> None:
-        """A progress line, in log.foamcouple always (time-stamped) and off a terminal (with ``progress``) on
-        stderr: a phase's start or end within an outer iteration (prefixed with it; a gas-only or box run is
-        one phase, which its command line starts and its last line ends), or ``during`` a phase."""
-        line = f"foamcouple: {'' if self.iteration is None else f'iteration {self.iteration}: '}{text}"
-        if self.progress and not self.terminal and (during or self.iteration is not None):
+        """A progress line (prefixed with the outer iteration), in log.foamcouple always (time-stamped) and,
+        with ``progress``, on stderr: on a terminal a phase's start or end (above a live bar; ``during`` a
+        phase the bar says it), off a terminal a phase's start or end within an outer iteration (a gas-only or
+        box run is one phase, which its command line starts and its last line ends) or ``during`` a phase."""
+        line = f"foamcouple: {self._prefix()}{text}"
+        if self.progress and self.terminal and not during:
+            self.console.print(line, markup=False, highlight=False, soft_wrap=True)
+        elif self.progress and not self.terminal and (during or self.iteration is not None):
             print(line, file=sys.stderr, flush=True)
         self._log(f"{utc_now()} {line}")
+
+    def _prefix(self) -> str:
+        """``iteration k: `` in an outer iteration, else nothing."""
+        return "" if self.iteration is None else f"iteration {self.iteration}: "
 
     def _log(self, text: str) -> None:
         if self.log_path is None:
@@ -209,16 +256,18 @@ class RunReport:
             handle.write(text + "\n")
 
     @contextmanager
-    def task(self, label: str, total: float, *, counted: bool = True) -> Iterator[ProgressTask]:
-        """The progress of one phase of ``total`` (steps, or 1.0 for a fraction with ``counted=False``): a bar
-        on a terminal, lines at most every :attr:`interval` seconds elsewhere (:class:`ProgressTask`)."""
+    def task(self, label: str, total: float, *, counted: bool = True, unit: str = "") -> Iterator[ProgressTask]:
+        """The progress of one phase of ``total`` (steps, ``unit`` such as ``s`` of simulated time, or 1.0 for
+        a fraction with ``counted=False``): a bar on a terminal (the label after the outer iteration), lines at
+        most every :attr:`interval` seconds elsewhere (:class:`ProgressTask`)."""
         show_bar = self.progress and self.terminal
-        bar = progress_bar(label, True, counted=counted) if show_bar else None
+        bar = (progress_bar(self._prefix() + label, True, counted=counted, unit=unit, console=self.console)
+               if show_bar else None)
         if bar is None:
-            yield ProgressTask(self, label, total, counted, None)
+            yield ProgressTask(self, label, total, counted, None, unit)
             return
         with bar:
-            yield ProgressTask(self, label, total, counted, bar)
+            yield ProgressTask(self, label, total, counted, bar, unit)
 
     # --- status.json -------------------------------------------------------------------------------------
     def begin_iteration(self, iteration: int) -> None:

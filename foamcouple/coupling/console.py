@@ -1,8 +1,11 @@
 """The coupled run's console: one table row per outer iteration (the header before the first row of every
-run invocation), the resume and the final lines; through the run's report, so ``log.foamcouple`` holds
-them too (:class:`foamcouple.progress.RunReport`)."""
+run invocation; a change not known yet, as at outer iteration 0, is ``-`` in its column), the resume and the
+final lines; through the run's report, so ``log.foamcouple`` holds them too
+(:class:`foamcouple.progress.RunReport`)."""
 
 from __future__ import annotations
+
+import math
 
 from foamcouple.progress import RunReport
 
@@ -23,8 +26,8 @@ class ConsoleTable:
             self.report.say(HEADER)
             self._header_said = True
         self.report.say(
-            f"{row['iteration']:4d} {row['gas_iterations']:6d}  {row['res_p']:.2e}  {row['dU']:.2e}  "
-            f"{row['dalpha']:.2e}  {row['dalpha_noise']:.2e}  {row['dsource']:.2e}  {row['dsource_noise']:.2e}  "
+            f"{row['iteration']:4d} {row['gas_iterations']:6d}  {_e(row['res_p'])}  {_e(row['dU'])}  "
+            f"{_e(row['dalpha'])}  {_e(row['dalpha_noise'])}  {_e(row['dsource'])}  {_e(row['dsource_noise'])}  "
             f"{row['parcels']:7d}  {row['collisions']:10.3g}  {row['t_gas']:6.1f}  {row['t_move']:6.1f}  "
             f"{row['t_collide']:6.1f}  {row['t_write']:6.1f}")
 
@@ -39,3 +42,9 @@ class ConsoleTable:
         else:
             self.report.say(f"foamcouple: NOT converged after {iterations} outer iterations (coupling.max_iterations "
                             f"= {max_iterations}), {wall_time:.0f} s: {advice}", error=True)
+
+
+def _e(value: float) -> str:
+    """``1.23e-04`` in 8 characters; a value not known yet (outer iteration 0 has no change: nan) as ``-`` in the
+    same width."""
+    return f"{value:8.2e}" if math.isfinite(value) else f"{'-':>8}"

@@ -1,6 +1,6 @@
 """One averaging window of the coupled loop: warm-up, then T_avg cut into batches, with collisions when the
-scene has them; the per-cell results and the PSIC sums of the window (DESIGN §6). Its progress (a bar of the
-particle steps, or lines off a terminal) goes to the run's report."""
+scene has them; the per-cell results and the PSIC sums of the window (DESIGN §6). Its progress (a bar in
+simulated seconds, or lines off a terminal) goes to the run's report."""
 
 from __future__ import annotations
 
@@ -61,10 +61,12 @@ def track_window(scene: Scene, tracker: Tracker, collider: Collider | None, volu
     report.note(f"tracking started: {warmup_steps} warm-up and {steps} averaging steps of {dt:g} s, "
                 f"{tracker.cloud.n} parcels resident")
     began = time.perf_counter()
-    with report.task(f"particles [iteration {iteration}]", warmup_steps + steps) as task:
+    done = 0  # steps; the bar counts simulated seconds, done * dt (so the last is the total exactly)
+    with report.task("particles", (warmup_steps + steps) * dt, unit="s") as task:
         for _ in range(warmup_steps):
             tracker.step(dt, collide=collide, timers=timers)
-            task.advance()
+            done += 1
+            task.update(done * dt)
         if collider is not None:
             collider.reset_counters()
         impulse_before = tracker.balance.as_dict()["wall_axial_impulse"]
@@ -72,7 +74,8 @@ def track_window(scene: Scene, tracker: Tracker, collider: Collider | None, volu
             batch_stats, batch_psic = tracker.cell_statistics(), tracker.psic_accumulator()
             for _ in range(batch_steps):
                 tracker.step(dt, psic=batch_psic, statistics=batch_stats, collide=collide, timers=timers)
-                task.advance()
+                done += 1
+                task.update(done * dt)
             batch_result = batch_stats.result()
             alpha_batches.append(batch_result["volume_fraction"])
             velocity_batches.append(batch_result["velocity"][:, 2])

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -73,6 +74,9 @@ def test_off_a_terminal_each_phase_says_a_line_on_stderr(coupled):
         assert line in err, line
     during = [line for line in err.splitlines() if line.startswith("foamcouple: iteration 1: simpleFoam [two-way]: ")]
     assert during and all(" %  it " in line and " p " in line for line in during[1:]), err
+    tracking = [line for line in err.splitlines() if line.startswith("foamcouple: iteration 0: particles: ")]
+    assert tracking and all(re.search(r": \d\.\d{3}/0\.400 s \(\d+ %\)$", line) for line in tracking), err
+    assert all(len(re.findall(r"\biteration \d", line)) <= 1 for line in err.splitlines()), err  # said once
 
 
 def test_the_status_of_a_finished_run(coupled):

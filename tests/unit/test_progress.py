@@ -1,16 +1,23 @@
 """The run's reporter (issue 15, items 2 and the live status): log.foamcouple, progress lines off a terminal,
-status.json's contract and its end on a failure or an interrupt, a box run reporting like the others."""
+status.json's contract and its end on a failure or an interrupt, a box run reporting like the others; the bar's
+amount in its unit, rate and time left and the table's rows (issue 33, item 3; on a real terminal:
+tests/smoke/test_terminal_progress.py)."""
 
 from __future__ import annotations
 
 import json
+import math
+import re
 import warnings
 
 import pytest
+from rich.progress import Progress
 
 from foamcouple.box import run_box
 from foamcouple.errors import FoamcoupleError, FoamcoupleWarning, warn
-from foamcouple.progress import LOG_FILE, PHASES, PROGRESS_INTERVAL_ENV, STATES, STATUS_FILE, RunReport
+from foamcouple.coupling.console import ConsoleTable
+from foamcouple.progress import (LOG_FILE, PHASES, PROGRESS_INTERVAL_ENV, STATES, STATUS_FILE, PaceColumn,
+                                 RunReport)
 from foamcouple.scene import Scene, load_scene
 
 #: The status.json contract that ``foamcouple status`` / ``monitor`` read (key -> type).
@@ -96,6 +103,43 @@ def test_off_a_terminal_progress_goes_to_stderr_in_lines(tmp_path, capsys, monke
     assert err == ["foamcouple: iteration 3: tracking started", "foamcouple: iteration 3: particles: 1/4 (25 %)",
                    "foamcouple: iteration 3: particles: 4/4 (100 %)"]
     assert (tmp_path / LOG_FILE).read_text().count("particles: ") == 2  # timestamped there
+
+
+def test_a_task_in_simulated_seconds_says_its_unit_and_the_iteration_once(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "0")
+    with RunReport(tmp_path, tmp_path, terminal=False) as report:
+        report.begin_iteration(0)
+        with report.task("particles", 200 * 0.002, unit="s") as task:
+            task.update(50 * 0.002)
+            task.update(200 * 0.002)
+    assert capsys.readouterr().err.splitlines() == ["foamcouple: iteration 0: particles: 0.100/0.400 s (25 %)",
+                                                    "foamcouple: iteration 0: particles: 0.400/0.400 s (100 %)"]
+
+
+def test_a_counted_bar_shows_its_rate_and_time_left_then_the_time_it_took():
+    now = [0.0]
+    bar = Progress(get_time=lambda: now[0], disable=True)
+    handle = bar.add_task("particles", total=0.4)
+    pace = PaceColumn("s")
+    assert pace.render(bar.tasks[0]).plain == "? s/s  ? left"
+    for now[0] in (1.0, 2.0):
+        bar.update(handle, completed=0.1 * now[0])
+    assert pace.render(bar.tasks[0]).plain == "0.1 s/s  0:00:02 left"
+    now[0] = 4.0
+    bar.update(handle, completed=0.4)
+    assert pace.render(bar.tasks[0]).plain == PaceColumn(None).render(bar.tasks[0]).plain == "0:00:04"
+
+
+def test_the_table_rows_are_aligned_with_the_first_iteration_s_unknown_changes(capsys):
+    table = ConsoleTable("riser")
+    row = dict(iteration=0, gas_iterations=48, res_p=9.93e-5, dU=math.nan, dalpha=math.nan, dalpha_noise=0.313,
+               dsource=1.0, dsource_noise=0.18, parcels=101, collisions=599.0, t_gas=0.5, t_move=20.1,
+               t_collide=0.0, t_write=0.5)
+    table.row(row)
+    table.row(row | dict(iteration=1, dU=0.0945, dalpha=0.574))
+    _, first, second = capsys.readouterr().out.splitlines()
+    assert "nan" not in first and len(first) == len(second)
+    assert [m.end() for m in re.finditer(r"\S+", first)] == [m.end() for m in re.finditer(r"\S+", second)]
 
 
 def test_progress_lines_wait_for_the_interval_and_a_quiet_report_prints_none(tmp_path, capsys, monkeypatch):

@@ -149,8 +149,9 @@ def format_status(status: dict) -> str:
         lines.append(f"state      not run yet: 'foamcouple run {case}' starts it")
     else:
         detail = {"finished": "finished", "failed": "FAILED", "interrupted": "interrupted (stopped before its end)"}
-        lines.append(f"state      {detail[state]} after {status['iterations_done']} outer iterations"
-                     + (f": {one_line(status['message'])}" if status["message"] else ""))
+        message = status["message"] if status["message"] != state else ""  # an interrupt's message is "interrupted"
+        lines.append(f"state      {detail[state]} after {_outer(status['iterations_done'])}"
+                     + (f": {one_line(message)}" if message else ""))
     if status["residuals"]:
         shown = "  ".join(f"{name} {value:.2e}" for name, value in status["residuals"].items())
         lines.append(f"residuals  {shown}  (initial, of the last SIMPLE iteration; gas.tolerance {status['gas_tolerance']:g})")
@@ -162,12 +163,18 @@ def format_status(status: dict) -> str:
     if status["converged"] is not None:
         failed = ", ".join(status["convergence_failures"] or {}) if not status["converged"] else ""
         lines.append("converged  " + ("yes" if status["converged"] else "no" + (f" ({failed})" if failed else "")))
+    if state == "not run":
+        return "\n".join(lines)
     mean = status["mean_iteration_time_s"]
-    lines.append(f"wall time  {_seconds(status['wall_time_s'])} so far"
+    lines.append(f"wall time  {_seconds(status['wall_time_s'])}" + (" so far" if state != "finished" else "")
                  + (f", {_seconds(mean)} per outer iteration" if mean is not None else ""))
-    if state != "not run":
-        lines.append("left       " + _left(status, case))
+    lines.append("left       " + _left(status, case))
     return "\n".join(lines)
+
+
+def _outer(count: int) -> str:
+    """``1 outer iteration``, ``2 outer iterations``."""
+    return f"{count} outer iteration" + ("" if count == 1 else "s")
 
 
 def _left(status: dict, case: str) -> str:
@@ -178,7 +185,7 @@ def _left(status: dict, case: str) -> str:
         return (f"nothing within coupling.max_iterations = {status['max_iterations']}: raise it "
                 f"('foamcouple run {case}' then resumes) or see the convergence failures")
     eta = status["time_left_at_most_s"]
-    what = f"at most {left} outer iterations" + (f", at most ~{_seconds(eta)}" if eta is not None else "")
+    what = f"at most {_outer(left)}" + (f", at most ~{_seconds(eta)}" if eta is not None else "")
     if status["state"] == "running":
         return what
     return f"{what}; 'foamcouple run {case}' resumes from the last finished outer iteration"

@@ -124,6 +124,7 @@ def test_status_of_a_case_not_run_and_of_a_finished_run(ran):
     case, fresh = ran
     text = _cli_ok("status", str(fresh)).stdout
     assert "not run yet" in text and f"foamcouple run {fresh}" in text
+    assert "wall time" not in text  # nothing ran (issue 33, item 10)
     summary = json.loads((case / "postProcessing" / "foamcouple" / "coupling.json").read_text())
     status = _status(case)
     assert status["state"] == "finished" and status["phase"] is None
@@ -133,6 +134,7 @@ def test_status_of_a_case_not_run_and_of_a_finished_run(ran):
     assert set(status["residuals"]) >= {"p"} and set(status["changes"]) >= {"dalpha", "dalpha_noise"}
     text = _cli_ok("status", str(case)).stdout
     assert "finished after 2 outer iterations" in text
+    assert "so far" not in text and "wall time  " in text
     assert ("converged  yes" in text) == summary["converged"]
     assert "coupling.tolerance" in text and "per outer iteration" in text
 

@@ -1,8 +1,10 @@
 """ParaView plays the gas and the particles on one time axis (issue 15, item 8): after real tiny coupled runs,
 pvbatch runs the case's own ``paraview_scene.py`` (``--info``: what its readers deliver, no display needed) and at
 every time value both readers share, the OpenFOAM reader has the particle fields of that outer iteration and the
-particle reader that iteration's parcels. A gas-only case gets the gas part alone. The picture (``--screenshot``)
-needs an X display: it runs on an Xvfb server of its own where that is installed."""
+particle reader that iteration's parcels, and the picture's annotation names the gas time, the outer iteration and
+the particle time (issue 33, item 5). A gas-only case gets the gas part alone. The picture (``--screenshot``)
+needs an X display: with DISPLAY unset the script starts an Xvfb of its own, and the test's own Xvfb serves the
+pictures taken with DISPLAY set."""
 
 from __future__ import annotations
 
@@ -62,6 +64,8 @@ def test_two_way_gas_and_particles_share_every_outer_iteration(cases):
         assert found["time"] == time and found["outer_iteration"] == iteration
         assert "alpha.particles" in found["cell_arrays"] and found["cells"] == 320
         assert found["points"] == int(history[iteration]["parcels"]) > 0 and "speed" in found["point_arrays"]
+        assert found["annotation"] == (f"gas time directory {time:g}   outer iteration {iteration}   particles at "
+                                       f"{found['particle_time']:.3g} s")
         particle_seconds.append(found["particle_time"])
     assert particle_seconds == pytest.approx([0.6, 1.0])  # warm-up + window, then re-warm + window [s]
 
@@ -81,6 +85,7 @@ def test_gas_only_case_gets_the_gas_part_alone(cases):
     assert found["shared_times"] == found["gas_times"] and found["gas_times"]
     assert "points" not in found and "particle_times" not in found
     assert "U" in found["cell_arrays"] and "alpha.particles" not in found["cell_arrays"]
+    assert found["annotation"] == f"gas time directory {found['time']:g}"
 
 
 @pytest.fixture(scope="module")
@@ -115,5 +120,16 @@ def test_screenshot(cases, mode, tmp_path, display):
     picture = tmp_path / "scene.png"
     proc = subprocess.run(["pvbatch", "paraview_scene.py", "--screenshot", str(picture)], cwd=cases[mode],
                           capture_output=True, text=True, timeout=120, env={**os.environ, "DISPLAY": display})
+    assert proc.returncode == 0, proc.stderr
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and picture.stat().st_size > 10_000
+
+
+def test_screenshot_without_a_display_on_an_xvfb_of_its_own(cases, tmp_path):
+    if shutil.which("Xvfb") is None:
+        pytest.skip("the picture needs an X display (apt-get install xvfb)")
+    picture = tmp_path / "scene.png"
+    headless = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    proc = subprocess.run(["pvbatch", "paraview_scene.py", "--screenshot", str(picture)], cwd=cases["two-way"],
+                          capture_output=True, text=True, timeout=120, env=headless)
     assert proc.returncode == 0, proc.stderr
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and picture.stat().st_size > 10_000

@@ -240,7 +240,7 @@ class RunReport:
         box run is one phase, which its command line starts and its last line ends) or ``during`` a phase."""
         line = f"foamcouple: {self._prefix()}{text}"
         if self.progress and self.terminal and not during:
-            self.console.print(line, markup=False, highlight=False, soft_wrap=True)
+            self.console.print(line, markup=False, highlight=False, emoji=False, soft_wrap=True)
         elif self.progress and not self.terminal and (during or self.iteration is not None):
             print(line, file=sys.stderr, flush=True)
         self._log(f"{utc_now()} {line}")

@@ -256,6 +256,7 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
         with report.task(f"{solver} [{case_dir.name}]", 1.0, counted=False) as task:
             run_app(case_dir, solver, log_name=log_name, alias=None if log_index is None else f"log.{solver}",
                     label=f"gas solver {solver}", progress=advanced, np_ranks=np_ranks, analyzer=log)
+            advanced(log)  # the bar, which stays, ends where the solve did: its last iteration's residuals
     finally:
         log.close()
         report.update(gas_iterations=log.iterations, residuals=log.residuals)

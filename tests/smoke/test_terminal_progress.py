@@ -118,6 +118,16 @@ def test_the_phase_lines_stay_with_the_logs_path(seen):
         assert f"foamcouple: iteration {iteration}: tracking finished: " in text, text
 
 
+def test_each_gas_bar_stays_where_its_solve_ended(seen):
+    for iteration in (0, 1):
+        bar = next(line for line in seen if line.startswith(f"iteration {iteration}: simpleFoam [riser] "))
+        end = next(line for line in seen if line.startswith(f"foamcouple: iteration {iteration}: simpleFoam ")
+                   and " after " in line)
+        done = re.search(r" after (\d+) iterations \(p (\S+) ", end)
+        assert f" it {done[1]}  p {done[2]} " in bar, (bar, end)
+        assert (" 100 % " in bar) == (" converged after " in end), (bar, end)
+
+
 def test_the_particle_bar_counts_simulated_seconds_and_stays(seen):
     bars = [line for line in seen if line.startswith("iteration ") and ": particles " in line]
     assert [line.split(":")[0] for line in bars] == ["iteration 0", "iteration 1"], "\n".join(seen)

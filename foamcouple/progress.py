@@ -66,8 +66,9 @@ STATUS_INTERVAL = 2.0
 
 
 class PaceColumn(ProgressColumn):
-    """How fast a counted task goes and how long it has left (``0.012 s/s  0:00:31 left``; ``unit``: what it
-    counts, ``s`` for simulated seconds), the time it took once finished; an uncounted one: the time so far."""
+    """How fast a counted task goes and how long it has left (``0.012 s/s  0:00:31 left``: ``unit`` per wall
+    second, ``s`` for simulated seconds; ``?`` until two updates are timed), the time it took once finished; an
+    uncounted one (``unit`` None): the time so far."""
 
     def __init__(self, unit: str | None) -> None:
         super().__init__()
@@ -76,7 +77,7 @@ class PaceColumn(ProgressColumn):
     def render(self, task: Task) -> Text:
         if task.finished or self.unit is None:
             return Text(_clock(task.finished_time if task.finished else task.elapsed), style="progress.elapsed")
-        rate = f"{task.speed:.3g} {self.unit}/s" if task.speed else "? " + f"{self.unit}/s"
+        rate = f"{task.speed:.3g} {self.unit}/s" if task.speed else f"? {self.unit}/s"
         left = task.time_remaining
         return Text(f"{rate}  {_clock(left) if left is not None else '?'} left", style="progress.remaining")
 

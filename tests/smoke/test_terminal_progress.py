@@ -13,7 +13,6 @@ import re
 import struct
 import sys
 import termios
-from pathlib import Path
 
 import pytest
 
@@ -110,7 +109,8 @@ def seen(output) -> list[str]:
 def test_the_phase_lines_stay_with_the_logs_path(seen):
     text = "\n".join(seen)
     for iteration in (0, 1):
-        started = next(line for line in seen if line.startswith(f"foamcouple: iteration {iteration}: simpleFoam started"))
+        prefix = f"foamcouple: iteration {iteration}: "
+        started = next(line for line in seen if line.startswith(prefix + "simpleFoam started"))
         assert f"log.simpleFoam.{iteration})" in started, started
         assert re.search(rf"foamcouple: iteration {iteration}: simpleFoam (converged|stopped without meeting "
                          rf"residualControl) after \d+ iterations", text), text

@@ -30,7 +30,7 @@ def test_an_interrupted_run_is_said_interrupted_once_and_one_iteration_in_the_si
 
 
 @pytest.mark.parametrize("state, message, says", [
-    ("failed", "gas solver simpleFoam failed: bad", "FAILED after 2 outer iterations: gas solver simpleFoam failed: bad"),
+    ("failed", "simpleFoam failed: bad", "FAILED after 2 outer iterations: simpleFoam failed: bad"),
     ("finished", "", "finished after 2 outer iterations"),
 ])  # fmt: skip
 def test_a_failed_run_keeps_its_message_and_a_finished_one_took_its_wall_time(state, message, says):

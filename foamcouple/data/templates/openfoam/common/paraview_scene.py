@@ -14,9 +14,9 @@ The scene: the gas wedge, mirrored about the axis so that it spans the diameter 
 by alpha.particles (by U where the case has no particle fields), and the parcels of the slab |y| < R/8 through
 the axis (those in front of the wedge plane) as spheres coloured by speed, a colour bar with its unit for each;
 at the top the gas time directory shown, the outer iteration that wrote it and the particle time [s] of its
-snapshot (following the time in the GUI); the sources 'gas' and 'particles' hold everything. A case without particle snapshots (a gas-only scene, or before 'foamcouple run') shows the
-gas alone. Written by foamcouple from templates/openfoam/common/paraview_scene.py; needs ParaView 5.10 or later
-(Debian 12: 5.11).
+snapshot (following the time in the GUI); the sources 'gas' and 'particles' hold everything. A case without
+particle snapshots (a gas-only scene, or before 'foamcouple run') shows the gas alone. Written by foamcouple
+from templates/openfoam/common/paraview_scene.py; needs ParaView 5.10 or later (Debian 12: 5.11).
 """
 
 import argparse

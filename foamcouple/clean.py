@@ -3,7 +3,7 @@ the case runs again from the start (what the case's ``Allclean`` does, from the 
 :data:`foamcouple.foam.casedir.RUN_OUTPUT_GLOBS`).
 
 A run also rewrites two files setup wrote (:data:`REWRITTEN`): controlDict, whose ``endTime`` and
-``writeInterval`` it moves on per gas solve (through PyFoam, which reformats the file), and decomposeParDict,
+``writeInterval`` it moves on per gas solve (their value tokens only, the layout kept), and decomposeParDict,
 which it writes again for ``--np``. Clean puts back setup's own text when the run's keys are the only
 difference, else only setup's values of those keys, so a user's edits of other entries stay.
 

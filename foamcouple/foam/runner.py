@@ -12,7 +12,7 @@ independent copy once it ended), so every reader of ``log.<solver>`` finds the l
 A non-zero exit, a floating point exception, NaN residuals or exploding continuity errors end the run with a
 one-line :class:`FoamcoupleError`: OpenFOAM's own ``FOAM FATAL (IO) ERROR`` message and where it was raised
 (:func:`foamcouple.foam.solver_log.fatal_error`), or the short reason, and the path of the full log.
-controlDict's ``endTime`` is moved on with PyFoam's ``ParsedParameterFile`` (:mod:`foamcouple.foam.dictionary`).
+controlDict's ``endTime`` is moved on in place, the file's layout kept (:func:`foamcouple.foam.dictionary.set_entries`).
 """
 
 from __future__ import annotations

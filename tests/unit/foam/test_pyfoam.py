@@ -1,8 +1,10 @@
-"""PyFoam does the dictionary and log work (issue 12, item 8): ParsedParameterFile edits controlDict and reads
-polyMesh/boundary, PyFoam's log analysers read the solver log, with the figures the regexes gave before."""
+"""PyFoam does the dictionary and log work (issue 12, item 8): ParsedParameterFile reads polyMesh/boundary,
+PyFoam's log analysers read the solver log, with the figures the regexes gave before; controlDict's endTime is
+edited in place, its layout kept (issue 33, item 2)."""
 
 from __future__ import annotations
 
+import difflib
 import shutil
 import subprocess
 
@@ -10,7 +12,7 @@ import pytest
 
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.case import write_foam_case
-from foamcouple.foam.dictionary import boundary_patches, read_dictionary, set_entries
+from foamcouple.foam.dictionary import boundary_patches, plain_values, read_dictionary, set_entries
 from foamcouple.foam.runner import _set_end_time
 from foamcouple.foam.solver_log import SolverLogAnalyzer, analyze_log_file
 from foamcouple.scene import load_scene
@@ -84,35 +86,65 @@ def test_a_log_file_is_analysed_the_same(tmp_path):
     assert log.iterations == 2 and log.pressure_gradient == 1.93
 
 
-def test_end_time_is_set_by_parsed_parameter_file(tmp_path):
+def test_end_time_is_set_in_place_and_the_rest_of_controldict_keeps_its_layout(tmp_path):
     write_foam_case(load_scene("riser", ["coupling.mode=off"]), tmp_path)
     control = tmp_path / "system" / "controlDict"
-    banner = control.read_text().split("FoamFile")[0]
+    set_up = control.read_text().splitlines(keepends=True)
     for end in (176.0, 2176.0):
         _set_end_time(tmp_path, end)
         parsed = read_dictionary(control)
         assert parsed["endTime"] == int(end) and parsed["writeInterval"] == int(end)
         assert parsed["application"] == "simpleFoam" and parsed["startFrom"] == "latestTime"
-    text = control.read_text()
-    assert text.startswith(banner.strip()) and "Written by foamcouple" in text and '#include "functions"' in text
+    changed = [line for line in difflib.unified_diff(set_up, control.read_text().splitlines(keepends=True), n=0)
+               if line[:1] in "+-" and line[:3] not in ("+++", "---")]
+    assert changed == [
+        "-endTime         2000;         // iterations; the runner moves it on for each restart\n",
+        "+endTime         2176;         // iterations; the runner moves it on for each restart\n",
+        "-writeInterval   2000;         // simpleFoam also writes when residualControl is met\n",
+        "+writeInterval   2176;         // simpleFoam also writes when residualControl is met\n",
+    ]
     foam_dictionary = shutil.which("foamDictionary")
-    if foam_dictionary:  # OpenFOAM reads what PyFoam wrote
+    if foam_dictionary:  # OpenFOAM reads what was written
         env = {"WM_PROJECT_DIR": "/usr/share/openfoam", "PATH": "/usr/bin:/bin", "PWD": str(tmp_path)}
         proc = subprocess.run([foam_dictionary, "-entry", "endTime", "-value", "system/controlDict"], cwd=tmp_path,
                               capture_output=True, text=True, env=env)
         assert proc.returncode == 0 and proc.stdout.strip().splitlines()[-1] == "2176", proc.stdout + proc.stderr
 
 
-def test_a_missing_end_time_and_an_unparsable_dictionary_are_one_line_errors(tmp_path):
+def test_only_the_value_token_of_a_top_level_entry_changes(tmp_path):
+    path = tmp_path / "dict"
+    path.write_text('FoamFile { object x; }\n/* endTime 1; */ // endTime 2;\nsub { endTime 3; }\n'
+                    '#include "other"\nname "a;b";  endTime\t\t4 ;// four\nlist (1 2);\nfunc div(phi,U);\n')
+    set_entries(path, {"endTime": 5, "name": '"c d"', "func": "grad(U)", "absent": 1})
+    assert path.read_text() == ('FoamFile { object x; }\n/* endTime 1; */ // endTime 2;\nsub { endTime 3; }\n'
+                                '#include "other"\nname "c d";  endTime\t\t5 ;// four\nlist (1 2);\nfunc grad(U);\n')
+    assert plain_values(path) == {"name": '"c d"', "endTime": "5", "func": "grad(U)"}
+
+
+@pytest.mark.parametrize("text, why", [
+    ('endTime #calc "1+1";\n', "not a plain top-level"),
+    ("endTime (1 2);\n", "not a plain top-level"),
+    ("endTime { a 1; }\n", "not a plain top-level"),
+    ("endTime 1 2;\n", "not a plain top-level"),
+    ("endTime 1;\nendTime 2;\n", "set more than once"),
+    ("endTime 1; /* unclosed\n", "unclosed comment or string"),
+])
+def test_an_entry_that_is_not_plain_is_a_one_line_error(tmp_path, text, why):
+    path = tmp_path / "controlDict"
+    path.write_text("FoamFile { version 2.0; object controlDict; }\n" + text)
+    with pytest.raises(FoamcoupleError, match=why) as error:
+        set_entries(path, {"endTime": 5}, required=("endTime",))
+    assert "\n" not in str(error.value) and path.read_text().endswith(text)
+
+
+def test_a_missing_end_time_and_a_value_that_is_not_one_token_are_one_line_errors(tmp_path):
     path = tmp_path / "system" / "controlDict"
     path.parent.mkdir()
     path.write_text("FoamFile { version 2.0; format ascii; class dictionary; object controlDict; }\ndeltaT 1;\n")
     with pytest.raises(FoamcoupleError, match="no endTime entry"):
         set_entries(path, {"endTime": 5}, required=("endTime",))
-    path.write_text(path.read_text() + 'y #calc "1+1";\n')
-    with pytest.raises(FoamcoupleError, match="PyFoam cannot parse it") as error:
-        _set_end_time(tmp_path, 5)
-    assert "\n" not in str(error.value)
+    with pytest.raises(FoamcoupleError, match="not one OpenFOAM token"):
+        set_entries(path, {"deltaT": "1; endTime 2"})
 
 
 def test_boundary_patches_in_file_order(tmp_path):

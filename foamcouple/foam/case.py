@@ -71,7 +71,7 @@ def _residual_control(scene: Scene) -> str:
 
 
 def solve_commands(np_ranks: int, solver: str = "simpleFoam") -> str:
-    """The solver part of Allrun: serial, or decomposePar + mpirun + reconstructPar."""
+    """The gas solve of Allrun: serial, or decomposePar + mpirun + reconstructPar."""
     if np_ranks == 1:
         return f"{solver} > log.{solver} 2>&1"
     return (
@@ -79,6 +79,49 @@ def solve_commands(np_ranks: int, solver: str = "simpleFoam") -> str:
         f"mpirun -np {shell_quote(str(int(np_ranks)))} {solver} -parallel > log.{solver} 2>&1\n"
         "reconstructPar -latestTime > log.reconstructPar 2>&1"
     )
+
+
+#: Allrun's lines that find foamcouple for a run of a case with particles: ``$FOAMCOUPLE`` (a command), else
+#: ``foamcouple`` on PATH, else ``python3 -m foamcouple.cli`` (the case holds no path into a checkout).
+FIND_FOAMCOUPLE = """\
+# 'foamcouple run' runs the coupled loop: find foamcouple at run time.
+if [ "$step" = run ] && [ -z "${FOAMCOUPLE:-}" ]; then
+    if command -v foamcouple > /dev/null 2>&1; then
+        FOAMCOUPLE=foamcouple
+    elif python3 -c "import foamcouple.cli" > /dev/null 2>&1; then
+        FOAMCOUPLE="python3 -m foamcouple.cli"
+    else
+        echo "Allrun: cannot find foamcouple: put foamcouple on PATH or set FOAMCOUPLE (or run './Allrun gas')" >&2
+        exit 1
+    fi
+fi
+"""
+#: Allrun's lines that run the case as ``foamcouple run`` does, then ``foamcouple post``; the exit code is the
+#: run's (3: it ended without meeting its convergence tests; post runs then too).
+COUPLED_RUN = """\
+status=0
+$FOAMCOUPLE run . || status=$?
+if [ "$status" -eq 0 ] || [ "$status" -eq 3 ]; then
+    $FOAMCOUPLE post .
+fi
+exit "$status"
+"""
+
+
+def allrun_commands(scene: Scene) -> dict[str, str]:
+    """Allrun's placeholders: ``purpose`` (the line that says what it runs), ``find_foamcouple`` and ``solve``
+    (what runs after the mesh): a gas-only case its gas solve; a case with particles ``foamcouple run .`` and
+    ``foamcouple post .``, and with ``./Allrun gas`` the gas solve alone (the zero sources setup wrote: outer
+    iteration 0 of the run)."""
+    gas = solve_commands(scene.run.np, scene.gas.solver)
+    if not scene.has_particles:
+        return {"purpose": "Reproduces 'foamcouple run' with plain OpenFOAM commands ('./Allrun gas' is the same).",
+                "find_foamcouple": "", "solve": gas}
+    indented = "\n".join("    " + line for line in gas.splitlines())
+    return {"purpose": "Reproduces 'foamcouple run' and 'foamcouple post': the mesh, then 'foamcouple run .'; "
+                       "'./Allrun gas': the gas alone.",
+            "find_foamcouple": FIND_FOAMCOUPLE,
+            "solve": f'if [ "$step" = gas ]; then\n{indented}\n    exit 0\nfi\n{COUPLED_RUN.rstrip()}'}
 
 
 def _find_at_run_time(comment: str, name: str, variable: str, verb: str, path_variable: str) -> str:
@@ -97,6 +140,27 @@ if [ -z "${variable}" ]; then
 fi
 export {path_variable}="${variable}${{{path_variable}:+:${path_variable}}}"
 """
+
+
+def restore_commands(end_time: str) -> str:
+    """Allclean's lines that put back setup's ``endTime`` and ``writeInterval`` (``end_time``, a number) in
+    system/controlDict, where a run moved them on, changing only their value as the run did
+    (:func:`foamcouple.foam.dictionary.set_entries`); a controlDict reached through a symbolic link is left
+    alone and named, as ``foamcouple clean`` does."""
+    value = shell_quote(foam_number(int(end_time)))
+    edits = " ".join(f"-e 's/^\\({key}[[:space:]]\\{{1,\\}}\\)[^[:space:];]\\{{1,\\}};/\\1'{value}';/'"
+                     for key in ("endTime", "writeInterval"))
+    return f"""\
+# 'foamcouple run' moves endTime and writeInterval on in system/controlDict: put back setup's values.
+for link in system system/controlDict; do
+    if [ -L "$link" ]; then
+        echo "Allclean: system/controlDict left alone: $link is a symbolic link (its target is not this case's)" >&2
+        exit 0
+    fi
+done
+if [ -f system/controlDict ]; then
+    sed -i {edits} system/controlDict
+fi"""
 
 
 #: the fvOption library's directory on LD_LIBRARY_PATH
@@ -237,9 +301,9 @@ def write_foam_case(scene: Scene, case_dir: str | Path) -> None:
     # Allrun and Allclean are shell scripts: their values go through the shell quoting functions, not the OpenFOAM ones
     library_env = (LIBRARY_ENV if scene.has_particle_sources else "") + (
         SOLVER_ENV if uses_particle_solver(scene) else "")
-    shell_values = {**values, "scene_name": shell_comment(scene.scene.name),
-                    "solve": solve_commands(scene.run.np, scene.gas.solver), "library_env": library_env,
-                    "clean_commands": allclean_commands()}
+    shell_values = {**values, **allrun_commands(scene), "scene_name": shell_comment(scene.scene.name),
+                    "library_env": library_env, "clean_commands": allclean_commands(),
+                    "restore_commands": restore_commands(values["end_time"])}
     for relative, template in _template_files(scene).items():
         try:
             text = Template(template.read_text()).substitute(shell_values if relative in SCRIPTS else values)

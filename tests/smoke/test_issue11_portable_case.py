@@ -48,9 +48,10 @@ def test_case_names_no_checkout_path(set_up_case):
     assert 'libs ("libparticleSources.so");' in (set_up_case / "system" / "controlDict").read_text()
 
 
-def test_copied_case_runs_its_allrun(set_up_case, tmp_path):
+def test_copied_case_runs_its_allrun_gas_step(set_up_case, tmp_path):
     copy = _copied(set_up_case, tmp_path)
-    proc = subprocess.run(["./Allrun"], cwd=copy, capture_output=True, text=True, env=_env_without_library_paths())
+    proc = subprocess.run(["./Allrun", "gas"], cwd=copy, capture_output=True, text=True,
+                          env=_env_without_library_paths())
     log = (copy / "log.simpleFoam").read_text()
     assert proc.returncode == 0, proc.stderr + log[-2000:]
     assert "Selecting finite volume options type particleSources" in log and "Unknown" not in log

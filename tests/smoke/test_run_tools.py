@@ -72,7 +72,7 @@ def test_clean_leaves_exactly_what_setup_wrote_and_the_case_runs_again(ran, tmp_
     assert (copy / "postProcessing" / "foamcouple" / "coupling.json").is_file()
 
 
-def test_allclean_removes_the_same_outputs_as_foamcouple_clean(ran, tmp_path):
+def test_allclean_leaves_the_tree_foamcouple_clean_leaves(ran, tmp_path):
     case, fresh = ran
     by_script, by_verb = tmp_path / "script", tmp_path / "verb"
     for copy in (by_script, by_verb):
@@ -84,11 +84,16 @@ def test_allclean_removes_the_same_outputs_as_foamcouple_clean(ran, tmp_path):
     proc = subprocess.run(["sh", str(by_script / "Allclean")], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     _cli_ok("clean", str(by_verb))
-    script, verb, set_up = _files(by_script), _files(by_verb), _files(fresh)
-    assert set(script) == set(verb) == set(set_up)
-    assert {k: v for k, v in script.items() if k != "system/controlDict"} == \
-        {k: v for k, v in set_up.items() if k != "system/controlDict"}
+    assert _files(by_script) == _files(by_verb) == _files(fresh)  # controlDict's endTime put back by both
     assert (by_script / "0.orig").is_dir() and not (by_script / "7.5e+02").exists()
+
+
+def test_a_run_changes_only_the_end_time_and_write_interval_lines_of_controldict(ran):
+    case, fresh = ran
+    run, set_up = ((path / "system" / "controlDict").read_text().splitlines() for path in (case, fresh))
+    changed = [(a, b) for a, b in zip(set_up, run) if a != b]
+    assert len(run) == len(set_up) and [a.split()[0] for a, _ in changed] == ["endTime", "writeInterval"]
+    assert all(a.split()[1] != b.split()[1] and a.split()[2:] == b.split()[2:] for a, b in changed)
 
 
 def test_clean_keeps_a_users_own_controldict_edits(ran, tmp_path):

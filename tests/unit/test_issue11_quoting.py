@@ -115,9 +115,14 @@ def test_allrun_runs_nothing_but_its_commands(tmp_path, payload):
     sh = shutil.which("sh")
     env = {"PATH": f"{stubs}:/usr/bin:/bin", "HOME": str(tmp_path)}
     # /usr/bin has a real touch: a stub earlier on PATH records any attempt to run it
-    proc = subprocess.run([sh, str(case / "Allrun")], capture_output=True, text=True, env=env, cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr
-    commands = [line.split()[0] for line in calls.read_text().splitlines()]
-    expected = ["blockMesh", "checkMesh", "decomposePar", "mpirun", "reconstructPar"]
-    assert commands == (["foamcouple"] if library.is_current() else []) + expected
+    found = ["foamcouple libdir"] if library.is_current() else []
+    mesh, gas = ["blockMesh", "checkMesh"], ["decomposePar -force", "mpirun -np 2 simpleFoam -parallel",
+                                            "reconstructPar -latestTime"]
+    coupled = ["foamcouple run .", "foamcouple post ."] if library.is_current() else gas
+    for step, expected in ((), found + mesh + coupled), (("gas",), found + mesh + gas):
+        calls.unlink(missing_ok=True)
+        proc = subprocess.run([sh, str(case / "Allrun"), *step], capture_output=True, text=True, env=env,
+                              cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        assert [line.strip() for line in calls.read_text().splitlines()] == expected
     assert not list(tmp_path.rglob("PWNED"))

@@ -312,7 +312,8 @@ def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart
         run = CoupledRun(scene, gas, budget=budget, files=RunFiles(out),
                          checkpoint=Checkpoint(scene, case_dir, out, mesh), console=ConsoleTable(case_dir, report),
                          mesh=mesh, report=report)
-        gas.prepare(mesh)
-        if restart:
-            resume.restart(case_dir, out, say=report.say)
-        return run.run()
+        with gas.running():
+            gas.prepare(mesh)
+            if restart:
+                resume.restart(case_dir, out, say=report.say)
+            return run.run()

@@ -2,12 +2,16 @@
 latest time with the sources written there, the gas read back, the particle fields and the sources written
 into the latest time directory. The solve of outer iteration k (the report's
 :attr:`~foamcouple.progress.RunReport.iteration`) logs to ``log.<solver>.k``, ``log.<solver>`` being the latest.
+With ``run.np`` > 1 the case is decomposed once per run (the first solve), the later solves take only the latest
+fields to the ranks, and ``processor*`` goes when the run ends (:meth:`FoamGasStep.running`).
 
 At the top of :mod:`foamcouple.foam` with :mod:`foamcouple.foam.gas` (nothing in ``foam`` imports it).
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +19,7 @@ import numpy as np
 from foamcouple.errors import warn
 from foamcouple.foam import fields as foam_fields
 from foamcouple.foam.casedir import latest_time_dir, patch_types
-from foamcouple.foam.runner import GasRunResult, check_mesh_matches, mesh_case, run_gas_solver
+from foamcouple.foam.runner import GasRunResult, check_mesh_matches, mesh_case, processors_removed, run_gas_solver
 from foamcouple.foam.summary import kinematic_pressure_drop
 from foamcouple.gas_field import GasField
 from foamcouple.gas_step import Sources
@@ -31,6 +35,14 @@ class FoamGasStep:
     def __init__(self, scene: Scene, case_dir: Path, report: RunReport | None = None) -> None:
         self.scene, self.case_dir = scene, Path(case_dir)
         self.report = report if report is not None else RunReport()
+        self._decomposed = False
+
+    @contextmanager
+    def running(self) -> Iterator[FoamGasStep]:
+        """The run's span: with ``run.np`` > 1 the hint when the mesh is too small to gain from MPI, and the
+        case's ``processor*`` removed when the run ends, however it ends."""
+        with processors_removed(self.case_dir, self.scene):
+            yield self
 
     def prepare(self, mesh: AxisymmetricMesh) -> None:
         """Mesh the case (once) and check its mesh is the scene's."""
@@ -41,7 +53,9 @@ class FoamGasStep:
         return latest_time_dir(self.case_dir).name
 
     def solve(self) -> GasRunResult:
-        result = run_gas_solver(self.case_dir, self.scene, report=self.report, log_index=self.report.iteration or 0)
+        result = run_gas_solver(self.case_dir, self.scene, report=self.report, log_index=self.report.iteration or 0,
+                                decomposed=self._decomposed)
+        self._decomposed = self.scene.run.np > 1
         if not result.converged and result.iterations >= self.scene.gas.max_iterations:
             warn(f"{self.scene.gas.solver} reached gas.max_iterations={self.scene.gas.max_iterations} without meeting "
                  "residualControl")

@@ -15,7 +15,7 @@ from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
 from foamcouple.foam.library import openfoam_version
-from foamcouple.foam.runner import mesh_case, openfoam_bin_dir, run_gas_solver
+from foamcouple.foam.runner import mesh_case, openfoam_bin_dir, processors_removed, run_gas_solver
 from foamcouple.foam.summary import gas_summary
 from foamcouple.progress import RunReport
 from foamcouple.provenance import provenance
@@ -38,7 +38,8 @@ def run_gas_case(scene: Scene, case_dir: str | Path) -> dict:
         began = time.perf_counter()
         mesh_case(case_dir)
         report.phase("gas")
-        result = run_gas_solver(case_dir, scene, report=report)
+        with processors_removed(case_dir, scene):
+            result = run_gas_solver(case_dir, scene, report=report)
         report.phase("write")
         summary = gas_summary(scene, case_dir, result)
         summary["wall_time_s"] = time.perf_counter() - began

@@ -25,7 +25,8 @@ import subprocess
 import tempfile
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from string import Template
@@ -33,9 +34,9 @@ from string import Template
 import numpy as np
 
 from foamcouple import atomic, data
-from foamcouple.errors import FoamcoupleError
+from foamcouple.errors import FoamcoupleError, warn
 from foamcouple.foam import solver_log
-from foamcouple.foam.casedir import latest_time_dir
+from foamcouple.foam.casedir import OUTPUT_DIR, latest_time_dir
 from foamcouple.foam.dictionary import set_entries
 from foamcouple.foam.library import SOLVER, built_path, library_file, solver_file
 from foamcouple.foam.scan import warn_executable_entries
@@ -50,6 +51,12 @@ BIN_ENV = "FOAMCOUPLE_OPENFOAM_BIN"
 CONTINUITY_BLOWUP = solver_log.CONTINUITY_BLOWUP
 #: The template :func:`write_decompose_par_dict` fills (the one ``foamcouple setup`` writes the case's from).
 DECOMPOSE_TEMPLATE = data.TEMPLATES_DIR / "openfoam" / "common" / "system" / "decomposeParDict"
+#: The run's decomposeParDict, case-relative (a run output given to decomposePar and the solver as
+#: ``-decomposeParDict``): system/decomposeParDict stays as setup wrote it whatever ``--np`` a run has.
+RUN_DECOMPOSE_DICT = f"{OUTPUT_DIR}/decomposeParDict"
+#: Cells per MPI rank below which ``run.np`` > 1 does not pay (the gas solve of the riser's wedge mesh, 2 ranks
+#: against 1: README, Performance); a run under it is told so once.
+MIN_CELLS_PER_RANK = 20000
 
 
 @dataclass
@@ -203,11 +210,60 @@ def _set_end_time(case_dir: Path, end_time: float) -> None:
                 required=("endTime",))
 
 
-def write_decompose_par_dict(scene: Scene, case_dir: str | Path, np_ranks: int) -> None:
-    """(Re)write system/decomposeParDict for ``np_ranks`` axial slices (from the case's template)."""
+def write_decompose_par_dict(scene: Scene, case_dir: str | Path, np_ranks: int) -> Path:
+    """Write the run's decomposeParDict (:data:`RUN_DECOMPOSE_DICT`) for ``np_ranks`` axial slices, from the
+    case's template; returns its path."""
     text = DECOMPOSE_TEMPLATE.read_text()
     values = {"scene_name": foam_comment(scene.scene.name), "np": foam_number(int(np_ranks))}
-    atomic.write_text(Path(case_dir) / "system" / "decomposeParDict", Template(text).substitute(values))
+    path = Path(case_dir) / RUN_DECOMPOSE_DICT
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic.write_text(path, Template(text).substitute(values))
+    return path
+
+
+def warn_few_cells_per_rank(scene: Scene) -> None:
+    """The hint that ``run.np`` ranks get fewer cells each than MPI needs to gain (:data:`MIN_CELLS_PER_RANK`)."""
+    cells, np_ranks = scene.geometry.cells_radial * scene.geometry.cells_axial, scene.run.np
+    if np_ranks > 1 and cells < MIN_CELLS_PER_RANK * np_ranks:
+        warn(f"run.np = {np_ranks} gives {cells // np_ranks} cells per rank: below about {MIN_CELLS_PER_RANK} "
+             "cells per rank the gas solve is no faster in parallel (the decomposition, reconstruction and MPI "
+             "cost more than they save): use --np 1")
+
+
+def decompose(case_dir: str | Path, scene: Scene, *, fields_only: bool, report: RunReport) -> None:
+    """The latest time into ``processor*`` for ``run.np`` ranks (:func:`write_decompose_par_dict`): the mesh and
+    the fields (``decomposePar -force``), or, where this run has decomposed the case already, the fields only
+    (``decomposePar -fields``: the sources written since go to the ranks; log ``log.decomposePar.fields``)."""
+    case_dir = Path(case_dir)
+    write_decompose_par_dict(scene, case_dir, scene.run.np)
+    began = time.perf_counter()
+    args = ["-fields"] if fields_only else ["-force"]
+    run_app(case_dir, "decomposePar", [*args, "-latestTime", "-decomposeParDict", RUN_DECOMPOSE_DICT],
+            log_name="log.decomposePar.fields" if fields_only else None)
+    what = "the latest fields" if fields_only else "the mesh and the latest fields"
+    report.note(f"decomposePar{' -fields' if fields_only else ''}: {what} to {scene.run.np} ranks, "
+                f"{time.perf_counter() - began:.2f} s")
+
+
+def remove_processor_dirs(case_dir: str | Path) -> None:
+    """Remove the case's ``processor*`` directories (a symbolic link as a link, never followed)."""
+    for path in sorted(Path(case_dir).glob("processor*")):
+        if path.is_symlink() or not path.is_dir():
+            path.unlink()
+        else:
+            shutil.rmtree(path)
+
+
+@contextmanager
+def processors_removed(case_dir: str | Path, scene: Scene) -> Iterator[None]:
+    """A run with ``run.np`` > 1: the hint when it has too few cells per rank first, and its ``processor*``
+    removed when it ends, however it ends (a failure, Ctrl-C)."""
+    warn_few_cells_per_rank(scene)
+    try:
+        yield
+    finally:
+        if scene.run.np > 1:
+            remove_processor_dirs(case_dir)
 
 
 def residual_text(residuals: dict[str, float], fields: Sequence[str]) -> str:
@@ -216,7 +272,7 @@ def residual_text(residuals: dict[str, float], fields: Sequence[str]) -> str:
 
 
 def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True, report: RunReport | None = None,
-                   log_index: int | None = None) -> GasRunResult:
+                   log_index: int | None = None, decomposed: bool = False) -> GasRunResult:
     """The scene's gas solver (``gas.solver``: simpleFoam or particleSimpleFoam) from the latest time for up to
     ``gas.max_iterations`` (until residualControl holds); its log ``log.<solver>``, or ``log.<solver>.<log_index>``
     (then ``log.<solver>`` is the same log). Its progress goes to ``report`` (default: the console only,
@@ -224,8 +280,10 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
     ``gas_iterations`` and ``residuals``.
 
     The coupling loop calls this once per outer iteration after rewriting the source fields (and
-    alpha.particles) in the latest time directory. With ``run.np`` > 1: decomposePar (latest time) + mpirun +
-    reconstructPar.
+    alpha.particles) in the latest time directory. With ``run.np`` > 1: :func:`decompose` (``decomposed``: the
+    ranks hold this run's decomposition already, only the latest fields go to them), mpirun, and
+    ``reconstructPar -latestTime`` (the tracker and the summary read the reconstructed case); the caller removes
+    ``processor*`` when the run ends (:func:`processors_removed`).
     """
     case_dir = Path(case_dir)
     report = report if report is not None else RunReport(progress=progress)
@@ -238,8 +296,7 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
     fields = controlled_fields(gas.model)
     began = time.perf_counter()
     if np_ranks > 1:
-        write_decompose_par_dict(scene, case_dir, np_ranks)
-        run_app(case_dir, "decomposePar", ["-force", "-latestTime"])
+        decompose(case_dir, scene, fields_only=decomposed, report=report)
     log = SolverLogAnalyzer()
     log_name = f"log.{solver}" if log_index is None else f"log.{solver}.{log_index}"
     report.note(f"{solver} started from time {start:g} (at most {gas.max_iterations} iterations to residuals "
@@ -254,13 +311,16 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
 
     try:
         with report.task(f"{solver} [{case_dir.name}]", 1.0, counted=False) as task:
-            run_app(case_dir, solver, log_name=log_name, alias=None if log_index is None else f"log.{solver}",
+            run_app(case_dir, solver, ["-decomposeParDict", RUN_DECOMPOSE_DICT] if np_ranks > 1 else [],
+                    log_name=log_name, alias=None if log_index is None else f"log.{solver}",
                     label=f"gas solver {solver}", progress=advanced, np_ranks=np_ranks, analyzer=log)
     finally:
         log.close()
         report.update(gas_iterations=log.iterations, residuals=log.residuals)
     if np_ranks > 1:
+        reconstructing = time.perf_counter()
         run_app(case_dir, "reconstructPar", ["-latestTime"])
+        report.note(f"reconstructPar -latestTime: {time.perf_counter() - reconstructing:.2f} s")
     wall = time.perf_counter() - began
     verdict = "converged" if log.converged else "stopped without meeting residualControl"
     report.note(f"{solver} {verdict} after {log.iterations} iterations ({residual_text(log.residuals, fields)}), "

@@ -54,9 +54,9 @@ DECOMPOSE_TEMPLATE = data.TEMPLATES_DIR / "openfoam" / "common" / "system" / "de
 #: The run's decomposeParDict, case-relative (a run output given to decomposePar and the solver as
 #: ``-decomposeParDict``): system/decomposeParDict stays as setup wrote it whatever ``--np`` a run has.
 RUN_DECOMPOSE_DICT = f"{OUTPUT_DIR}/decomposeParDict"
-#: Cells per MPI rank below which ``run.np`` > 1 does not pay (the gas solve of the riser's wedge mesh, 2 ranks
-#: against 1: README, Performance); a run under it is told so once.
-MIN_CELLS_PER_RANK = 20000
+#: The most cells per MPI rank at which 2 ranks were measured slower than 1 (the riser's gas solve, 4000 to 64000
+#: cells, on 2 cores that other work shared: README, "Using it"); a run with as few cells per rank is told so.
+NO_GAIN_CELLS_PER_RANK = 32000
 
 
 @dataclass
@@ -85,7 +85,7 @@ def openfoam_bin_dir() -> Path:
 def openfoam_env() -> dict[str, str]:
     """Environment for OpenFOAM apps: WM_PROJECT_DIR, the apps first on PATH (then particleSimpleFoam's directory,
     when built), the fvOption library's directory first on LD_LIBRARY_PATH (controlDict names it without a
-    path), mpirun allowed as root."""
+    path), mpirun allowed as root and its waiting ranks yielding their cores."""
     env = dict(os.environ)
     env.setdefault("WM_PROJECT_DIR", WM_PROJECT_DIR)
     bindirs = [str(openfoam_bin_dir())]
@@ -98,6 +98,9 @@ def openfoam_env() -> dict[str, str]:
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
     env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+    # a rank waiting for the others gives its core away instead of spinning: on a host whose cores other work
+    # shares, np=2 of the 4000-cell riser took 12-13 s instead of 22-23 s (100 iterations)
+    env.setdefault("OMPI_MCA_mpi_yield_when_idle", "1")
     return env
 
 
@@ -222,12 +225,12 @@ def write_decompose_par_dict(scene: Scene, case_dir: str | Path, np_ranks: int) 
 
 
 def warn_few_cells_per_rank(scene: Scene) -> None:
-    """The hint that ``run.np`` ranks get fewer cells each than MPI needs to gain (:data:`MIN_CELLS_PER_RANK`)."""
+    """The hint that ``run.np`` ranks get too few cells each for MPI to gain (:data:`NO_GAIN_CELLS_PER_RANK`)."""
     cells, np_ranks = scene.geometry.cells_radial * scene.geometry.cells_axial, scene.run.np
-    if np_ranks > 1 and cells < MIN_CELLS_PER_RANK * np_ranks:
-        warn(f"run.np = {np_ranks} gives {cells // np_ranks} cells per rank: below about {MIN_CELLS_PER_RANK} "
-             "cells per rank the gas solve is no faster in parallel (the decomposition, reconstruction and MPI "
-             "cost more than they save): use --np 1")
+    if np_ranks > 1 and cells // np_ranks <= NO_GAIN_CELLS_PER_RANK:
+        warn(f"run.np = {np_ranks} gives {cells // np_ranks} cells per rank: at {NO_GAIN_CELLS_PER_RANK} cells per "
+             "rank and fewer the gas solve was measured slower in parallel than on one rank (MPI, decomposePar and "
+             "reconstructPar cost more than they save): use --np 1")
 
 
 def decompose(case_dir: str | Path, scene: Scene, *, fields_only: bool, report: RunReport) -> None:

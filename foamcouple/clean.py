@@ -4,7 +4,8 @@ the case runs again from the start (what the case's ``Allclean`` does, from the 
 
 A run also rewrites two files setup wrote (:data:`REWRITTEN`): controlDict, whose ``endTime`` and
 ``writeInterval`` it moves on per gas solve (their value tokens only, the layout kept), and decomposeParDict,
-which it writes again for ``--np``. Clean puts back setup's own text when the run's keys are the only
+which runs of earlier versions wrote again for ``--np`` (a run now writes its own:
+:data:`foamcouple.foam.runner.RUN_DECOMPOSE_DICT`). Clean puts back setup's own text when the run's keys are the only
 difference, else only setup's values of those keys, so a user's edits of other entries stay.
 
 Only a foamcouple case (one with ``scene.toml``) is cleaned, never while a run (or another verb writing into

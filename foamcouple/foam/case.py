@@ -256,7 +256,6 @@ def _values(scene: Scene) -> dict[str, str]:
         "radial_grading": foam_number(g.radial_grading),
         "inlet_patch": inlet_patch,
         "outlet_patch": outlet_patch,
-        "solve": solve_commands(scene.run.np, gas.solver),
     }
 
 

@@ -90,14 +90,6 @@ def _top_level(text: str, path: Path) -> dict[str, list[tuple[int, int] | None]]
     return entries
 
 
-def plain_values(path: str | Path) -> dict[str, str]:
-    """The top-level ``key value;`` entries of the dictionary at ``path`` (each set once), as text."""
-    path = Path(path)
-    text = _read_text(path)
-    return {key: text[spans[0][0]:spans[0][1]] for key, spans in _top_level(text, path).items()
-            if len(spans) == 1 and spans[0] is not None}
-
-
 def _read_text(path: Path) -> str:
     if not path.is_file():
         raise FoamcoupleError(f"{path} is missing")

@@ -85,7 +85,8 @@ def test_allrun_gas_is_the_gas_solve_alone(fresh, tmp_path):
     assert "End" in (copy / "log.simpleFoam").read_text()
     assert not (copy / "postProcessing" / "foamcouple").exists()
     proc = subprocess.run(["./Allrun", "particles"], cwd=copy, capture_output=True, text=True)
-    assert proc.returncode == 2 and proc.stderr == "Allrun: no step 'particles' (steps: run, the default; gas: the gas alone)\n"
+    assert proc.returncode == 2
+    assert proc.stderr == "Allrun: no step 'particles' (steps: run, the default; gas: the gas alone)\n"
 
 
 def test_allrun_without_foamcouple_says_how_to_find_it_in_one_line(tmp_path):

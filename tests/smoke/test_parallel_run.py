@@ -4,8 +4,6 @@ setup wrote it, and says in one line that a mesh this small does not gain from M
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 from foamcouple.foam.runner import NO_GAIN_CELLS_PER_RANK

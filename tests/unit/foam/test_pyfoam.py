@@ -12,7 +12,7 @@ import pytest
 
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.case import write_foam_case
-from foamcouple.foam.dictionary import boundary_patches, plain_values, read_dictionary, set_entries
+from foamcouple.foam.dictionary import boundary_patches, read_dictionary, set_entries
 from foamcouple.foam.runner import _set_end_time
 from foamcouple.foam.solver_log import SolverLogAnalyzer, analyze_log_file
 from foamcouple.scene import load_scene
@@ -118,7 +118,6 @@ def test_only_the_value_token_of_a_top_level_entry_changes(tmp_path):
     set_entries(path, {"endTime": 5, "name": '"c d"', "func": "grad(U)", "absent": 1})
     assert path.read_text() == ('FoamFile { object x; }\n/* endTime 1; */ // endTime 2;\nsub { endTime 3; }\n'
                                 '#include "other"\nname "c d";  endTime\t\t5 ;// four\nlist (1 2);\nfunc grad(U);\n')
-    assert plain_values(path) == {"name": '"c d"', "endTime": "5", "func": "grad(U)"}
 
 
 @pytest.mark.parametrize("text, why", [

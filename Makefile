@@ -17,13 +17,13 @@ all: test
 system:
 	@bash .ci/install-system.sh
 
-# --- Python virtual environment, package installed editable with the test extras --------------------
+# --- Python virtual environment, package installed editable with the studies and test extras ----------
 venv: $(STAMP)/venv
 $(STAMP)/venv: pyproject.toml
 	@mkdir -p $(STAMP)
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	@$(PY) -m pip install --quiet --upgrade pip 'setuptools>=70.1'  # >=70.1 builds wheels offline (test_packaging)
-	@$(PY) -m pip install --quiet -e '.[test]'
+	@$(PY) -m pip install --quiet --upgrade pip 'setuptools>=77'  # >=70.1 builds wheels offline (test_packaging), >=77 reads the SPDX licence
+	@$(PY) -m pip install --quiet -e '.[studies,test]'  # studies: sensitivity and --workers, which the tests run
 	@touch $@
 
 # --- The compiled fvOption library and particleSimpleFoam (each rebuilt when its source or openfoam changes)

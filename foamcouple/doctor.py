@@ -20,6 +20,7 @@ from importlib import metadata
 from pathlib import Path
 
 from foamcouple.errors import FoamcoupleError
+from foamcouple.extras import INSTALL, STUDIES_PACKAGES
 
 #: (distribution, module, what foamcouple uses it for): each is imported, not only looked up
 PYTHON_PACKAGES = (
@@ -32,10 +33,6 @@ PYTHON_PACKAGES = (
     ("rich", "rich", "progress bars"),
     ("matplotlib", "matplotlib", "post's plots"),
     ("tomli-w", "tomli_w", "writes scene.toml"),
-    ("dask", "dask", "study, validate and sensitivity on --workers / --scheduler"),
-    ("distributed", "distributed", "the Dask cluster those run on"),
-    ("bokeh", "bokeh", "the Dask dashboard"),
-    ("SALib", "SALib", "Saltelli sampling and Sobol' indices (foamcouple sensitivity)"),
 )
 #: what the fvOption prints when OpenFOAM has constructed it (the library loaded and the type was found)
 FVOPTION_CONSTRUCTED = "Selecting finite volume options type particleSources"
@@ -99,12 +96,17 @@ def _package_data() -> bool:
 
 
 def _packages() -> bool:
+    """The required packages, then the [studies] extra's: one of those missing is said, not a failure."""
     ok = True
-    for distribution, module, use in PYTHON_PACKAGES:
+    packages = [(*p, False) for p in PYTHON_PACKAGES] + [(*p, True) for p in STUDIES_PACKAGES]
+    for distribution, module, use, optional in packages:
         try:
             version = metadata.version(distribution)
         except metadata.PackageNotFoundError:
-            ok = _line(False, f"python {distribution}", f"not installed (needed for {use}): run 'make venv'")
+            if optional:
+                _line(None, f"python {distribution}", f"not installed (the [studies] extra, for {use}): {INSTALL}")
+            else:
+                ok = _line(False, f"python {distribution}", f"not installed (needed for {use}): run 'make venv'")
             continue
         try:
             importlib.import_module(module)

@@ -1,7 +1,8 @@
 """Where the runs of a study or a sensitivity analysis execute (issue 14): in this process, one after
 another (the default, as before); on a Dask ``LocalCluster`` of N worker processes (``--workers N``); or on
 an existing Dask scheduler (``--scheduler ADDRESS``: a cluster whose workers have foamcouple and OpenFOAM
-and see the study directory on a shared filesystem).
+and see the study directory on a shared filesystem). Dask comes with the ``[studies]`` extra
+(:mod:`foamcouple.extras`): in-process needs none of it.
 
 :func:`execute` maps one picklable function over a list of picklable arguments (a study's run, or the
 parameter dict of an analytic test function) and returns one :class:`Outcome` per argument, in their order.
@@ -28,6 +29,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.extras import require
 
 #: the environment of a LocalCluster's worker processes: one thread for every numerical library
 WORKER_ENVIRONMENT = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1, "NUMBA_NUM_THREADS": 1}
@@ -51,6 +53,8 @@ class Engine:
         if self.workers and self.scheduler:
             raise FoamcoupleError("--workers and --scheduler: give one (--workers starts a local cluster, "
                                   "--scheduler uses a running one)")
+        for module in ("dask", "distributed") if self.distributed else ():  # the [studies] extra, before any run
+            require(module, "--workers" if self.workers else "--scheduler")
 
     @property
     def distributed(self) -> bool:

@@ -37,6 +37,7 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, warn
+from foamcouple.extras import require
 from foamcouple.post.executor import Engine, execute
 from foamcouple.post.study import OUTPUTS, engine_of, flat_figures, run_cases, write_csv
 from foamcouple.scene import load_scene, parse_override
@@ -81,8 +82,7 @@ def saltelli_sample(inputs: Sequence[Input], samples: int, seed: int) -> np.ndar
     """The N (D + 2) parameter rows of Saltelli's scheme (N = ``samples``, a power of two)."""
     if samples < 2 or samples & (samples - 1):
         raise FoamcoupleError(f"--samples {samples}: give a power of two >= 2 (the Sobol' sequence's balance)")
-    from SALib.sample import sobol
-
+    sobol = require("SALib.sample.sobol", "foamcouple sensitivity")  # the [studies] extra, before any run
     return sobol.sample(problem_of(inputs), samples, calc_second_order=False, seed=seed)
 
 
@@ -98,8 +98,7 @@ def analyse(inputs: Sequence[Input], outputs: Sequence[str], results: Sequence[d
     """Sobol' S1 and ST with their bootstrap CI half-widths per (output, input), from one result dict per
     sample row (``NAME`` and, where known, ``NAME_se``), with the noise share and the below-noise flags. An
     output that some run has no finite value of (no parcel near the wall at 4 m, say) is left out, warned."""
-    from SALib.analyze import sobol
-
+    sobol = require("SALib.analyze.sobol", "foamcouple sensitivity")
     rows = []
     for output in outputs:
         values = np.array([_number(r.get(output)) for r in results])

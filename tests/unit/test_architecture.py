@@ -39,10 +39,9 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
                                      pure formulas; the (r, z) index; package data; the registry of scene
                                      kinds (foamcouple/scenes/__init__.py: the scene and foam/ pick a kind by
                                      name from it and call what the plug-in registered)
-    11 registry                      the model registries' machinery (pick by name; arch-registries branch)
-    12 errors | atomic | user_cache | extras
-                                     the error and warning types; atomic file writes; the user's cache directory;
+    11 registry | extras             the model registries' machinery (pick by name; arch-registries branch);
                                      the [studies] extra's packages, imported or a one-line error
+    12 errors | atomic | user_cache  the error and warning types; atomic file writes; the user's cache directory
 
 Inside ``foam`` (a layer of its own above):
 ``foam.gas | foam.coupled_gas → foam.case | foam.summary → foam.fields → foam.runner → foam.scan →
@@ -79,8 +78,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
      "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers",
      "foamcouple.provenance", "foamcouple.run_lock", "foamcouple.manifest"),
     ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data", "foamcouple.scenes"),
-    ("foamcouple.registry",),
-    ("foamcouple.errors", "foamcouple.atomic", "foamcouple.user_cache", "foamcouple.extras"),
+    ("foamcouple.registry", "foamcouple.extras"),
+    ("foamcouple.errors", "foamcouple.atomic", "foamcouple.user_cache"),
 )
 
 FOAM_LAYERS: tuple[tuple[str, ...], ...] = (

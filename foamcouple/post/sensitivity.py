@@ -82,7 +82,7 @@ def saltelli_sample(inputs: Sequence[Input], samples: int, seed: int) -> np.ndar
     """The N (D + 2) parameter rows of Saltelli's scheme (N = ``samples``, a power of two)."""
     if samples < 2 or samples & (samples - 1):
         raise FoamcoupleError(f"--samples {samples}: give a power of two >= 2 (the Sobol' sequence's balance)")
-    sobol = require("SALib.sample.sobol", "foamcouple sensitivity")  # the [studies] extra, before any run
+    sobol = require("SALib.sample.sobol", "sensitivity")  # the [studies] extra, before any run
     return sobol.sample(problem_of(inputs), samples, calc_second_order=False, seed=seed)
 
 
@@ -98,7 +98,7 @@ def analyse(inputs: Sequence[Input], outputs: Sequence[str], results: Sequence[d
     """Sobol' S1 and ST with their bootstrap CI half-widths per (output, input), from one result dict per
     sample row (``NAME`` and, where known, ``NAME_se``), with the noise share and the below-noise flags. An
     output that some run has no finite value of (no parcel near the wall at 4 m, say) is left out, warned."""
-    sobol = require("SALib.analyze.sobol", "foamcouple sensitivity")
+    sobol = require("SALib.analyze.sobol", "sensitivity")
     rows = []
     for output in outputs:
         values = np.array([_number(r.get(output)) for r in results])

@@ -33,7 +33,7 @@ def without_studies(monkeypatch):
 
 @pytest.mark.parametrize(("argv", "needs"), [
     (["sensitivity", "box", "--samples", "2", "--vary", "collisions.restitution=0.8:0.99"],
-     "foamcouple sensitivity needs SALib"),
+     "sensitivity needs SALib"),
     (["study", "box", "--workers", "2", "--parcels", "100,200"], "--workers needs dask"),
     (["study", "box", "--scheduler", "tcp://127.0.0.1:8786"], "--scheduler needs dask"),
     (["validate", "--workers", "2"], "--workers needs dask"),

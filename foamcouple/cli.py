@@ -38,7 +38,7 @@ def _post(args: argparse.Namespace) -> None:
 
 
 # study, libdir, bindir and doctor import what they use when called: a command line that does not need PyFoam,
-# meshio or Numba does not load them (and doctor can report a missing package instead of failing on it)
+# foamlib or Numba does not load them (and doctor can report a missing package instead of failing on it)
 def _study(args: argparse.Namespace) -> None:
     from foamcouple.post.study import run_study
 

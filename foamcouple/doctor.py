@@ -26,7 +26,6 @@ from foamcouple.extras import INSTALL, STUDIES_PACKAGES
 PYTHON_PACKAGES = (
     ("numpy", "numpy", "arrays"),
     ("numba", "numba", "the tracking and collision kernels"),
-    ("meshio", "meshio", "reads the gas fields written by foamToVTK"),
     ("pyvista", "pyvista", "the particle snapshots, post's picture"),
     ("PyFoam", "PyFoam", "solver logs and dictionaries: foam/solver_log.py, foam/dictionary.py"),
     ("foamlib", "foamlib", "the scan of a case for code it runs: foam/scan.py"),

@@ -6,7 +6,7 @@ per run.
 Every error a user can cause is a :class:`~foamcouple.errors.FoamcoupleError` (a file of the case that cannot
 be read or written included), which the caller prints as one line. What differs between scene kinds is the
 kind's plug-in (:mod:`foamcouple.scenes`: ``scene.scene_kind.write_case / run / post``); the plug-ins import
-the layers below that they need inside those methods (Numba's kernels, meshio, matplotlib: a ``setup`` or
+the layers below that they need inside those methods (Numba's kernels, foamlib, matplotlib: a ``setup`` or
 ``post`` does not load the tracker); those imports point down the layers of
 ``tests/unit/test_architecture.py`` and hide no cycle.
 """
@@ -247,7 +247,7 @@ def post(case_dir: str | Path) -> dict:
     refused while a run (or another post) has the case."""
     case_dir = Path(case_dir)
     scene = read_case_scene(case_dir)
-    if scene.has_gas:  # post runs foamToVTK on the case: the scan a run makes comes first here too
+    if scene.has_gas:  # the warning a run gives, here too (post itself runs no OpenFOAM application)
         from foamcouple.foam.runner import openfoam_env
         from foamcouple.foam.scan import warn_executable_entries
 

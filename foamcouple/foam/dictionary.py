@@ -7,7 +7,7 @@ writer lays the file out its own way (``libs ("x.so");`` becomes a multi-line li
 the same entries for OpenFOAM. A dictionary PyFoam cannot parse (an entry-level ``#calc`` or ``#codeStream``,
 which foamcouple never writes) is a :class:`FoamcoupleError` naming the file.
 
-Large fields never come here: they stay on the fast path (meshio read, :mod:`foamcouple.foam.fields` writer).
+Large fields never come here: they stay on the fast path (:mod:`foamcouple.foam.fields`: foamlib's reader, its own writer).
 """
 
 from __future__ import annotations

@@ -1,23 +1,24 @@
 """Per-cell OpenFOAM fields in and out of Python.
 
-Reading goes through ``foamToVTK -no-point-data -with-ids`` and meshio (DESIGN §2): all values come back
-as float32, in blocks of hexahedra and wedges whose concatenation is OpenFOAM's cell order, which the
-``cellID`` array confirms. Writing is the other way round: full precision (``%.17g``) ASCII volFields with
-an atomic rename, so a solver never reads a half-written source field.
+Reading parses the latest time directory's volField files with foamlib (issue 33, item 9): float64 values
+in OpenFOAM's cell order, to the digits the case wrote (``writePrecision`` 12), a uniform field as one value
+per cell. The former route, foamToVTK and meshio, gave float32: OpenFOAM 1912's foamToVTK writes Float32 in
+every format (binary, ``-ascii`` with 6 digits, ``-legacy``) and has no precision option. Writing is the
+other way round: full precision (``%.17g``) ASCII volFields with an atomic rename, so a solver never reads a
+half-written source field.
 """
 
 from __future__ import annotations
 
-import shutil
+import re
 from pathlib import Path
 
-import meshio
 import numpy as np
+from foamlib import FoamFieldFile
 
 from foamcouple import atomic
-from foamcouple.errors import FoamcoupleError
-from foamcouple.foam.casedir import OUTPUT_DIR
-from foamcouple.foam.runner import run_app
+from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.foam.casedir import latest_time_dir
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
 
@@ -105,33 +106,48 @@ def write_cell_field(
     return path
 
 
-READ_VTK_DIR = f"{OUTPUT_DIR}/vtk-read"  # foamToVTK's output for reading (the user's VTK/ is theirs)
+#: the header note of constant/polyMesh/owner that OpenFOAM writes with every mesh (nCells:N)
+_CELL_COUNT = re.compile(rb"nCells:\s*(\d+)")
 
 
-def _run_foam_to_vtk(case_dir: Path, fields: list[str]) -> Path:
-    out = case_dir / READ_VTK_DIR
-    shutil.rmtree(out, ignore_errors=True)
-    run_app(case_dir, "foamToVTK",
-            ["-latestTime", "-no-point-data", "-no-boundary", "-no-lagrangian", "-with-ids",
-             "-fields", f"({' '.join(fields)})", "-name", READ_VTK_DIR], log_name="log.foamToVTK")
-    files = sorted(out.glob("*/internal.vtu"))
-    if len(files) != 1:
-        raise FoamcoupleError(f"foamToVTK wrote {len(files)} internal-mesh files under {out}, expected one")
-    return files[0]
+def _cell_count(case_dir: Path) -> int:
+    """The mesh's number of cells, from the note in the header of ``constant/polyMesh/owner``."""
+    owner = case_dir / "constant" / "polyMesh" / "owner"
+    try:
+        with owner.open("rb") as file:
+            found = _CELL_COUNT.search(file.read(4096))
+    except OSError as exc:
+        raise FoamcoupleError(f"{owner}: cannot read it ({exc.strerror}): run blockMesh first") from None
+    if found is None:
+        raise FoamcoupleError(f"{owner}: its header has no 'nCells:' note (not written by OpenFOAM?)")
+    return int(found.group(1))
+
+
+def _internal_field(path: Path, n_cells: int) -> np.ndarray:
+    """The internal field of one volField file, (n_cells,) or (n_cells, 3) float64 (a uniform value repeated)."""
+    field = FoamFieldFile(path)
+    try:
+        values = np.asarray(field.internal_field, dtype=float)
+        uniform_ndim = 1 if str(field.class_).endswith("VectorField") else 0  # one value for every cell
+    except (ValueError, KeyError, TypeError) as exc:  # foamlib's decode errors are ValueErrors
+        raise FoamcoupleError(f"{path}: not a readable OpenFOAM field ({one_line(str(exc))[:200]})") from None
+    if values.ndim == uniform_ndim:
+        values = np.broadcast_to(values, (n_cells, *values.shape)).copy()
+    if values.ndim != uniform_ndim + 1 or values.shape[0] != n_cells:
+        raise FoamcoupleError(f"{path}: internal field of shape {values.shape}, the mesh has {n_cells} cells")
+    return values
 
 
 def read_cell_fields(case_dir: str | Path, fields: list[str]) -> dict[str, np.ndarray]:
-    """Cell values (float32, OpenFOAM cell order) of the latest time's named fields."""
+    """Cell values (float64, OpenFOAM cell order) of the latest time's named fields, to the digits written."""
     case_dir = Path(case_dir)
-    mesh = meshio.read(_run_foam_to_vtk(case_dir, fields))
-    data = {name: np.concatenate([np.asarray(block) for block in blocks]) for name, blocks in mesh.cell_data.items()}
-    ids = data.get("cellID")
-    if ids is None or not np.array_equal(ids.astype(np.int64), np.arange(len(ids))):
-        raise FoamcoupleError(f"{case_dir}: foamToVTK cells are not in OpenFOAM order (cellID check failed)")
-    missing = [name for name in fields if name not in data]
+    time_dir = latest_time_dir(case_dir)
+    missing = [name for name in fields if not (time_dir / name).is_file()]
     if missing:
-        raise FoamcoupleError(f"{case_dir}: fields {', '.join(missing)} not found in the latest time directory")
-    return {name: data[name] for name in fields}
+        raise FoamcoupleError(f"{case_dir}: fields {', '.join(missing)} not found in the latest time directory "
+                              f"{time_dir.name}")
+    n_cells = _cell_count(case_dir)
+    return {name: _internal_field(time_dir / name, n_cells) for name in fields}
 
 
 def read_gas_field(case_dir: str | Path, scene) -> GasField:
@@ -145,15 +161,15 @@ def read_gas_field(case_dir: str | Path, scene) -> GasField:
     values = read_cell_fields(case_dir, ["U", "k", "epsilon", "nut", "p"])
     if len(values["k"]) != mesh.n_cells:
         raise FoamcoupleError(f"{case_dir}: {len(values['k'])} cells, the scene's mesh has {mesh.n_cells}")
-    velocity = values["U"].astype(float)
+    velocity = values["U"]
     return GasField(
         mesh=mesh,
         u_r=velocity[:, 0],
         u_z=velocity[:, 2],
-        k=values["k"].astype(float),
-        epsilon=values["epsilon"].astype(float),
-        nut=values["nut"].astype(float),
+        k=values["k"],
+        epsilon=values["epsilon"],
+        nut=values["nut"],
         density=scene.gas.density,
         viscosity=scene.gas.viscosity,
-        p=values["p"].astype(float),
+        p=values["p"],
     )

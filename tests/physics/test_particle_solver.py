@@ -38,7 +38,7 @@ def _cell_centres(mesh: AxisymmetricMesh) -> tuple[np.ndarray, np.ndarray]:
 
 def test_uniform_alpha_without_slip_is_simplefoam_scaled(tmp_path):
     """Pipe (20 x 1 cells, k-epsilon), alpha_p = 0.2, 400 SIMPLE iterations each (residualControl out of reach):
-    U_z, k, epsilon equal simpleFoam's to 1e-5 (relative to each field's maximum; float32 of foamToVTK), the
+    U_z, k, epsilon equal simpleFoam's to 1e-5 (relative to each field's maximum), the
     meanVelocityForce gradient is alpha_c = 0.8 times simpleFoam's to 1e-6."""
     alpha_p, overrides = 0.2, ["gas.max_iterations=400", "gas.tolerance=1e-14"]
     results = {}

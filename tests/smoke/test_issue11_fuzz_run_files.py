@@ -13,7 +13,7 @@ to three of the files these commands read back, and calls ``foamcouple.cli.main`
   with a column missing, a non-numeric cell, ragged rows, non-UTF-8 or NUL bytes; a series naming a missing,
   foreign or path-escaping file;
 * commands: ``post``, ``run`` (a finished case runs no outer iteration: it validates the checkpoint, reads the
-  gas back through foamToVTK and writes ``coupling.json`` and ``history.csv`` again from the checkpoint), or
+  gas back and writes ``coupling.json`` and ``history.csv`` again from the checkpoint), or
   ``run`` then ``post``.
 
 Asserted for every command: ``main`` returns 0 or 2 (``run`` also 3, the documented NOT-converged exit of this
@@ -22,13 +22,13 @@ two-iteration riser) and never raises (zero tracebacks); no temp or staging file
 ``foamcouple: ...`` naming the damaged file (or, for a checkpoint pointing at an older time, the newer time
 directories) and the way out (``foamcouple run ...`` or ``--restart``), and the case byte for byte unchanged but
 for what the command documents it writes (post: nothing, it checks every file before writing; run: its
-``run.lock``, the gas it reads back, ``vtk-read/`` and ``log.foamToVTK``, and ``coupling.json``/``history.csv``
+``run.lock``, and ``coupling.json``/``history.csv``
 when writing the other one failed). On success: nothing changed but the command's outputs (post: its
 ``summary.json``, a JSON object, and the PNGs, a box's summary.json too, with its provenance; run:
-``coupling.json``, ``history.csv`` and the read-back).
+``coupling.json``, ``history.csv`` and ``run.lock``).
 
 Example count: 500 by default, the issue's CI minimum (FOAMCOUPLE_FUZZ_EXAMPLES overrides it). Refused
-examples cost ~20 ms, those that get through draw five plots (~0.5 s) or run foamToVTK (~0.4 s): measured on
+examples cost ~20 ms, those that get through draw five plots (~0.5 s) or read the gas back (~0.4 s with foamToVTK before issue 33): measured on
 the 2-core test machine, 250 examples (312 commands: post 0/2 = 56/145, run 2/3 = 41/70) took 55-63 s plus
 8 s for the two cases, so 500 take about 2 minutes. Derandomized
 (tests/conftest.py): the same examples on every run.
@@ -72,7 +72,7 @@ BOX_FILES = [f"{OUT}/box.csv", f"{OUT}/summary.json"]
 POST_WRITES = {"riser": {f"{OUT}/{n}" for n in ("summary.json", "alpha_axial.png", "alpha_radial.png",
                                                  "convergence.png", "particles_snapshot.png")},
                "box": {f"{OUT}/box_temperature.png", f"{OUT}/summary.json"}}  # post adds the provenance
-RUN_READ_BACK = re.compile(rf"^({OUT}/run\.lock|{OUT}/vtk-read(/.*)?|log\.foamToVTK)$")
+RUN_READ_BACK = re.compile(rf"^{OUT}/run\.lock$")
 # a finished run writes the first two again (checkpoint); every run, refused ones too, appends to its log and
 # ends its status (issue 15)
 RUN_WRITES = {f"{OUT}/coupling.json", f"{OUT}/history.csv", "log.foamcouple", f"{OUT}/status.json"}

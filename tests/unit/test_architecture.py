@@ -244,9 +244,9 @@ def test_an_injected_bad_import_is_reported(importer, imported, says):
 
 def test_an_injected_cycle_is_reported():
     bad = _build()
-    bad.add_import(importer="foamcouple.foam.runner", imported="foamcouple.foam.fields")  # fields -> runner exists
-    assert ["foamcouple.foam.fields", "foamcouple.foam.runner"] in cycles(bad)
-    assert any("foamcouple.foam.runner" in line and "above it" in line
+    bad.add_import(importer="foamcouple.foam.casedir", imported="foamcouple.foam.fields")  # fields -> casedir exists
+    assert ["foamcouple.foam.casedir", "foamcouple.foam.fields"] in cycles(bad)
+    assert any("foamcouple.foam.casedir" in line and "above it" in line
                for line in layer_violations(bad, FOAM_LAYERS, modules=_in_foam))
 
 

@@ -1,5 +1,6 @@
-"""Field I/O: the writer's per-cell fields come back through foamToVTK + meshio in OpenFOAM cell order,
-and blockMesh's cells are exactly foamcouple.mesh's structured (r, z) index."""
+"""Field I/O: the writer's per-cell fields come back bit for bit in OpenFOAM cell order (read from the time
+directory, float64), uniform fields as one value per cell, and blockMesh's cells are exactly
+foamcouple.mesh's structured (r, z) index."""
 
 import numpy as np
 import pytest
@@ -23,7 +24,7 @@ def small_riser(tmp_path_factory):
     return scene, case
 
 
-def test_random_fields_round_trip_to_float32(small_riser):
+def test_random_fields_round_trip_exactly(small_riser):
     scene, case = small_riser
     n = AxisymmetricMesh.from_geometry(scene.geometry).n_cells
     rng = np.random.default_rng(7)
@@ -32,8 +33,18 @@ def test_random_fields_round_trip_to_float32(small_riser):
     write_cell_field(case / "0", "particleSp", scalar, patches)
     write_cell_field(case / "0", "particleForce", vector, patches)
     back = read_cell_fields(case, ["particleSp", "particleForce"])
-    np.testing.assert_array_equal(back["particleSp"], scalar.astype(np.float32))
-    np.testing.assert_array_equal(back["particleForce"], vector.astype(np.float32))
+    assert back["particleSp"].dtype == np.float64
+    np.testing.assert_array_equal(back["particleSp"], scalar)
+    np.testing.assert_array_equal(back["particleForce"], vector)
+
+
+def test_uniform_fields_are_one_value_per_cell(small_riser):
+    scene, case = small_riser
+    n = AxisymmetricMesh.from_geometry(scene.geometry).n_cells
+    back = read_cell_fields(case, ["U", "p"])  # 0/: uniform (0 0 U_b) and uniform 0
+    assert back["U"].shape == (n, 3) and back["p"].shape == (n,)
+    np.testing.assert_array_equal(back["U"], np.broadcast_to(back["U"][0], (n, 3)))
+    assert np.all(back["p"] == back["p"][0])
 
 
 def test_written_values_keep_full_precision(small_riser, tmp_path):

@@ -11,7 +11,7 @@ blank line before the entry, the value's column lost). An entry that is not a pl
 (a sub-dictionary, a list, a ``#calc``, set twice) is a :class:`FoamcoupleError` naming the file, and so is a
 dictionary PyFoam cannot parse where one is read.
 
-Large fields never come here: they stay on the fast path (meshio read, :mod:`foamcouple.foam.fields` writer).
+Large fields never come here: they stay on the fast path (:mod:`foamcouple.foam.fields`: foamlib's reader, its own writer).
 """
 
 from __future__ import annotations

@@ -37,6 +37,7 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, warn
+from foamcouple.extras import require
 from foamcouple.post.executor import Engine, execute
 from foamcouple.post.profiles import WALL_CORE_HEIGHTS
 from foamcouple.post.study import (MAX_RUNS, OUTPUTS, check_runs, engine_of, flat_figures, known_once,
@@ -90,8 +91,7 @@ def saltelli_sample(inputs: Sequence[Input], samples: int, seed: int) -> np.ndar
                               f"at most {MAX_RUNS}: fewer samples")
     if not 0 <= seed <= INT_MAX:
         raise FoamcoupleError(f"--seed {seed}: give an integer from 0 to 2**63 - 1")
-    from SALib.sample import sobol
-
+    sobol = require("SALib.sample.sobol", "sensitivity")  # the [studies] extra, before any run
     return sobol.sample(problem_of(inputs), samples, calc_second_order=False, seed=seed)
 
 
@@ -107,8 +107,7 @@ def analyse(inputs: Sequence[Input], outputs: Sequence[str], results: Sequence[d
     """Sobol' S1 and ST with their bootstrap CI half-widths per (output, input), from one result dict per
     sample row (``NAME`` and, where known, ``NAME_se``), with the noise share and the below-noise flags. An
     output that some run has no finite value of (no parcel near the wall at 4 m, say) is left out, warned."""
-    from SALib.analyze import sobol
-
+    sobol = require("SALib.analyze.sobol", "sensitivity")
     rows = []
     for output in outputs:
         values = np.array([_number(r.get(output)) for r in results])

@@ -40,7 +40,8 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
                                      pure formulas; the (r, z) index; package data; the registry of scene
                                      kinds (foamcouple/scenes/__init__.py: the scene and foam/ pick a kind by
                                      name from it and call what the plug-in registered)
-    11 registry                      the model registries' machinery (pick by name; arch-registries branch)
+    11 registry | extras             the model registries' machinery (pick by name; arch-registries branch);
+                                     the [studies] extra's packages, imported or a one-line error
     12 errors | atomic | user_cache  the error and warning types; atomic file writes; the user's cache directory
 
 Inside ``foam`` (a layer of its own above):
@@ -79,7 +80,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
      "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers",
      "foamcouple.provenance", "foamcouple.run_lock", "foamcouple.manifest"),
     ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data", "foamcouple.scenes"),
-    ("foamcouple.registry",),
+    ("foamcouple.registry", "foamcouple.extras"),
     ("foamcouple.errors", "foamcouple.atomic", "foamcouple.user_cache"),
 )
 
@@ -245,9 +246,9 @@ def test_an_injected_bad_import_is_reported(importer, imported, says):
 
 def test_an_injected_cycle_is_reported():
     bad = _build()
-    bad.add_import(importer="foamcouple.foam.runner", imported="foamcouple.foam.fields")  # fields -> runner exists
-    assert ["foamcouple.foam.fields", "foamcouple.foam.runner"] in cycles(bad)
-    assert any("foamcouple.foam.runner" in line and "above it" in line
+    bad.add_import(importer="foamcouple.foam.casedir", imported="foamcouple.foam.fields")  # fields -> casedir exists
+    assert ["foamcouple.foam.casedir", "foamcouple.foam.fields"] in cycles(bad)
+    assert any("foamcouple.foam.casedir" in line and "above it" in line
                for line in layer_violations(bad, FOAM_LAYERS, modules=_in_foam))
 
 

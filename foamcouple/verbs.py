@@ -252,11 +252,6 @@ def post(case_dir: str | Path) -> dict:
     refused while a run (or another post) has the case."""
     case_dir = Path(case_dir)
     scene = read_case_scene(case_dir)
-    if scene.has_gas:  # the warning a run gives, here too (post itself runs no OpenFOAM application)
-        from foamcouple.foam.runner import openfoam_env
-        from foamcouple.foam.scan import warn_executable_entries
-
-        warn_executable_entries(case_dir, openfoam_env())
     try:
         with CaseLock(output_dir(case_dir), case_dir, "post", create=False):
             return scene.scene_kind.post(scene, case_dir)  # the kind's post (foamcouple/scenes/)

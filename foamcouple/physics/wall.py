@@ -17,6 +17,28 @@
   ``particles.wall_roughness`` is Delta gamma in degrees; the default 5 deg is the middle of the
   3.8-6.5 deg S&H measured for glass beads of 100-500 um on their steel walls. A normal impact (v_t = 0)
   tilts along the axis.
+
+**The fluid velocity seen at a wall contact** (both dispersion models; :func:`reflect_fluid_seen`). A parcel's
+state is the joint (x, v, u'_s): position, velocity and the fluctuation of the fluid velocity it sees (the
+Langevin model's sigma w, the eddy model's eddy velocity u'). In homogeneous turbulence the stationary density of
+the joint process is p(x, v, u') = c N(v, u'), the Gaussian of an OU fluid seen driving a first-order parcel,
+with <v v> = <v u'> = sigma^2 a I, <u' u'> = sigma^2 I, a = T/(T + tau_p) (isotropic; with T_par along the
+axial slip and T_perp across it the covariance is diagonal in (radial, azimuthal, axial) axes). It is invariant
+under the joint reflection (v, u') -> (R v, R u'), R = I - 2 n n^T in the plane tangent to the wall at the
+contact (n the outward normal there; a flat wall, or a cylinder's local tangent plane). A specular wall that
+maps every arriving state by that reflection keeps p: the probability flux p v_n of the arrivals (v_n > 0)
+equals that of the departures at the image states, p(R v, R u') |(R v)_n|, point by point on the wall
+surface, because R preserves both the density and |v_n|, for any tau_p/T_L. It is the method of images: the
+half-space process with the reflection is the full-space process folded at the wall (Wilson & Flesch 1993,
+Boundary-Layer Meteorol. 63, 387-, perfect reflection: reflect the position and the whole velocity; Thomson
+1987, J. Fluid Mech. 180, 529-, the well-mixed condition it keeps; for the particle-fluid joint state,
+Minier & Peirano 2001, Phys. Rep. 352, 1-, and Peirano et al. 2006, Prog. Energy Combust. Sci. 32, 315-).
+Reflecting u' only when it points outward (the rule before issue 30) is no image: an arrival with
+(v_n > 0, u'_n < 0) left with (-v_n, u'_n < 0) and every departure saw an inward fluid: a heavy parcel,
+whose v and u' are nearly independent (a -> 0), was pushed off the wall (0.406 mm in uniform turbulence: the
+wall ring held 0.914 +- 0.012 of uniform with ``langevin``, 0.918 +- 0.015 with ``eddy``, over 1-2 s). Tracers (a = 1) arrive with u'_n ~ v_n > 0, so both rules agree for them. The fluid seen
+is the fluid's, not the parcel's: it is reflected whole whatever the restitution, friction or roughness do to v
+(with e = 1, mu = 0 on a smooth wall the rebound is R v itself and the joint state is the image exactly).
 """
 
 from __future__ import annotations
@@ -45,3 +67,12 @@ def mean_roughness_angle(impact_angle: float, roughness: float) -> float:
     phi = math.exp(-0.5 * x * x) / math.sqrt(2.0 * math.pi)
     cdf = 0.5 * (1.0 + math.erf(x / math.sqrt(2.0)))
     return roughness * phi / cdf
+
+
+def reflect_fluid_seen(fluctuation: tuple[float, float, float],
+                       normal: tuple[float, float, float]) -> tuple[float, float, float]:
+    """u' - 2 (u' . n) n: the fluctuation of the fluid velocity seen mirrored in the wall's tangent plane at a
+    contact (n the unit outward normal), inward or outward alike (the module docstring: the image of the joint
+    (v, u') state; the kernel's hand copy is ``foamcouple.backends.numba.move._reflect``)."""
+    qn = sum(q * n for q, n in zip(fluctuation, normal))
+    return tuple(q - 2.0 * qn * n for q, n in zip(fluctuation, normal))

@@ -45,10 +45,12 @@ moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4). A parcel injecte
 * **Walls**: the wall surface for a parcel centre is r = R - d/2. A piece whose chord crosses it ends at
   the crossing (the parcel put on the surface), :func:`wall_rebound` acts on the velocity there (``rough``
   walls: :func:`rough_rebound`, the normal tilted by a random roughness angle, :mod:`foamcouple.physics.wall`), and the
-  normal component of the fluctuation seen (u' or w) is reflected when it points outward (Wilson & Flesch
-  1993's perfect reflection). When the velocity at contact points inward (the path curved outward within
-  the piece) or after ``MAX_BOUNCES`` contacts in a step, the piece is integrated whole and its end state
-  mirrored in the wall surface instead; these are counted in ``RESCUED``.
+  normal component of the fluctuation seen (u' or w, after its update over the piece) is reversed, inward or
+  outward alike: the joint (v, u') state mapped by the wall's mirror image, which keeps its stationary density
+  for any tau_p/T_L (Wilson & Flesch 1993's perfect reflection; derived in :mod:`foamcouple.physics.wall`).
+  When the velocity at contact points inward (the path curved outward within the piece) or after
+  ``MAX_BOUNCES`` contacts in a step, the piece is integrated whole and its end state mirrored in the wall
+  surface instead (v rebounded while it still points outward, else R v); these are counted in ``RESCUED``.
 * **Inlet and outlet**: a parcel whose chord reaches z = L (outlet) or z < 0 (back through the inlet)
   leaves: ``cell = -1``, its real mass and count go to the counters.
 * **Cell lookup**: :func:`locate_cell`, O(1) arithmetic on the graded radial faces (the reference is
@@ -480,11 +482,12 @@ def _piece_integrals(weight, particle_mass, particle_volume, drag_rate, h, x, y,
 
 @numba.njit(**JIT_FLAGS, inline="always")
 def _reflect(qx, qy, qz, nx, ny):
-    """The fluctuation with its outward normal component (along (nx, ny, 0)) reflected."""
+    """The fluctuation seen mirrored in the wall's tangent plane (normal (nx, ny, 0)): its normal component
+    reversed, inward or outward alike, the image of the joint (v, u') state that keeps its stationary density for
+    any tau_p/T_L (hand copy of :func:`foamcouple.physics.wall.reflect_fluid_seen`, whose module docstring derives
+    it)."""
     qn = qx * nx + qy * ny
-    if qn > 0.0:
-        return qx - 2.0 * qn * nx, qy - 2.0 * qn * ny, qz
-    return qx, qy, qz
+    return qx - 2.0 * qn * nx, qy - 2.0 * qn * ny, qz
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
@@ -616,19 +619,24 @@ def _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut, 
 
 
 @numba.njit(**JIT_FLAGS, inline="always")
-def _mirror(state, xm, ym, r_wall, vx, vy, vz, wx, wy, wz, qx, qy, qz, d, restitution, friction, wall_model,
-            roughness):
-    """An end point (xm, ym) beyond the wall surface mirrored in it, the parcel rebounded (the wall model's
-    rebound) and the fluctuation seen reflected there; inside, all unchanged."""
+def _mirror(state, xm, ym, r_wall, vx, vy, vz, wx, wy, wz, d, restitution, friction, wall_model, roughness):
+    """An end point (xm, ym) beyond the wall surface mirrored in it: (state, x, y, v, omega, normal) with the
+    normal (nx, ny) at which the caller reflects the fluctuation seen (after its update over the piece: the image
+    of the end state); inside, all unchanged and the normal (0, 0). A parcel still moving outward there rebounds
+    (the wall model's rebound); one already coming back (v_n <= 0: it passed the wall within the piece) takes
+    the specular image R v, the elastic rebound's (no impact model can act on a contact already passed)."""
     re = math.sqrt(xm * xm + ym * ym)
     if re <= r_wall:
-        return state, xm, ym, vx, vy, vz, wx, wy, wz, qx, qy, qz
+        return state, xm, ym, vx, vy, vz, wx, wy, wz, 0.0, 0.0
     nxw, nyw = xm / re, ym / re
     rm = max(2.0 * r_wall - re, 0.0)
-    state, vx, vy, vz, wx, wy, wz = _wall_impact(state, wall_model, roughness, vx, vy, vz, wx, wy, wz, nxw, nyw, 0.0,
-                                                 d, restitution, friction)
-    qx, qy, qz = _reflect(qx, qy, qz, nxw, nyw)
-    return state, nxw * rm, nyw * rm, vx, vy, vz, wx, wy, wz, qx, qy, qz
+    vn = vx * nxw + vy * nyw
+    if vn > 0.0:
+        state, vx, vy, vz, wx, wy, wz = _wall_impact(state, wall_model, roughness, vx, vy, vz, wx, wy, wz, nxw, nyw,
+                                                     0.0, d, restitution, friction)
+    else:
+        vx, vy = vx - 2.0 * vn * nxw, vy - 2.0 * vn * nyw
+    return state, nxw * rm, nyw * rm, vx, vy, vz, wx, wy, wz, nxw, nyw
 
 
 @numba.njit(**JIT_FLAGS)
@@ -733,6 +741,7 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             ze = z + fz * h + (vz - fz) * reach
             ir, iz = c % nr, c // nr
             cell_geometry = (ir, iz, nr, axial_cells, dz, r_faces[ir], r_faces[ir + 1])
+            wall_nx, wall_ny = 0.0, 0.0
             kind, s, neighbour, s_end, xc, yc = _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2,
                                                            cuts < MAX_FACE_CUTS, h, rate, fx, fy, vx, vy,
                                                            bounces < MAX_BOUNCES)
@@ -782,16 +791,16 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
                 state, vx, vy, vz, wx, wy, wz = _wall_impact(state, wall_model, wall_roughness, vx, vy, vz, wx, wy,
                                                              wz, xc / rc, yc / rc, 0.0, d, restitution, friction)
                 counters[WALL_IMPULSE] -= real_mass * vz
-                qx, qy, qz = _reflect(qx, qy, qz, xc / rc, yc / rc)
+                wall_nx, wall_ny = xc / rc, yc / rc
                 x, y, z = xc, yc, z + dze
                 bounces += 1
             elif kind == PIECE_MIRRORED:
                 # the end state mirrored in the wall surface and rebounded there
                 counters[RESCUED] += 1.0
                 counters[WALL_IMPULSE] += real_mass * vz
-                state, x, y, vx, vy, vz, wx, wy, wz, qx, qy, qz = _mirror(state, x + dxe, y + dye, r_wall, vx, vy, vz,
-                                                                          wx, wy, wz, qx, qy, qz, d, restitution,
-                                                                          friction, wall_model, wall_roughness)
+                state, x, y, vx, vy, vz, wx, wy, wz, wall_nx, wall_ny = _mirror(state, x + dxe, y + dye, r_wall, vx,
+                                                                                vy, vz, wx, wy, wz, d, restitution,
+                                                                                friction, wall_model, wall_roughness)
                 counters[WALL_IMPULSE] -= real_mass * vz
                 z = z + dze
                 if s_end <= 1.0:
@@ -809,6 +818,8 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
             elif langevin and t_perp > 0.0 and elapsed > 0.0:
                 state, qx, qy, qz = _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau, sig,
                                                       dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz, cx, cy)
+            if wall_nx != 0.0 or wall_ny != 0.0:  # the wall's image of the fluid seen at the contact (or piece end)
+                qx, qy, qz = _reflect(qx, qy, qz, wall_nx, wall_ny)
             remaining -= elapsed
         if not left:
             r = math.sqrt(x * x + y * y)

@@ -18,27 +18,34 @@
   3.8-6.5 deg S&H measured for glass beads of 100-500 um on their steel walls. A normal impact (v_t = 0)
   tilts along the axis.
 
-**The fluid velocity seen at a wall contact** (both dispersion models; :func:`reflect_fluid_seen`). A parcel's
-state is the joint (x, v, u'_s): position, velocity and the fluctuation of the fluid velocity it sees (the
-Langevin model's sigma w, the eddy model's eddy velocity u'). In homogeneous turbulence the stationary density of
-the joint process is p(x, v, u') = c N(v, u'), the Gaussian of an OU fluid seen driving a first-order parcel,
-with <v v> = <v u'> = sigma^2 a I, <u' u'> = sigma^2 I, a = T/(T + tau_p) (isotropic; with T_par along the
-axial slip and T_perp across it the covariance is diagonal in (radial, azimuthal, axial) axes). It is invariant
-under the joint reflection (v, u') -> (R v, R u'), R = I - 2 n n^T in the plane tangent to the wall at the
-contact (n the outward normal there; a flat wall, or a cylinder's local tangent plane). A specular wall that
-maps every arriving state by that reflection keeps p: the probability flux p v_n of the arrivals (v_n > 0)
-equals that of the departures at the image states, p(R v, R u') |(R v)_n|, point by point on the wall
-surface, because R preserves both the density and |v_n|, for any tau_p/T_L. It is the method of images: the
-half-space process with the reflection is the full-space process folded at the wall (Wilson & Flesch 1993,
-Boundary-Layer Meteorol. 63, 387-, perfect reflection: reflect the position and the whole velocity; Thomson
-1987, J. Fluid Mech. 180, 529-, the well-mixed condition it keeps; for the particle-fluid joint state,
-Minier & Peirano 2001, Phys. Rep. 352, 1-, and Peirano et al. 2006, Prog. Energy Combust. Sci. 32, 315-).
-Reflecting u' only when it points outward (the rule before issue 30) is no image: an arrival with
-(v_n > 0, u'_n < 0) left with (-v_n, u'_n < 0) and every departure saw an inward fluid: a heavy parcel,
-whose v and u' are nearly independent (a -> 0), was pushed off the wall (0.406 mm in uniform turbulence: the
-wall ring held 0.914 +- 0.012 of uniform with ``langevin``, 0.918 +- 0.015 with ``eddy``, over 1-2 s). Tracers (a = 1) arrive with u'_n ~ v_n > 0, so both rules agree for them. The fluid seen
-is the fluid's, not the parcel's: it is reflected whole whatever the restitution, friction or roughness do to v
-(with e = 1, mu = 0 on a smooth wall the rebound is R v itself and the joint state is the image exactly).
+**The fluid velocity seen at a wall contact** (both dispersion models; :func:`reflect_fluid_seen`). A parcel's state
+is the joint (x, v, u'): position, velocity and the fluctuation of the fluid velocity it sees (the Langevin model's
+sigma w, the eddy model's eddy velocity). In homogeneous turbulence the joint process has the stationary density p =
+c N(v, u'): uniform in x, and the Gaussian of a first-order parcel driven by an OU fluid seen, <u' u'> = sigma^2 I,
+<v u'> = <v v> = sigma^2 a I, a = T/(T + tau_p) (with T_par along an axial slip and T_perp across it, diagonal in
+the radial, azimuthal and axial directions). A specular wall gives the Fokker-Planck equation the boundary condition
+p(x_w, v, u') = p(x_w, R v, R u') for every departing state (v_n < 0) and its arrival, R = I - 2 n n^T the mirror in
+the wall's tangent plane at the contact (n the outward normal: a flat wall, or the cylinder's local tangent plane),
+because the rebound maps the arrival (R v, R u') to it one to one with a unit Jacobian and |v_n| kept, so the
+probability flux p |v_n| through the wall balances state by state. R is orthogonal and commutes with the covariance,
+so N(R v, R u') = N(v, u'): c N meets the condition for any a, that is any tau_p/T_L, tracers (a = 1) and heavy
+parcels (a -> 0) alike, and stays the stationary solution with the wall. It is the method of images: the half-space
+process with the reflection is the full-space process folded at the wall (Wilson & Flesch 1993, Boundary-Layer
+Meteorol. 63, 387-, perfect reflection: reflect the position and the whole velocity; Thomson 1987, J. Fluid Mech.
+180, 529-, the well-mixed condition it keeps; for the particle-fluid joint state Minier & Peirano 2001, Phys. Rep.
+352, 1-, and Peirano et al. 2006, Prog. Energy Combust. Sci. 32, 315-). The same holds for any jointly isotropic law
+of (v, u') at uniform c, so a start at rest with the fluid seen drawn from N(0, sigma^2 I) stays uniform at every
+time, not only when stationary. The eddy model's state (v, u', eddy age) has no Gaussian law but the same symmetry
+(u' drawn isotropic; the age, lifetime and crossing time, a function of |slip|, are unchanged by R): the same rule.
+
+Reflecting u' only when it points outward (the rule before issue 30) is no image: an arrival with v_n > 0 and u'_n <
+0 left with -v_n and the same inward u'_n, so every departure saw an inward fluid, and a heavy parcel, whose v and
+u' are nearly independent, was pushed off the wall: in uniform turbulence the wall ring held 0.888 +- 0.005 of
+uniform for 0.406 mm parcels with ``langevin``, 0.934 +- 0.007 with ``eddy`` (100 um: 0.976, 0.947), and 1.003,
+1.005 (0.995, 1.005) with the image (tests/physics/test_well_mixed_heavy.py). Tracers arrive with u'_n ~ v_n > 0, so
+both rules agree for them. The fluid seen is the fluid's, not the parcel's: it is mirrored whole whatever the
+restitution, friction or roughness do to v (with e = 1, mu = 0 on a smooth wall the rebound is R v itself and the
+joint state is the image exactly; otherwise no stationary well-mixed state exists to keep).
 """
 
 from __future__ import annotations

@@ -3,9 +3,13 @@
 The joint (x, v, u'_s) process of a parcel and the fluid velocity it sees has, in homogeneous turbulence, the
 stationary density c N(v, u'_s) at uniform c: a specular wall keeps it only if it mirrors the fluid seen with the
 parcel, whatever the sign of its normal component (:mod:`foamcouple.physics.wall`). Reflecting only an outward
-fluid seen (before issue 30) sent every parcel off the wall with an inward one: 0.406 mm parcels held 0.914
-+- 0.012 (``langevin``) and 0.918 +- 0.015 (``eddy``) of uniform in the wall ring over 1-2 s at 20 000 parcels
-(-7.2 and -5.6 sigma); 1 um tracers (tests/physics/test_well_mixed.py) did not see it, their u'_s ~ v.
+fluid seen (before issue 30) sent every parcel off the wall with an inward one. Wall ring at the full size
+(100 000 parcels, 2-3 s), before -> after: 0.406 mm ``langevin`` 0.888 +- 0.005 (-21 sigma) -> 1.003 +- 0.006,
+``eddy`` 0.934 +- 0.007 (-10 sigma) -> 1.005 +- 0.007; 100 um ``langevin`` 0.976 +- 0.005 (-5.3 sigma) -> 0.995
++- 0.005, ``eddy`` 0.947 +- 0.005 (-11 sigma) -> 1.005 +- 0.005; every other ring within 2.6 sigma after. At the
+CI size the old rule fails three of the four (0.406 mm -7.6 and -3.8 sigma, 100 um eddy -3.8; 100 um langevin,
+whose v and u'_s are half correlated, needs the full size). 1 um tracers (tests/physics/test_well_mixed.py) did not
+see it: their u'_s ~ v points outward at every contact.
 
 Set-up: the seed riser's geometry (R = 0.14 m, 20 graded rings, wall ring 4.84 mm), gas at rest, uniform
 k = 0.1, epsilon = 0.5 (T_L = 30 ms) as in test_well_mixed.py, no gravity, elastic frictionless walls, no
@@ -18,8 +22,8 @@ Statistics: each parcel's fraction of the snapshots (every 25 steps over the win
 spent in ring j, F_ij; the parcels are independent (one-way, no collisions, own random streams), so the ring's
 ratio to uniform, mean_i F_ij / p_j with p_j = (r_{j+1}^2 - r_j^2)/(R - d/2)^2 (the wall ring's outer face at
 R - d/2), has the standard error std_i F_ij / (p_j sqrt(N)), exact batch means with one parcel a batch. Every
-ring within 3 of them. CI: 10 000 parcels, 2 s (window 1-2 s; ~15 s a case on one core; sigma 1.7-2.1 % in the wall
-ring, the old rule's -8 % fails it); FOAMCOUPLE_FULL=1: 100 000 parcels, 3 s (window 2-3 s).
+ring within 3 of them. CI: 10 000 parcels, 2 s (window 1-2 s; 2-6 s a case on one idle core, 15 s in all; sigma
+1.4-2.1 % in the wall ring); FOAMCOUPLE_FULL=1: 100 000 parcels, 3 s (window 2-3 s; ~10 min in all).
 """
 
 import numpy as np
@@ -76,4 +80,4 @@ def test_heavy_parcels_stay_uniform_in_every_ring_with_elastic_walls(model, diam
     assert tracker.cloud.n == PARCELS and tracker.balance.counters[4] > 0.2 * PARCELS  # all stayed; walls were hit
     deviation = (ratio - 1.0) / error
     assert np.all(np.abs(deviation) < 3.0), (f"wall ring {ratio[-1]:.3f} +- {error[-1]:.3f}; rings "
-                                             f"{np.round(ratio, 3).tolist()}, in sigma {np.round(deviation, 1).tolist()}")
+                                             f"{np.round(ratio, 3).tolist()}, sigma {np.round(deviation, 1).tolist()}")

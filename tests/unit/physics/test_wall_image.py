@@ -56,3 +56,19 @@ def test_an_eddy_seen_is_mirrored_at_the_contact_inward_or_outward(inward):
     seen = tracker.cloud.live("eddy_velocity")[0]
     assert np.hypot(*position[:2]) < mesh.radius - 0.5 * d and velocity[0] < 0.0
     assert seen == pytest.approx((-u_r, 0.05, 0.0), abs=1e-5)  # the contact's normal: the parcel drifted ~1e-8 m in y
+
+
+@pytest.mark.parametrize("outward", [True, False])
+def test_a_mirrored_end_state_is_the_image_of_position_and_velocity(outward):
+    # the rescue path (a piece integrated whole, its end beyond the wall surface): e = 1, mu = 0 gives the mirror
+    # image of the end state whether the parcel still moves outward there or already comes back
+    from foamcouple.backends.numba.move import WALL_SMOOTH, _mirror
+    from foamcouple.backends.numba.streams import stream
+    r_wall, angle = 0.1, 0.3
+    n = np.array([math.cos(angle), math.sin(angle), 0.0])
+    end = (r_wall + 1e-4) * n
+    v = np.array([0.4 if outward else -0.4, 0.1, 0.2]) @ np.array([n, [-n[1], n[0], 0.0], [0.0, 0.0, 1.0]])
+    out = _mirror(stream(1, 2, 3), end[0], end[1], r_wall, *v, 0.0, 0.0, 0.0, 4e-4, 1.0, 0.0, WALL_SMOOTH, 0.0)
+    assert (out[1], out[2]) == pytest.approx(tuple((r_wall - 1e-4) * n[:2]), abs=1e-15)
+    assert out[3:6] == pytest.approx(reflect_fluid_seen(tuple(v), tuple(n)), abs=1e-15)
+    assert (out[9], out[10]) == pytest.approx((n[0], n[1]), abs=1e-15)  # where the caller mirrors the fluid seen

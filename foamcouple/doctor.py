@@ -5,7 +5,7 @@ imported), then function: in throw-away riser cases of 2 x 2 cells in a temporar
 afterwards, nothing else is written) simpleFoam runs one iteration with the particleSources fvOption loaded
 and active, particleSimpleFoam runs one iteration, and pvbatch reads the case with the case's own
 ``paraview_scene.py --info``. A build whose stamp is current but that does not load (a damaged copy, a changed
-OpenFOAM ABI) is found only so. 4–9 s on a 2-core machine (pvbatch takes half).
+OpenFOAM ABI) is found only so. 7 s on a 2-core machine (the package imports and pvbatch about half each).
 """
 
 from __future__ import annotations

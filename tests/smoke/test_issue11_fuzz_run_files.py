@@ -25,7 +25,7 @@ directories) and the way out (``foamcouple run ...`` or ``--restart``), and the 
 for what the command documents it writes (post: nothing, it checks every file before writing; run: its
 ``run.lock``, the ``summary.json`` it supersedes (deleted when it starts), and ``coupling.json``/``history.csv``
 when writing the other one failed). On success: nothing changed but the command's outputs (post: its
-``summary.json``, a JSON object, and the PNGs, a box's summary.json too, with its provenance; run:
+``summary.json``, a JSON object, the PNGs and ``report.html``, a box's summary.json too, with its provenance; run:
 ``coupling.json``, ``history.csv`` and ``run.lock``).
 
 Example count: 500 by default, the issue's CI minimum (FOAMCOUPLE_FUZZ_EXAMPLES overrides it). Refused
@@ -73,8 +73,8 @@ RISER_FILES = [f"{OUT}/checkpoint.npz", f"{OUT}/statistics.npz", f"{OUT}/couplin
 SETUP_TARGETS = ["0", "system/controlDict", "system/blockMeshDict"]
 BOX_FILES = [f"{OUT}/box.csv", f"{OUT}/summary.json"]
 POST_WRITES = {"riser": {f"{OUT}/{n}" for n in ("summary.json", "alpha_axial.png", "alpha_radial.png",
-                                                 "convergence.png", "particles_snapshot.png")},
-               "box": {f"{OUT}/box_temperature.png", f"{OUT}/summary.json"}}  # post adds the provenance
+                                                 "convergence.png", "particles_snapshot.png", "report.html")},
+               "box": {f"{OUT}/box_temperature.png", f"{OUT}/summary.json", f"{OUT}/report.html"}}  # + provenance
 RUN_READ_BACK = re.compile(rf"^{OUT}/run\.lock$")
 # a finished run writes the first two again (checkpoint); every run, refused ones too, appends to its log and
 # ends its status (issue 15)

@@ -7,6 +7,7 @@ the user's umask says).
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import stat
@@ -64,3 +65,32 @@ def write_text(path: str | Path, text: str) -> None:
 
 def write_json(path: str | Path, data: Any) -> None:
     write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def make_dirs(path: str | Path) -> list[Path]:
+    """``mkdir -p path`` (umask modes) that returns the directories it created, innermost first, for
+    :func:`remove_empty_dirs`; on a failure it removes them again and raises (``NotADirectoryError`` naming the
+    ancestor that is not a directory)."""
+    missing = []
+    probe = Path(path).absolute()
+    while not probe.exists():
+        missing.append(probe)
+        probe = probe.parent
+    if not probe.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(probe))
+    try:
+        for directory in reversed(missing):
+            directory.mkdir()
+    except OSError:
+        remove_empty_dirs(missing)
+        raise
+    return missing
+
+
+def remove_empty_dirs(created: list[Path]) -> None:
+    """Remove the directories :func:`make_dirs` created (innermost first), each only while it is empty."""
+    for directory in created:
+        try:
+            directory.rmdir()
+        except OSError:
+            pass

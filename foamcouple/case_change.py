@@ -13,25 +13,17 @@ as ``--restart`` does), saying so.
 
 from __future__ import annotations
 
-import tempfile
 from pathlib import Path
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple.foam.casedir import output_dir
-from foamcouple.manifest import case_files, read_manifest, write_manifest
+from foamcouple.manifest import read_manifest, setup_texts, write_manifest
 from foamcouple.resume import scene_fingerprint
 from foamcouple.scene import Scene, read_case_scene
 
 SCENE_FILE = "scene.toml"
 MESH_DICTIONARY = "system/blockMeshDict"
-
-
-def _written(scene: Scene) -> dict[str, bytes]:
-    """Every file setup writes for ``scene`` (case-relative name -> bytes), but scene.toml and the manifest."""
-    with tempfile.TemporaryDirectory(prefix="foamcouple-change-") as scratch:
-        scene.scene_kind.write_case(scene, Path(scratch))
-        return {name: (Path(scratch) / name).read_bytes() for name in case_files(Path(scratch))}
 
 
 def change_case(case_dir: Path, overrides: tuple[str, ...], say=print) -> tuple[Scene, bool]:
@@ -44,7 +36,7 @@ def change_case(case_dir: Path, overrides: tuple[str, ...], say=print) -> tuple[
         return new, False
     shown, keys = one_line(str(case_dir)), one_line(" ".join(overrides))
     again = f"set the case up again: 'foamcouple setup {shown}/{SCENE_FILE} -o {shown} --force {keys}'"
-    before, after = _written(old), _written(new)
+    before, after = setup_texts(old), setup_texts(new)
     changed = sorted(name for name in {*before, *after} if before.get(name) != after.get(name))
     if MESH_DICTIONARY in changed:
         raise FoamcoupleError(f"{keys}: changes the mesh ({MESH_DICTIONARY}), which a run cannot take over: {again}")

@@ -23,8 +23,9 @@ from typing import NamedTuple
 
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple import atomic
-from foamcouple.foam.casedir import links_left_alone, output_dir, run_outputs
+from foamcouple.foam.casedir import link_above, links_left_alone, output_dir, run_outputs
 from foamcouple.foam.dictionary import read_dictionary, set_entries
+from foamcouple.manifest import setup_texts
 from foamcouple.run_lock import CaseLock
 from foamcouple.scene import Scene, read_case_scene
 
@@ -39,13 +40,6 @@ def _remove(path: Path) -> None:
         shutil.rmtree(path)
 
 
-def _as_set_up(scene: Scene) -> dict[str, bytes]:
-    """The texts setup writes for the :data:`REWRITTEN` files of ``scene`` (a case written to a scratch directory)."""
-    with tempfile.TemporaryDirectory(prefix="foamcouple-clean-") as scratch:
-        scene.scene_kind.write_case(scene, Path(scratch))
-        return {name: (Path(scratch) / name).read_bytes() for name in REWRITTEN if (Path(scratch) / name).is_file()}
-
-
 class Cleaned(NamedTuple):
     """What :func:`clean` did (or would do), case-relative: the outputs removed, setup's files restored, and the
     symbolic links it left alone (outputs or setup files behind them are not the case's own)."""
@@ -55,26 +49,18 @@ class Cleaned(NamedTuple):
     left_alone: list[Path]
 
 
-def _linked(case_dir: Path, name: str) -> Path | None:
-    """The symbolic link on the way to ``case_dir/name`` (the file itself or a directory above it), or None."""
-    path = case_dir
-    for part in Path(name).parts:
-        path = path / part
-        if path.is_symlink():
-            return path
-    return None
-
-
 def _rewritten(case_dir: Path, scene: Scene) -> tuple[dict[str, bytes | dict], list[Path]]:
     """What to put back per rewritten file: setup's text, or setup's values of the run's keys (the file differs
     from setup's in other entries too); and the links through which a rewritten file is not the case's own."""
     restore: dict[str, bytes | dict] = {}
     links = []
-    for name, text in _as_set_up(scene).items():
+    for name, text in setup_texts(scene).items():
+        if name not in REWRITTEN:
+            continue
         path = case_dir / name
         if not path.is_file() or path.read_bytes() == text:
             continue
-        if (link := _linked(case_dir, name)) is not None:
+        if (link := link_above(case_dir, path) or (path if path.is_symlink() else None)) is not None:
             links.append(link)
             continue
         keys = REWRITTEN[name]

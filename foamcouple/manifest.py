@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import tempfile
 from pathlib import Path
 
 from foamcouple import atomic
@@ -29,6 +30,14 @@ def case_files(case_dir: Path) -> list[str]:
                 else:
                     found.append(Path(entry.path).relative_to(case_dir).as_posix())
     return sorted(found)
+
+
+def setup_texts(scene) -> dict[str, bytes]:
+    """What setup writes for ``scene`` but scene.toml and the manifest (its kind's ``write_case``, into a scratch
+    directory): case-relative name -> bytes."""
+    with tempfile.TemporaryDirectory(prefix="foamcouple-setup-") as scratch:
+        scene.scene_kind.write_case(scene, Path(scratch))
+        return {name: (Path(scratch) / name).read_bytes() for name in case_files(Path(scratch))}
 
 
 def write_manifest(case_dir: Path, files: set[str] | None = None) -> None:

@@ -18,6 +18,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, one_line
 
 LOCK_NAME = "run.lock"
@@ -49,7 +50,7 @@ class CaseLock:
 
     def __enter__(self) -> "CaseLock":
         if self.create:
-            self._created = _make_dirs(self.path.parent)
+            self._created = atomic.make_dirs(self.path.parent)
         elif not self.path.is_file():
             return self
         handle = open(self.path, "a+")
@@ -59,7 +60,7 @@ class CaseLock:
             handle.seek(0)
             holder = _parse(handle.read())
             handle.close()
-            _remove_dirs(self._created)
+            atomic.remove_empty_dirs(self._created)
             raise FoamcoupleError(busy_message(self.case_dir, holder, self.verb)) from None
         handle.seek(0)
         handle.truncate()
@@ -74,30 +75,11 @@ class CaseLock:
         if self._created and [p.name for p in self.path.parent.iterdir()] == [LOCK_NAME]:
             self.path.unlink()  # still held: a verb that tries now fails on the lock, not on the missing file
             self._file.close()
-            _remove_dirs(self._created)
+            atomic.remove_empty_dirs(self._created)
         else:
             self._file.truncate(0)
             self._file.close()
         self._file = None
-
-
-def _make_dirs(path: Path) -> list[Path]:
-    """``mkdir -p path``; returns the directories it created, innermost first."""
-    created = []
-    while not path.is_dir():
-        created.append(path)
-        path = path.parent
-    for directory in reversed(created):
-        directory.mkdir(exist_ok=True)
-    return created
-
-
-def _remove_dirs(created: list[Path]) -> None:
-    for directory in created:  # innermost first; only while empty
-        try:
-            directory.rmdir()
-        except OSError:
-            return
 
 
 def busy_message(case_dir: Path, holder: Holder, verb: str) -> str:

@@ -23,7 +23,7 @@ from foamcouple import atomic
 from foamcouple.case_change import change_case
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple.foam.casedir import output_dir, run_outputs
-from foamcouple.manifest import MANIFEST, case_files, foreign_entries, read_manifest, write_manifest
+from foamcouple.manifest import MANIFEST, foreign_entries, read_manifest, setup_texts, write_manifest
 from foamcouple.run_lock import CaseLock
 from foamcouple.scene import Scene, read_case_scene
 
@@ -90,7 +90,7 @@ def _write_swapped(scene: Scene, out: Path) -> Path:
     finally:
         if staging is not None:
             shutil.rmtree(staging, ignore_errors=True)
-            _remove_created(created)
+            atomic.remove_empty_dirs(created)
     if aside is not None:
         shutil.rmtree(aside, ignore_errors=True)
     print(f"foamcouple: wrote {scene.scene.kind} case '{scene.scene.name}' to {_shown(out)}")
@@ -165,9 +165,7 @@ def _files_set_up(case_dir: Path) -> set[str]:
     except (FoamcoupleError, OSError) as exc:
         raise FoamcoupleError(f"{_shown(case_dir)} has no {MANIFEST} and its scene.toml cannot be read "
                               f"({one_line(str(exc))}): move the directory away or choose another -o") from None
-    with tempfile.TemporaryDirectory(prefix="foamcouple-manifest-") as scratch:
-        write_case(scene, Path(scratch))
-        return {*case_files(Path(scratch)), "scene.toml"}
+    return {*setup_texts(scene), "scene.toml"}
 
 
 def _existing_ancestor(path: Path) -> Path:
@@ -179,28 +177,12 @@ def _existing_ancestor(path: Path) -> Path:
 
 def _make_parents(parent: Path) -> list[Path]:
     """Create the missing parents of the case (umask modes); returns them, innermost first."""
-    missing = []
-    path = parent.absolute()
     try:
-        while not path.exists():
-            missing.append(path)
-            path = path.parent
-        if not path.is_dir():
-            raise FoamcoupleError(f"cannot write the case: {_shown(path)} is not a directory")
-        for directory in reversed(missing):
-            directory.mkdir()
+        return atomic.make_dirs(parent)
+    except NotADirectoryError as exc:
+        raise FoamcoupleError(f"cannot write the case: {_shown(exc.filename)} is not a directory") from None
     except OSError as exc:
-        _remove_created(missing)
         raise FoamcoupleError(f"cannot create {_shown(parent)}: {exc.strerror or exc}") from None
-    return missing
-
-
-def _remove_created(created: list[Path]) -> None:
-    for directory in created:  # innermost first; only if still empty
-        try:
-            directory.rmdir()
-        except OSError:
-            pass
 
 
 def write_case(scene: Scene, case_dir: Path) -> None:

@@ -83,7 +83,7 @@ def _output_candidates(case_dir: Path) -> set[Path]:
     return found
 
 
-def _link_above(case_dir: Path, path: Path) -> Path | None:
+def link_above(case_dir: Path, path: Path) -> Path | None:
     """The symbolic link among the directories between ``case_dir`` and ``path`` (None when there is none)."""
     for parent in reversed(path.relative_to(case_dir).parents[:-1]):
         if (case_dir / parent).is_symlink():
@@ -97,14 +97,14 @@ def run_outputs(case_dir: str | Path) -> list[Path]:
     one reached through a linked directory (``constant/polyMesh`` of a linked ``constant/``) is not listed
     (:func:`links_left_alone` names those links)."""
     case_dir = Path(case_dir)
-    return sorted(path for path in _output_candidates(case_dir) if _link_above(case_dir, path) is None)
+    return sorted(path for path in _output_candidates(case_dir) if link_above(case_dir, path) is None)
 
 
 def links_left_alone(case_dir: str | Path) -> list[Path]:
     """The linked directories of ``case_dir`` through which a run output would be reached (a ``constant/``
     linked to a shared mesh): what a clean leaves alone, sorted."""
     case_dir = Path(case_dir)
-    return sorted({link for path in _output_candidates(case_dir) if (link := _link_above(case_dir, path))})
+    return sorted({link for path in _output_candidates(case_dir) if (link := link_above(case_dir, path))})
 
 
 def allclean_commands() -> str:

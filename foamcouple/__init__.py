@@ -4,8 +4,9 @@ import importlib as _importlib
 import pkgutil as _pkgutil
 
 from foamcouple import scenes as _scenes
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError
-from foamcouple.scene import Scene, load_scene, read_case_scene
+from foamcouple.scene import Scene, load_scene
 
 #: the version, its one source: pyproject.toml reads it (setuptools' dynamic version, without importing)
 __version__ = "0.1.0"
@@ -14,4 +15,4 @@ __version__ = "0.1.0"
 for _module in _pkgutil.iter_modules(_scenes.__path__):
     _importlib.import_module(f"{_scenes.__name__}.{_module.name}")
 
-__all__ = ["FoamcoupleError", "Scene", "__version__", "load_scene", "read_case_scene"]
+__all__ = ["Case", "FoamcoupleError", "Scene", "__version__", "load_scene"]

@@ -30,12 +30,12 @@ import numpy as np
 from foamcouple import atomic
 from foamcouple.backends.numba import set_threads
 from foamcouple.batch_means import batch_standard_error
+from foamcouple.case import Case
 from foamcouple.backends.numba.moments import SUM_C4, SUM_CXX, SUM_CZZ, SUM_ROT, peculiar_moments
 from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import CARRIED_WITHOUT_DISPERSION, Cloud
 from foamcouple.collider import Collider, CollisionCounters, one_sided_bias_warning
 from foamcouple.errors import WARNING_PREFIX, FoamcoupleError, warn
-from foamcouple.foam.casedir import output_dir
 from foamcouple.mesh import PeriodicBoxMesh
 from foamcouple.physics import kinetic
 from foamcouple.physics.g0 import radial_distribution
@@ -263,22 +263,21 @@ def write_csv(path: Path, rows: dict[str, np.ndarray]) -> None:
     atomic.write_text(path, buffer.getvalue())
 
 
-def run_box(scene: Scene, case_dir: Path) -> BoxResult:
+def run_box(scene: Scene, case: Case) -> BoxResult:
     """Run the box scene and write ``postProcessing/foamcouple/box.csv`` and ``summary.json`` (atomic)."""
-    out = output_dir(case_dir)
-    with RunReport.for_scene(scene, case_dir, out) as report:
+    with RunReport.for_scene(scene, case) as report:
         report.phase("track")
         report.note(f"box started: {scene.particles.parcels} parcels, {box_steps(scene)} steps")
         with report.task("box", box_steps(scene)) as task:
             result = simulate_box(scene, progress=lambda step, steps: task.update(step))
         report.phase("write")
-        write_csv(out / "box.csv", result.rows)
-        atomic.write_json(out / "summary.json", _json_safe(result.summary | {"provenance": provenance(scene, None)}))
+        write_csv(case.result("box.csv"), result.rows)
+        atomic.write_json(case.summary_file, _json_safe(result.summary | {"provenance": provenance(scene, None)}))
         s = result.summary
         line = f"foamcouple: box {s['scheme']}: {s['parcels']} parcels, {s['steps']} steps, " + _rate_text(s)
         if "haff_tau_ratio" in s:
             line += f", Haff tau fit/theory = {s['haff_tau_ratio']:.4f}"
-        report.say(line + f", wall {s['wall_time']:.1f} s; wrote {out}")
+        report.say(line + f", wall {s['wall_time']:.1f} s; wrote {case.output}")
         for warning in s["warnings"]:
             warn(warning.removeprefix(WARNING_PREFIX))
         report.update(iteration=1)

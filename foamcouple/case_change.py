@@ -16,45 +16,43 @@ from __future__ import annotations
 from pathlib import Path
 
 from foamcouple import atomic
+from foamcouple.case import SCENE_FILE, Case
 from foamcouple.errors import FoamcoupleError, one_line
-from foamcouple.foam.casedir import output_dir
 from foamcouple.manifest import read_manifest, setup_texts, write_manifest
 from foamcouple.resume import scene_fingerprint
-from foamcouple.scene import Scene, read_case_scene
+from foamcouple.scene import Scene
 
-SCENE_FILE = "scene.toml"
 MESH_DICTIONARY = "system/blockMeshDict"
 
 
-def change_case(case_dir: Path, overrides: tuple[str, ...], say=print) -> tuple[Scene, bool]:
+def change_case(case: Case, overrides: tuple[str, ...], say=print) -> tuple[Scene, bool]:
     """Apply ``overrides`` to the case (module docstring); returns (the new scene, whether the run must start
     over because its checkpoint no longer fits). The caller holds the case lock."""
-    case_dir = Path(case_dir)
-    old = read_case_scene(case_dir)
-    new = read_case_scene(case_dir, overrides)
+    old = case.scene
+    new = case.scene_with(overrides)
     if new.to_dict() == old.to_dict():
         return new, False
-    shown, keys = one_line(str(case_dir)), one_line(" ".join(overrides))
+    shown, keys = one_line(str(case)), one_line(" ".join(overrides))
     again = f"set the case up again: 'foamcouple setup {shown}/{SCENE_FILE} -o {shown} --force {keys}'"
     before, after = setup_texts(old), setup_texts(new)
     changed = sorted(name for name in {*before, *after} if before.get(name) != after.get(name))
     if MESH_DICTIONARY in changed:
         raise FoamcoupleError(f"{keys}: changes the mesh ({MESH_DICTIONARY}), which a run cannot take over: {again}")
-    edited = [name for name in changed if _current(case_dir / name) != before.get(name)]
+    edited = [name for name in changed if _current(case.path(name)) != before.get(name)]
     if edited:
         raise FoamcoupleError(f"{keys}: changes {', '.join(edited)}, which differ from what setup wrote (edited since, "
                               f"or moved on by a run): {again}")
     for name in changed:
         if name in after:
-            (case_dir / name).parent.mkdir(parents=True, exist_ok=True)
-            atomic.write_bytes(case_dir / name, after[name])
+            case.path(name).parent.mkdir(parents=True, exist_ok=True)
+            atomic.write_bytes(case.path(name), after[name])
         else:
-            (case_dir / name).unlink(missing_ok=True)
-    atomic.write_text(case_dir / SCENE_FILE, new.to_toml())
-    listed = read_manifest(case_dir)
+            case.path(name).unlink(missing_ok=True)
+    atomic.write_text(case.scene_file, new.to_toml())
+    listed = read_manifest(case)
     if listed is not None:
-        write_manifest(case_dir, (listed - set(before)) | set(after))
-    restart = (output_dir(case_dir) / "checkpoint.npz").is_file() and scene_fingerprint(new) != scene_fingerprint(old)
+        write_manifest(case, (listed - set(before)) | set(after))
+    restart = case.checkpoint_file.is_file() and scene_fingerprint(new) != scene_fingerprint(old)
     say(f"foamcouple: {shown}: {keys} recorded in {SCENE_FILE}"
         + (f" (rewrote {', '.join(changed)})" if changed else "")
         + ("; the checkpoint no longer fits the scene, so the run starts over (its results are moved aside)"

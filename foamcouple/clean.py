@@ -1,6 +1,6 @@
 """``foamcouple clean DIR``: remove what a run wrote into a case and keep what ``foamcouple setup`` wrote, so
 the case runs again from the start (what the case's ``Allclean`` does, from the same list:
-:data:`foamcouple.foam.casedir.RUN_OUTPUT_GLOBS`).
+:data:`foamcouple.case.RUN_OUTPUT_GLOBS`).
 
 A run also rewrites two files setup wrote (:data:`REWRITTEN`): controlDict, whose ``endTime`` and
 ``writeInterval`` it moves on per gas solve (their value tokens only, the layout kept), and decomposeParDict,
@@ -23,11 +23,10 @@ from typing import NamedTuple
 
 from foamcouple.errors import FoamcoupleError, one_line
 from foamcouple import atomic
-from foamcouple.foam.casedir import link_above, links_left_alone, output_dir, run_outputs
+from foamcouple.case import Case
 from foamcouple.foam.dictionary import read_dictionary, set_entries
 from foamcouple.manifest import setup_texts
-from foamcouple.run_lock import CaseLock
-from foamcouple.scene import Scene, read_case_scene
+from foamcouple.scene import Scene
 
 #: setup's files that a run rewrites -> the entries the run changes in them (None: the whole file)
 REWRITTEN = {"system/controlDict": ("endTime", "writeInterval"), "system/decomposeParDict": None}
@@ -49,7 +48,7 @@ class Cleaned(NamedTuple):
     left_alone: list[Path]
 
 
-def _rewritten(case_dir: Path, scene: Scene) -> tuple[dict[str, bytes | dict], list[Path]]:
+def _rewritten(case: Case, scene: Scene) -> tuple[dict[str, bytes | dict], list[Path]]:
     """What to put back per rewritten file: setup's text, or setup's values of the run's keys (the file differs
     from setup's in other entries too); and the links through which a rewritten file is not the case's own."""
     restore: dict[str, bytes | dict] = {}
@@ -57,10 +56,10 @@ def _rewritten(case_dir: Path, scene: Scene) -> tuple[dict[str, bytes | dict], l
     for name, text in setup_texts(scene).items():
         if name not in REWRITTEN:
             continue
-        path = case_dir / name
+        path = case.path(name)
         if not path.is_file() or path.read_bytes() == text:
             continue
-        if (link := link_above(case_dir, path) or (path if path.is_symlink() else None)) is not None:
+        if (link := case.link_above(path) or (path if path.is_symlink() else None)) is not None:
             links.append(link)
             continue
         keys = REWRITTEN[name]
@@ -76,37 +75,36 @@ def _rewritten(case_dir: Path, scene: Scene) -> tuple[dict[str, bytes | dict], l
     return restore, links
 
 
-def clean(case_dir: str | Path, *, dry_run: bool = False) -> Cleaned:
-    """Remove the run outputs of ``case_dir`` and put back what the run changed in setup's files (``dry_run``:
-    only list them), under the case lock; returns what it did (:class:`Cleaned`)."""
-    case_dir = Path(case_dir)
-    scene = read_case_scene(case_dir)  # raises with the fix when this is not a foamcouple case
-    outputs = run_outputs(case_dir)
-    restore, linked = _rewritten(case_dir, scene)
-    links = sorted({*links_left_alone(case_dir), *linked})
-    done = Cleaned([path.relative_to(case_dir) for path in outputs], [Path(name) for name in restore],
-                   [path.relative_to(case_dir) for path in links])
+def clean(case: Case, *, dry_run: bool = False) -> Cleaned:
+    """Remove the run outputs of ``case`` and put back what the run changed in setup's files (``dry_run``: only
+    list them), under the case lock; returns what it did (:class:`Cleaned`)."""
+    scene = case.scene  # raises with the fix when this is not a foamcouple case
+    outputs = case.run_outputs()
+    restore, linked = _rewritten(case, scene)
+    links = sorted({*case.links_left_alone(), *linked})
+    done = Cleaned([path.relative_to(case.root) for path in outputs], [Path(name) for name in restore],
+                   [path.relative_to(case.root) for path in links])
     if dry_run or not (done.removed or done.restored):
         return done
     try:
         # refused while another verb holds the case's lock (a case never run has no lock to take)
-        with CaseLock(output_dir(case_dir), case_dir, "clean", create=False):
+        with case.lock("clean", create=False):
             for path in outputs:
                 _remove(path)
             for name, what in restore.items():
                 if isinstance(what, bytes):
-                    atomic.write_bytes(case_dir / name, what)
+                    atomic.write_bytes(case.path(name), what)
                 else:
-                    set_entries(case_dir / name, what)
+                    set_entries(case.path(name), what)
     except OSError as exc:
-        raise FoamcoupleError(f"cannot clean {one_line(str(case_dir))}: {exc.strerror or exc} "
+        raise FoamcoupleError(f"cannot clean {one_line(str(case))}: {exc.strerror or exc} "
                               f"({one_line(str(exc.filename or ''))})") from None
     return done
 
 
-def describe(case_dir: str | Path, done: Cleaned, *, dry_run: bool) -> str:
+def describe(case: Case, done: Cleaned, *, dry_run: bool) -> str:
     """The line ``foamcouple clean`` prints about what :func:`clean` returned."""
-    case = one_line(str(case_dir))
+    case = one_line(str(case))
     parts = []
     if done.removed:
         parts.append(f"{'would remove' if dry_run else 'removed'} {len(done.removed)} run outputs "

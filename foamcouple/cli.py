@@ -16,8 +16,9 @@ import warnings
 from pathlib import Path
 
 from foamcouple import verbs
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError, format_warning, one_line
-from foamcouple.scene import builtin_scenes, load_scene, read_case_scene
+from foamcouple.scene import builtin_scenes, load_scene
 from foamcouple.verbs import ASIDE_PREFIX, INTERRUPTED, NOT_CONVERGED, STAGING_PREFIX  # noqa: F401 (the CLI's names)
 
 
@@ -26,12 +27,11 @@ def _setup(args: argparse.Namespace) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    case_dir = Path(args.case)
     if args.dry_run:
-        scene = read_case_scene(case_dir, args.overrides)
+        scene = Case(args.case).scene_with(args.overrides)
         print((scene.replace(**{"run.np": args.np}) if args.np else scene).to_toml(), end="")
         return 0
-    converged = verbs.run(case_dir, np=args.np, restart=args.restart, overrides=tuple(args.overrides))
+    converged = verbs.run(args.case, np=args.np, restart=args.restart, overrides=tuple(args.overrides))
     return 0 if converged else NOT_CONVERGED
 
 
@@ -94,20 +94,21 @@ def _doctor(args: argparse.Namespace) -> None:
 def _status(args: argparse.Namespace) -> None:
     from foamcouple.status import case_status, format_status
 
-    status = case_status(args.case)
+    status = case_status(Case(args.case))
     print(json.dumps(status, indent=1) if args.json else format_status(status))
 
 
 def _monitor(args: argparse.Namespace) -> None:
     from foamcouple.monitor import monitor
 
-    monitor(args.case, png=args.png, interval=args.interval, once=args.once)
+    monitor(Case(args.case), png=args.png, interval=args.interval, once=args.once)
 
 
 def _clean(args: argparse.Namespace) -> None:
     from foamcouple.clean import clean, describe
 
-    print(describe(args.case, clean(args.case, dry_run=args.dry_run), dry_run=args.dry_run))
+    case = Case(args.case)
+    print(describe(case, clean(case, dry_run=args.dry_run), dry_run=args.dry_run))
 
 
 def _keys(args: argparse.Namespace) -> None:
@@ -122,8 +123,8 @@ def _keys(args: argparse.Namespace) -> None:
     rows = key_reference()
     columns = ["key", "default", "valid", "meaning"]
     if args.scene is not None:
-        case = Path(args.scene)
-        scene = (read_case_scene(case, args.overrides) if case.is_dir() else load_scene(args.scene, args.overrides))
+        is_case = Path(args.scene).is_dir()
+        scene = Case(args.scene).scene_with(args.overrides) if is_case else load_scene(args.scene, args.overrides)
         values = scene.to_dict()
         for row in rows:
             section, key = row["key"].split(".", 1)
@@ -135,7 +136,7 @@ def _keys(args: argparse.Namespace) -> None:
     for row in rows:
         print("  ".join(row[c].ljust(widths.get(c, 0)) for c in columns).rstrip())
     if args.scene is not None:
-        what = f"case {args.scene}" if case.is_dir() else f"scene {args.scene}"
+        what = f"case {args.scene}" if is_case else f"scene {args.scene}"
         print(f"(value: {what}{' with the overrides' if args.overrides else ''}; * differs from the default)")
 
 

@@ -19,6 +19,7 @@ import time
 from importlib import metadata
 from pathlib import Path
 
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError
 from foamcouple.extras import INSTALL, STUDIES_PACKAGES
 
@@ -125,7 +126,7 @@ def _numba_threads() -> bool:
     return _line(True, "Numba threads", f"{numba.config.NUMBA_NUM_THREADS} (set NUMBA_NUM_THREADS or run.threads)")
 
 
-def _trial_case(root: Path, name: str, overrides: list[str]) -> tuple[Path, str, float]:
+def _trial_case(root: Path, name: str, overrides: list[str]) -> tuple[Case, str, float]:
     """A riser of 2 x 2 cells in ``root/name``, meshed and solved for one iteration: (case, solver log, seconds);
     raises FoamcoupleError with the log's tail when a step fails."""
     from foamcouple.foam.case import write_foam_case
@@ -135,11 +136,11 @@ def _trial_case(root: Path, name: str, overrides: list[str]) -> tuple[Path, str,
     began = time.perf_counter()
     scene = load_scene("riser", ["geometry.cells_radial=2", "geometry.cells_axial=2", "gas.max_iterations=1",
                                  f'scene.name="doctor {name}"', *overrides])
-    case = root / name
+    case = Case(root / name)
     write_foam_case(scene, case)
     run_app(case, "blockMesh")
     run_gas_solver(case, scene, progress=False)
-    log = (case / f"log.{scene.gas.solver}").read_text(errors="replace")
+    log = case.log(scene.gas.solver).read_text(errors="replace")
     return case, log, time.perf_counter() - began
 
 
@@ -189,7 +190,7 @@ def _paraview_reads(root: Path) -> bool:
     case.foam (the mesh is enough: a solver that failed after blockMesh leaves one)."""
     what = "ParaView reads a case"
     pvbatch = shutil.which("pvbatch")
-    case = next((c for c in sorted(root.iterdir()) if (c / "constant" / "polyMesh").is_dir()), None)
+    case = next((c for c in sorted(root.iterdir()) if Case(c).path("constant/polyMesh").is_dir()), None)
     if pvbatch is None or case is None:
         return _line(None, what, f"not tried (needs {'pvbatch' if pvbatch is None else 'a test case'})")
     began = time.perf_counter()

@@ -14,21 +14,22 @@ import tempfile
 from pathlib import Path
 
 from foamcouple import atomic
+from foamcouple.case import Case
 
 MANIFEST = ".foamcouple-manifest.json"
 
 
-def case_files(case_dir: Path) -> list[str]:
-    """Every file (and symbolic link) below ``case_dir``, case-relative with '/', sorted; links not followed."""
+def case_files(case: Case) -> list[str]:
+    """Every file (and symbolic link) of ``case``, case-relative with '/', sorted; links not followed."""
     found = []
-    stack = [Path(case_dir)]
+    stack = [case.root]
     while stack:
         with os.scandir(stack.pop()) as entries:
             for entry in entries:
                 if entry.is_dir(follow_symlinks=False):
                     stack.append(Path(entry.path))
                 else:
-                    found.append(Path(entry.path).relative_to(case_dir).as_posix())
+                    found.append(Path(entry.path).relative_to(case.root).as_posix())
     return sorted(found)
 
 
@@ -36,21 +37,22 @@ def setup_texts(scene) -> dict[str, bytes]:
     """What setup writes for ``scene`` but scene.toml and the manifest (its kind's ``write_case``, into a scratch
     directory): case-relative name -> bytes."""
     with tempfile.TemporaryDirectory(prefix="foamcouple-setup-") as scratch:
-        scene.scene_kind.write_case(scene, Path(scratch))
-        return {name: (Path(scratch) / name).read_bytes() for name in case_files(Path(scratch))}
+        case = Case(scratch)
+        scene.scene_kind.write_case(scene, case)
+        return {name: case.path(name).read_bytes() for name in case_files(case)}
 
 
-def write_manifest(case_dir: Path, files: set[str] | None = None) -> None:
-    """Record ``files`` (default: every file now in ``case_dir``, a freshly written case) as setup's, the manifest
+def write_manifest(case: Case, files: set[str] | None = None) -> None:
+    """Record ``files`` (default: every file now in ``case``, a freshly written case) as setup's, the manifest
     included."""
-    files = sorted({*(case_files(case_dir) if files is None else files), MANIFEST})
-    atomic.write_json(Path(case_dir) / MANIFEST, {"written_by": "foamcouple setup", "files": files})
+    files = sorted({*(case_files(case) if files is None else files), MANIFEST})
+    atomic.write_json(case.path(MANIFEST), {"written_by": "foamcouple setup", "files": files})
 
 
-def read_manifest(case_dir: Path) -> set[str] | None:
-    """The files the manifest of ``case_dir`` lists; None when there is none or it cannot be read as one."""
+def read_manifest(case: Case) -> set[str] | None:
+    """The files the manifest of ``case`` lists; None when there is none or it cannot be read as one."""
     try:
-        files = json.loads((Path(case_dir) / MANIFEST).read_text(encoding="utf-8")).get("files")
+        files = json.loads(case.path(MANIFEST).read_text(encoding="utf-8")).get("files")
     except (OSError, ValueError, AttributeError):
         return None
     if not isinstance(files, list) or not all(isinstance(name, str) for name in files):
@@ -58,19 +60,18 @@ def read_manifest(case_dir: Path) -> set[str] | None:
     return set(files)
 
 
-def foreign_entries(case_dir: Path, setup_files: set[str], kept: list[Path]) -> list[str]:
-    """The entries of ``case_dir`` (case-relative, sorted) that are neither ``setup_files`` nor inside one of
+def foreign_entries(case: Case, setup_files: set[str], kept: list[Path]) -> list[str]:
+    """The entries of ``case`` (case-relative, sorted) that are neither ``setup_files`` nor inside one of
     ``kept`` (a run's outputs, what the user named away): files, links and empty directories, each foreign
     directory named once rather than file by file."""
-    case_dir = Path(case_dir)
-    kept_names = {path.relative_to(case_dir).as_posix() for path in kept}
+    kept_names = {path.relative_to(case.root).as_posix() for path in kept}
     wanted_dirs = {parent for name in setup_files for parent in _parents(name)}
     foreign = []
-    stack = [case_dir]
+    stack = [case.root]
     while stack:
         with os.scandir(stack.pop()) as entries:
             for entry in entries:
-                name = Path(entry.path).relative_to(case_dir).as_posix()
+                name = Path(entry.path).relative_to(case.root).as_posix()
                 if name in kept_names or name in setup_files:
                     continue
                 if entry.is_dir(follow_symlinks=False) and name in wanted_dirs:

@@ -6,7 +6,8 @@ not running, or with ``--once``):
 - the gas solver's initial residuals (of the fields residualControl holds to ``gas.tolerance``) against the SIMPLE iterations of all outer iterations (its logs:
   ``log.<solver>.<outer iteration>``, else ``log.<solver>``), with ``gas.tolerance`` and a dotted line where
   each outer iteration's solve starts;
-- the coupling changes of every outer iteration (``history.csv``: dU, dalpha, dsource) against
+- the coupling changes of every outer iteration (``history.csv``, read once per refresh for both panels and the
+  status: dU, dalpha, dsource) against
   ``coupling.tolerance`` and the Monte Carlo noise of dalpha and dsource, which the convergence test also holds
   them against (:mod:`foamcouple.convergence`).
 
@@ -19,43 +20,27 @@ from __future__ import annotations
 import io
 import math
 import os
-import re
 import sys
 import time
 from pathlib import Path
 
 from foamcouple import atomic
+from foamcouple.case import Case
+from foamcouple.case.history import plotted
 from foamcouple.errors import FoamcoupleError, one_line
-from foamcouple.foam.casedir import output_dir
 from foamcouple.foam.solver_log import analyze_log_file, controlled_fields
-from foamcouple.run_lock import running_pid
-from foamcouple.scene import read_case_scene
-from foamcouple.post.inputs import HISTORY_PLOTTED, read_history
 from foamcouple.post.plots import draw_convergence
 from foamcouple.status import case_status, format_status
-from foamcouple.status import read_history as history_rows
-
-def solver_logs(case_dir: Path, solver: str) -> list[Path]:
-    """The gas solver's logs in outer-iteration order: ``log.<solver>.<n>`` by n, else ``log.<solver>``."""
-    numbered = []
-    for path in case_dir.glob(f"log.{solver}.*"):
-        suffix = path.name[len(f"log.{solver}."):]
-        if re.fullmatch(r"\d+", suffix):
-            numbered.append((int(suffix), path))
-    if numbered:
-        return [path for _, path in sorted(numbered)]
-    single = case_dir / f"log.{solver}"
-    return [single] if single.is_file() else []
 
 
-def gas_residuals(case_dir: Path, solver: str, fields: tuple[str, ...]) -> tuple[list[int], dict[str, list[float]],
+def gas_residuals(case: Case, solver: str, fields: tuple[str, ...]) -> tuple[list[int], dict[str, list[float]],
                                                                               list[int]]:
     """(SIMPLE iteration counted over all logs, {field: initial residual} of ``fields``, the iteration where each
     log starts)."""
     iterations: list[int] = []
     residuals: dict[str, list[float]] = {name: [] for name in fields}
     starts: list[int] = []
-    for log in solver_logs(case_dir, solver):
+    for log in case.solver_logs(solver):
         try:
             history = analyze_log_file(log).residual_history()
         except OSError:
@@ -72,19 +57,19 @@ def gas_residuals(case_dir: Path, solver: str, fields: tuple[str, ...]) -> tuple
                         if any(math.isfinite(v) for v in values)}, starts
 
 
-def _title(case_dir: Path, status: dict) -> str:
+def _title(case: Case, status: dict) -> str:
     state = status["state"] + (f", outer iteration {status['iteration']}, {status['phase']}"
                                if status["state"] == "running" else "")
-    return f"{case_dir.name}: scene {status['scene']}, {status['coupling_mode']} coupling — {state}"
+    return f"{case.name}: scene {status['scene']}, {status['coupling_mode']} coupling — {state}"
 
 
-def draw(fig, case_dir: Path, scene, status: dict) -> None:
-    """Redraw ``fig`` (two axes) from the case's logs and history."""
+def draw(fig, case: Case, scene, status: dict, history: list[dict[str, float]]) -> None:
+    """Redraw ``fig`` (two axes) from the case's logs and ``history`` (its rows)."""
     from matplotlib.ticker import MaxNLocator
 
     fig.clear()
     gas_ax, coupling_ax = fig.subplots(1, 2)
-    iterations, residuals, starts = gas_residuals(case_dir, scene.gas.solver, controlled_fields(scene.gas.model))
+    iterations, residuals, starts = gas_residuals(case, scene.gas.solver, controlled_fields(scene.gas.model))
     for name, values in residuals.items():
         gas_ax.semilogy(iterations, values, label=name, lw=1.2)
     gas_ax.axhline(scene.gas.tolerance, color="k", ls="--", lw=1, label=f"gas.tolerance {scene.gas.tolerance:g}")
@@ -97,22 +82,19 @@ def draw(fig, case_dir: Path, scene, status: dict) -> None:
         gas_ax.legend(fontsize=8)
     gas_ax.xaxis.set_major_locator(MaxNLocator(integer=True))
 
-    try:
-        history = read_history(output_dir(case_dir), case_dir)
-    except FoamcoupleError:  # no outer iteration finished yet
-        history = ([], {key: [] for key in HISTORY_PLOTTED})
+    history = plotted(history)  # no rows before the first outer iteration ends
     draw_convergence(coupling_ax, history, scene.coupling.tolerance)
     coupling_ax.set_title("coupling: the changes the convergence test holds to coupling.tolerance", fontsize=10)
     if history[0]:
         coupling_ax.set_xlim(min(history[0]) - 0.5, max(history[0]) + 0.5)
-    fig.suptitle(_title(case_dir, status), fontsize=10)
+    fig.suptitle(_title(case, status), fontsize=10)
     fig.tight_layout()
 
 
-def table(case_dir: Path, rows: int = 12) -> str:
+def table(case: Case, rows: int = 12) -> str:
     """The terminal view: the status lines and the last ``rows`` outer iterations."""
-    history = history_rows(output_dir(case_dir))
-    lines = [format_status(case_status(case_dir)), "",
+    history = case.history(strict=False)
+    lines = [format_status(case_status(case, history)), "",
              f"{'it':>4} {'gasIt':>6} {'res_p':>9} {'dU':>9} {'dalpha':>9} {'(noise)':>9} {'dsource':>9} {'(noise)':>9}"]
     for row in history[-rows:]:
         values = [row.get(k, math.nan) for k in ("res_p", "dU", "dalpha", "dalpha_noise", "dsource", "dsource_noise")]
@@ -121,22 +103,21 @@ def table(case_dir: Path, rows: int = 12) -> str:
     return "\n".join(lines)
 
 
-def _running(case_dir: Path) -> bool:
-    return running_pid(output_dir(case_dir)) is not None
+def _running(case: Case) -> bool:
+    return case.running_pid is not None
 
 
-def monitor(case_dir: str | Path, *, png: str | Path | None = None, interval: float = 5.0, once: bool = False,
+def monitor(case: Case, *, png: str | Path | None = None, interval: float = 5.0, once: bool = False,
             window: bool | None = None) -> None:
     """Draw the case's convergence until its run stops (``once``: one draw). ``window``: a matplotlib window
     (None: when there is a display and no ``png``)."""
-    case_dir = Path(case_dir)
-    scene = read_case_scene(case_dir)
+    scene = case.scene
     if interval <= 0:
         raise FoamcoupleError(f"--interval {interval:g} must be > 0 seconds")
     if window is None:
         window = png is None and bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
     if png is None and not window:
-        _follow_text(case_dir, interval, once)
+        _follow_text(case, interval, once)
         return
     import matplotlib
 
@@ -146,8 +127,9 @@ def monitor(case_dir: str | Path, *, png: str | Path | None = None, interval: fl
 
     fig = plt.figure(figsize=(12, 4.8))
     while True:
-        running = _running(case_dir)
-        draw(fig, case_dir, scene, case_status(case_dir))
+        running = _running(case)
+        history = case.history(strict=False)
+        draw(fig, case, scene, case_status(case, history), history)
         if png is not None:
             atomic.write_bytes(Path(png), _png_bytes(fig))
         if once or not running:
@@ -167,19 +149,19 @@ def _png_bytes(fig) -> bytes:
     return buffer.getvalue()
 
 
-def _follow_text(case_dir: Path, interval: float, once: bool) -> None:
+def _follow_text(case: Case, interval: float, once: bool) -> None:
     """The text view: on a terminal, redrawn in place every interval while the run runs; else printed once,
     then one status line per interval while the run runs (a log or a pipe gets no escape codes)."""
-    if sys.stdout.isatty() and not once and _running(case_dir):
+    if sys.stdout.isatty() and not once and _running(case):
         from rich.live import Live
         from rich.text import Text
 
-        with Live(Text(table(case_dir)), refresh_per_second=1) as live:
-            while _running(case_dir):
+        with Live(Text(table(case)), refresh_per_second=1) as live:
+            while _running(case):
                 time.sleep(interval)
-                live.update(Text(table(case_dir)))
+                live.update(Text(table(case)))
         return
-    print(table(case_dir), flush=True)
-    while not once and _running(case_dir):
+    print(table(case), flush=True)
+    while not once and _running(case):
         time.sleep(interval)
-        print(one_line(format_status(case_status(case_dir)).splitlines()[1]), flush=True)
+        print(one_line(format_status(case_status(case)).splitlines()[1]), flush=True)

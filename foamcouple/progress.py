@@ -16,7 +16,7 @@ with ``with``):
   :data:`PROGRESS_INTERVAL_ENV` seconds (default 10). ``log.foamcouple`` gets those lines either way. The
   outer iteration is said once per line, as its prefix (``iteration 0: particles``), never in a label;
 * :meth:`RunReport.update` and :meth:`RunReport.phase` keep ``postProcessing/foamcouple/status.json``
-  (:data:`STATUS_FILE`, written atomically at every phase change and at most every :data:`STATUS_INTERVAL`
+  (:attr:`foamcouple.case.Case.status_file`, written atomically at every phase change and at most every :data:`STATUS_INTERVAL`
   seconds in between) for ``foamcouple status`` / ``monitor``; an exception leaving the ``with`` block
   ends it ``failed`` (or ``interrupted``) with the message, then propagates.
 
@@ -27,7 +27,8 @@ Its keys: ``case, pid, host, command, started, updated`` (ISO-8601 UTC), ``state
 invocations included), ``iteration_wall_times_s`` (one per finished outer iteration) and ``message`` (the
 error line of a failed run, else "").
 
-This module sits below the scene (tests/unit/test_architecture.py): a run hands it the scene's figures.
+This module sits above the case (it writes the case's log and status file) and below the OpenFOAM layer, which
+reports through it (tests/unit/test_architecture.py); a run hands it the scene's figures.
 """
 
 from __future__ import annotations
@@ -51,12 +52,9 @@ from rich.progress import BarColumn, Progress, ProgressColumn, Task, TextColumn
 from rich.text import Text
 
 from foamcouple import atomic
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError, format_warning, one_line
 
-#: foamcouple's own log of a run, in the case directory (next to OpenFOAM's ``log.<application>``).
-LOG_FILE = "log.foamcouple"
-#: The live status of a run, in the case's output directory (``postProcessing/foamcouple/``).
-STATUS_FILE = "status.json"
 STATES = ("running", "finished", "failed", "interrupted")
 PHASES = ("prepare", "gas", "track", "write", "post-iteration", "done")
 #: Seconds between two progress lines of one phase off a terminal (and in log.foamcouple); default 10.
@@ -120,13 +118,13 @@ def progress_interval() -> float:
     return value
 
 
-def last_run_state(out_dir: str | Path) -> str:
+def last_run_state(case: Case) -> str:
     """How the last run of a case ended, as its ``status.json`` tells: "finished", or "interrupted" when it
     stopped before its end (killed: its status still says running; Ctrl-C; an error). "finished" where there is
     no status file (a box, a case run before status files). What ``post`` stamps on a summary (``run_state``): it
     holds the case lock, so no run is going while it reads."""
     try:
-        state = json.loads((Path(out_dir) / STATUS_FILE).read_text()).get("state")
+        state = json.loads(case.status_file.read_text()).get("state")
     except (OSError, ValueError, AttributeError):
         return "finished"
     return "finished" if state in (None, "finished") else "interrupted"
@@ -182,15 +180,14 @@ class ProgressTask:
 
 
 class RunReport:
-    """The reporter of one run (module docstring). Without a ``case_dir`` (a run driven from Python, a test)
+    """The reporter of one run (module docstring) in ``case``. Without a case (a run driven from Python, a test)
     it writes no file and only prints; ``progress=False`` shows no bars and no progress lines;
     ``terminal=None``: whether stderr is a terminal."""
 
-    def __init__(self, case_dir: str | Path | None = None, out_dir: str | Path | None = None, *,
+    def __init__(self, case: Case | None = None, *,
                  progress: bool = True, terminal: bool | None = None) -> None:
-        self.case_dir = Path(case_dir) if case_dir is not None else None
-        self.log_path = self.case_dir / LOG_FILE if self.case_dir is not None else None
-        self.status_path = Path(out_dir) / STATUS_FILE if out_dir is not None else None
+        self.log_path = case.log_file if case is not None else None
+        self.status_path = case.status_file if case is not None else None
         self.progress = progress
         self.terminal = sys.stderr.isatty() if terminal is None else terminal
         self.console = Console(stderr=True)  # the lines and bars on a terminal: a line goes above a live bar
@@ -200,7 +197,7 @@ class RunReport:
         self._status_written = -float("inf")
         self._show_warning = None
         self.status: dict = {
-            "case": str(self.case_dir.absolute()) if self.case_dir is not None else "", "pid": os.getpid(),
+            "case": str(case.root.absolute()) if case is not None else "", "pid": os.getpid(),
             "host": socket.gethostname(), "command": command_line(), "started": utc_now(), "updated": "",
             "state": "running", "phase": "prepare", "iteration": 0, "max_iterations": 1, "gas_iterations": 0,
             "gas_max_iterations": 0, "residuals": {}, "gas_tolerance": 0.0, "coupling_tolerance": 0.0,
@@ -208,10 +205,10 @@ class RunReport:
         }
 
     @classmethod
-    def for_scene(cls, scene, case_dir: str | Path, out_dir: str | Path, *, max_iterations: int = 1) -> "RunReport":
-        """The report of a run of ``scene`` (a :class:`foamcouple.scene.Scene`) in ``case_dir``, its status in
+    def for_scene(cls, scene, case: Case, *, max_iterations: int = 1) -> "RunReport":
+        """The report of a run of ``scene`` (a :class:`foamcouple.scene.Scene`) in ``case``, its status in
         ``out_dir``, ``max_iterations`` outer iterations at most (1: a gas-only or box run)."""
-        report = cls(case_dir, out_dir)
+        report = cls(case)
         report.status.update(max_iterations=int(max_iterations), gas_max_iterations=int(scene.gas.max_iterations),
                              gas_tolerance=float(scene.gas.tolerance),
                              coupling_tolerance=float(scene.coupling.tolerance))

@@ -6,7 +6,8 @@ under a running solver.
 
 The lock file holds ``<pid> <verb>`` of its holder while it is held and nothing after (so a verb that wrote no
 other file leaves the case as it found it); :func:`lock_holder` reads it without creating anything, for
-``status`` and ``monitor`` (a case is *running* only while a ``run`` holds it). A run that creates the output
+``status`` and ``monitor`` (:attr:`foamcouple.case.Case.running_pid`: a case is *running* only while a ``run``
+holds it). A run that creates the output
 directory for its lock and then fails before it writes anything else takes the lock and the directories it
 created away again: a refused run writes nothing.
 """
@@ -38,13 +39,14 @@ def _parse(text: str) -> Holder:
 
 
 class CaseLock:
-    """``with CaseLock(out_dir, case_dir, "post"):`` — hold the case's lock while ``verb`` writes into it
-    (module docstring); raises :class:`FoamcoupleError` when another process holds it. ``create=False``: create
+    """``with CaseLock(out_dir, case, "post"):`` — hold the lock in ``out_dir`` of the case named ``case`` while
+    ``verb`` writes into it (module docstring; :meth:`foamcouple.case.Case.lock` builds it); raises
+    :class:`FoamcoupleError` when another process holds it. ``create=False``: create
     nothing — take the lock file when it is there, and when it is not (a case never run; a run creates it before
     it locks it), no process holds the case."""
 
-    def __init__(self, out_dir: Path, case_dir: Path, verb: str, *, create: bool = True) -> None:
-        self.path, self.case_dir, self.verb, self.create = Path(out_dir) / LOCK_NAME, Path(case_dir), verb, create
+    def __init__(self, out_dir: Path, case: str, verb: str, *, create: bool = True) -> None:
+        self.path, self.case, self.verb, self.create = Path(out_dir) / LOCK_NAME, case, verb, create
         self._file = None
         self._created: list[Path] = []  # the directories __enter__ made for the lock, innermost first
 
@@ -61,7 +63,7 @@ class CaseLock:
             holder = _parse(handle.read())
             handle.close()
             atomic.remove_empty_dirs(self._created)
-            raise FoamcoupleError(busy_message(self.case_dir, holder, self.verb)) from None
+            raise FoamcoupleError(busy_message(self.case, holder, self.verb)) from None
         handle.seek(0)
         handle.truncate()
         handle.write(f"{os.getpid()} {self.verb}")
@@ -82,9 +84,9 @@ class CaseLock:
         self._file = None
 
 
-def busy_message(case_dir: Path, holder: Holder, verb: str) -> str:
-    """The one line a verb gets when ``holder`` has the case."""
-    case = one_line(str(case_dir))
+def busy_message(case: str, holder: Holder, verb: str) -> str:
+    """The one line a verb gets when ``holder`` has the case named ``case``."""
+    case = one_line(case)
     doing = "is being run by" if holder.verb == "run" else "is being written by"
     return (f"{case} {doing} another 'foamcouple {holder.verb}' (pid {holder.pid or '?'}): wait for it or stop it "
             f"before 'foamcouple {verb}'")
@@ -106,8 +108,3 @@ def lock_holder(out_dir: Path) -> Holder | None:
         fcntl.flock(handle, fcntl.LOCK_UN)
     return None
 
-
-def running_pid(out_dir: Path) -> int | None:
-    """The pid of the ``foamcouple run`` holding the case now (0 when it wrote none yet), None when no run does."""
-    holder = lock_holder(out_dir)
-    return holder.pid if holder is not None and holder.verb == "run" else None

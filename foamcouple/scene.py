@@ -438,18 +438,6 @@ def _with_overrides(data: dict, overrides: list[str] | tuple[str, ...]) -> Scene
     return scene_from_dict(data)
 
 
-def read_case_scene(case_dir: Path, overrides: list[str] | tuple[str, ...] = ()) -> Scene:
-    """The resolved scene a ``foamcouple setup`` wrote into a case directory, with ``section.key=value``
-    overrides applied (validated as setup's are)."""
-    case_dir = Path(case_dir)
-    path = case_dir / "scene.toml"
-    if not path.is_file():
-        if not case_dir.exists():
-            raise FoamcoupleError(f"{case_dir} does not exist: create a case with 'foamcouple setup SCENE -o {case_dir}'")
-        raise FoamcoupleError(f"{case_dir} is not a foamcouple case (no scene.toml): create one with 'foamcouple setup'")
-    return _with_overrides(_read_toml(path), overrides)
-
-
 def key_reference() -> list[dict[str, str]]:
     """Every scene key as ``{"key", "default", "valid", "meaning"}`` (plain text), from the schema: the source
     of ``foamcouple keys`` and of the README's table (:func:`reference_markdown`)."""

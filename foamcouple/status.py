@@ -3,25 +3,21 @@ residuals, the coupling changes against their tolerance and noise, converged or 
 is left.
 
 It reads what the run writes as it goes and changes nothing: the live status file
-(:data:`foamcouple.progress.STATUS_FILE`, rewritten at every phase), the outer iterations
-(``history.csv``), the final summary (``coupling.json``, or ``summary.json`` of a gas-only or box run) and the
-case lock (:func:`foamcouple.run_lock.running_pid`: a run whose status says ``running`` but whose lock nobody holds
-was stopped without finishing, and resumes with ``foamcouple run``).
+(:attr:`foamcouple.case.Case.status_file`, rewritten at every phase), the outer iterations (``history.csv``,
+read leniently: :meth:`foamcouple.case.Case.history`), the final summary (``coupling.json``, or ``summary.json``
+of a gas-only or box run) and the case lock (:attr:`foamcouple.case.Case.running_pid`: a run whose status says
+``running`` but whose lock nobody holds was stopped without finishing, and resumes with ``foamcouple run``).
 """
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from pathlib import Path
 
-from foamcouple.progress import STATUS_FILE
+from foamcouple.case import Case
 from foamcouple.errors import one_line
-from foamcouple.foam.casedir import output_dir
 from foamcouple.foam.solver_log import controlled_fields
-from foamcouple.run_lock import running_pid
-from foamcouple.scene import read_case_scene
 
 #: The coupling changes of history.csv that the convergence test holds against coupling.tolerance, each with
 #: the Monte Carlo noise column it is also held against ("" when it has none).
@@ -37,35 +33,14 @@ def _json(path: Path) -> dict | None:
     return value if isinstance(value, dict) else None
 
 
-def _number(text) -> float:
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return math.nan
-
-
-def read_history(out: Path) -> list[dict[str, float]]:
-    """The rows of ``history.csv`` as numbers (``converged`` as 1.0/0.0); [] when there is none."""
-    try:
-        text = (out / "history.csv").read_text()
-    except OSError:
-        return []
-    rows = []
-    for row in csv.DictReader(text.splitlines()):
-        rows.append({key: (1.0 if value == "True" else 0.0) if key in ("converged", "gas_converged")
-                     else _number(value) for key, value in row.items() if key is not None})
-    return rows
-
-
-def case_status(case_dir: str | Path) -> dict:
-    """The status of ``case_dir`` as a dict (what ``foamcouple status --json`` prints)."""
-    case_dir = Path(case_dir)
-    scene = read_case_scene(case_dir)
-    out = output_dir(case_dir)
-    live = _json(out / STATUS_FILE) or {}
-    final = _json(out / "coupling.json") or _json(out / "summary.json")
-    history = read_history(out)
-    holder = running_pid(out)
+def case_status(case: Case, history: list[dict[str, float]] | None = None) -> dict:
+    """The status of ``case`` as a dict (what ``foamcouple status --json`` prints); ``history``: its rows when
+    the caller has read them already (the monitor, once per refresh)."""
+    scene = case.scene
+    live = _json(case.status_file) or {}
+    final = _json(case.result("coupling.json")) or _json(case.summary_file)
+    history = case.history(strict=False) if history is None else history
+    holder = case.running_pid
     if holder is not None:
         state = "running"
     elif live.get("state") == "running":
@@ -91,7 +66,7 @@ def case_status(case_dir: str | Path) -> dict:
     left = 0 if converged else max(max_iterations - done, 0)
     mean_time = sum(times) / len(times) if times else None
     return {
-        "case": str(case_dir), "scene": scene.scene.name, "kind": scene.scene.kind,
+        "case": str(case), "scene": scene.scene.name, "kind": scene.scene.kind,
         "coupling_mode": scene.coupling.mode, "state": state, "pid": holder if holder else live.get("pid"),
         "phase": live.get("phase") if state == "running" else None,
         "iteration": live.get("iteration", done) if state == "running" else done,

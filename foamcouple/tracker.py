@@ -456,6 +456,11 @@ class Tracker:
 
     # --- checkpoint --------------------------------------------------------------------------
     @staticmethod
+    def counter_count() -> int:
+        """The length of :meth:`state`'s ``counters`` (the move kernel's counters)."""
+        return _move.N_COUNTERS
+
+    @staticmethod
     def state_names() -> tuple[str, ...]:
         """The names of the arrays :meth:`state` returns."""
         return (*(f"cloud_{name}" for name in (*VECTORS, *SCALARS, *INTEGERS)), "counters", "scalars", "mean_slip",

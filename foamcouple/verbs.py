@@ -20,19 +20,17 @@ import tempfile
 from pathlib import Path
 
 from foamcouple import atomic
+from foamcouple.case import SCENE_FILE, Case
 from foamcouple.case_change import change_case
 from foamcouple.errors import FoamcoupleError, one_line
-from foamcouple.foam.casedir import output_dir, run_outputs
 from foamcouple.manifest import MANIFEST, foreign_entries, read_manifest, setup_texts, write_manifest
-from foamcouple.run_lock import CaseLock
-from foamcouple.scene import Scene, read_case_scene
+from foamcouple.scene import Scene
 
 #: Prefix of the directories ``setup`` stages a new case in and moves an old one aside to (same parent).
 STAGING_PREFIX = ".foamcouple-staging-"
 ASIDE_PREFIX = ".foamcouple-old-"
 NOT_CONVERGED = 3  # exit code of a coupled run that ended without meeting its convergence tests
 INTERRUPTED = "interrupted; 'foamcouple run' resumes from the last completed step"
-SUMMARY = "summary.json"  # in output_dir(case): what post (and a box's or a gas-only run) writes
 
 
 def _shown(path: str | Path) -> str:
@@ -47,10 +45,11 @@ def setup(scene: Scene, output: str | Path, *, force: bool = False, discard: tup
     its lock is held; a failure leaves what was there as it was."""
     out = Path(output)
     _check_output(out, force)
-    replacing = force and (out / "scene.toml").is_file()
-    with CaseLock(output_dir(out), out, "setup --force", create=False) if replacing else contextlib.nullcontext():
+    case = Case(out)
+    replacing = force and case.scene_file.is_file()
+    with case.lock("setup --force", create=False) if replacing else contextlib.nullcontext():
         if replacing:
-            _refuse_foreign(out, discard)
+            _refuse_foreign(case, discard)
         elif discard:
             raise FoamcoupleError(f"--discard {_shown(discard[0])}: -o {_shown(out)} is no foamcouple case to "
                                   "replace (--discard goes with --force on an existing case)")
@@ -64,9 +63,10 @@ def _write_swapped(scene: Scene, out: Path) -> Path:
     try:
         staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=out.parent))
         os.chmod(staging, atomic.default_dir_mode())  # mkdtemp's 0700 would make the case private
-        write_case(scene, staging)
-        atomic.write_text(staging / "scene.toml", scene.to_toml())
-        write_manifest(staging)
+        staged = Case(staging)
+        write_case(scene, staged)
+        atomic.write_text(staged.scene_file, scene.to_toml())
+        write_manifest(staged)
         if out.is_dir():
             # swap: the old case (or empty directory) goes aside, the new one in, then the old one goes
             aside = Path(tempfile.mkdtemp(prefix=ASIDE_PREFIX, dir=out.parent))
@@ -111,7 +111,7 @@ def _check_output(out: Path, force: bool) -> None:
         cwd = Path.cwd().resolve()
         is_link, exists, is_dir = out.is_symlink(), out.exists(), out.is_dir()
         entries = sorted(p.name for p in out.iterdir()) if is_dir and not is_link else []
-        is_case = is_dir and (out / "scene.toml").is_file()
+        is_case = is_dir and Case(out).scene_file.is_file()
     except (OSError, ValueError, RuntimeError) as exc:
         raise FoamcoupleError(f"-o {shown}: cannot use it ({getattr(exc, 'strerror', None) or exc})") from None
     home = Path(os.environ.get("HOME") or "/").resolve()
@@ -131,23 +131,24 @@ def _check_output(out: Path, force: bool) -> None:
                               "only a case or an empty directory; choose another -o")
 
 
-def _refuse_foreign(case_dir: Path, discard: tuple[str, ...]) -> None:
+def _refuse_foreign(case: Case, discard: tuple[str, ...]) -> None:
     """``setup --force`` deletes only what foamcouple wrote: setup's files (the manifest; for a case set up
     before manifests, what its scene.toml writes), a run's outputs and the entries named in ``discard``."""
-    shown = _shown(case_dir)
+    shown = _shown(case)
     named = []
     for name in discard:
         relative = Path(name)
         if relative.is_absolute() or ".." in relative.parts or not relative.parts or relative == Path("."):
             raise FoamcoupleError(f"--discard {_shown(name)}: give a path inside the case, relative to {shown}")
-        if not (case_dir / relative).is_symlink() and not (case_dir / relative).exists():
+        entry = case.path(relative)
+        if not entry.is_symlink() and not entry.exists():
             raise FoamcoupleError(f"--discard {_shown(name)}: {shown} holds no such entry")
-        named.append(case_dir / relative)
-    setup_files = read_manifest(case_dir)
+        named.append(entry)
+    setup_files = read_manifest(case)
     if setup_files is None:
-        setup_files = _files_set_up(case_dir)
+        setup_files = _files_set_up(case)
     try:
-        foreign = foreign_entries(case_dir, setup_files, [*run_outputs(case_dir), *named])
+        foreign = foreign_entries(case, setup_files, [*case.run_outputs(), *named])
     except OSError as exc:
         raise FoamcoupleError(f"-o {shown}: cannot list it ({exc.strerror or exc}): --force replaces only a case "
                               "it can read whole") from None
@@ -158,14 +159,14 @@ def _refuse_foreign(case_dir: Path, discard: tuple[str, ...]) -> None:
                               "--discard PATH to delete it with the case")
 
 
-def _files_set_up(case_dir: Path) -> set[str]:
-    """What setup writes for the scene.toml of ``case_dir``, a case set up before manifests existed."""
+def _files_set_up(case: Case) -> set[str]:
+    """What setup writes for the scene.toml of ``case``, a case set up before manifests existed."""
     try:
-        scene = read_case_scene(case_dir)
+        scene = case.scene
     except (FoamcoupleError, OSError) as exc:
-        raise FoamcoupleError(f"{_shown(case_dir)} has no {MANIFEST} and its scene.toml cannot be read "
+        raise FoamcoupleError(f"{_shown(case)} has no {MANIFEST} and its scene.toml cannot be read "
                               f"({one_line(str(exc))}): move the directory away or choose another -o") from None
-    return {*setup_texts(scene), "scene.toml"}
+    return {*setup_texts(scene), SCENE_FILE}
 
 
 def _existing_ancestor(path: Path) -> Path:
@@ -185,27 +186,26 @@ def _make_parents(parent: Path) -> list[Path]:
         raise FoamcoupleError(f"cannot create {_shown(parent)}: {exc.strerror or exc}") from None
 
 
-def write_case(scene: Scene, case_dir: Path) -> None:
+def write_case(scene: Scene, case: Case) -> None:
     """Write every file the scene needs, and nothing it does not (a box has no OpenFOAM files): the scene
     kind's ``write_case`` (:mod:`foamcouple.scenes`)."""
-    scene.scene_kind.write_case(scene, case_dir)
+    scene.scene_kind.write_case(scene, case)
 
 
-def _file_error(exc: OSError, case_dir: Path) -> FoamcoupleError:
+def _file_error(exc: OSError, case: Case) -> FoamcoupleError:
     """A file of the case that cannot be read or written (a directory where a result file belongs, no
     permission, a full disk) as one line naming it and the way out."""
-    where = _shown(exc.filename2 or exc.filename or case_dir)  # os.replace(tmp, target): name the target
+    where = _shown(exc.filename2 or exc.filename or case)  # os.replace(tmp, target): name the target
     return FoamcoupleError(f"{where}: {exc.strerror or exc}: fix or move it away (or start the run over with "
-                           f"'foamcouple run --restart {_shown(case_dir)}')")
+                           f"'foamcouple run --restart {_shown(case)}')")
 
 
-def case_scene(case_dir: str | Path, *, np: int = 0) -> Scene:
-    """The scene a run of ``case_dir`` uses: its ``scene.toml``, with ``run.np`` replaced when ``np`` > 0."""
-    case_dir = Path(case_dir)
+def case_scene(case: Case, *, np: int = 0) -> Scene:
+    """The scene a run of ``case`` uses: its ``scene.toml``, with ``run.np`` replaced when ``np`` > 0."""
     try:
-        scene = read_case_scene(case_dir)
+        scene = case.scene
     except OSError as exc:
-        raise _file_error(exc, case_dir) from None
+        raise _file_error(exc, case) from None
     return scene.replace(**{"run.np": np}) if np else scene
 
 
@@ -214,28 +214,31 @@ def run(case_dir: str | Path, *, np: int = 0, restart: bool = False, overrides: 
     under the case lock (:mod:`foamcouple.run_lock`). ``overrides`` (``section.key=value``) change the case's
     scene first (:mod:`foamcouple.case_change`: recorded in scene.toml; the run starts over when the checkpoint
     no longer fits). An older ``summary.json`` goes first: it describes a run that this one replaces or
-    continues. Returns whether the run met its convergence tests (always True for a box and a gas-only case)."""
-    case_dir = Path(case_dir)
-    scene = case_scene(case_dir, np=np)
-    out = output_dir(case_dir)
+    continues. Returns whether the run met its convergence tests (always True for a box and a gas-only case).
+    ``case_dir``: the directory as the user named it (the command line, a study), the case's one :class:`Case`."""
+    case = Case(case_dir)
+    scene = case_scene(case, np=np)
     try:
-        with CaseLock(out, case_dir, "run"):
+        with case.lock("run"):
             if overrides:
-                scene, changed = change_case(case_dir, overrides)
+                scene, changed = change_case(case, overrides)
                 scene, restart = scene.replace(**{"run.np": np}) if np else scene, restart or changed
-            (out / SUMMARY).unlink(missing_ok=True)
-            return bool(scene.scene_kind.run(scene, case_dir, restart=restart))  # the kind's run (scenes/)
+            case.summary_file.unlink(missing_ok=True)
+            return bool(scene.scene_kind.run(scene, case, restart=restart))  # the kind's run (scenes/)
     except OSError as exc:
-        raise _file_error(exc, case_dir) from None
+        raise _file_error(exc, case) from None
 
 
 def post(case_dir: str | Path) -> dict:
     """``foamcouple post``: summary.json and the plots of a finished (or interrupted) run, under the case lock:
-    refused while a run (or another post) has the case."""
-    case_dir = Path(case_dir)
-    scene = read_case_scene(case_dir)
+    refused while a run (or another post) has the case. ``case_dir``: the directory as the user named it, the
+    case's one :class:`Case`. Every file is read and checked first (:mod:`foamcouple.post.inputs`: a damaged one
+    is one line naming it and the way out), then summary.json and the plots are written: a refused post writes
+    nothing."""
+    case = Case(case_dir)
+    scene = case.scene
     try:
-        with CaseLock(output_dir(case_dir), case_dir, "post", create=False):
-            return scene.scene_kind.post(scene, case_dir)  # the kind's post (foamcouple/scenes/)
+        with case.lock("post", create=False):
+            return scene.scene_kind.post(scene, case)  # the kind's post (foamcouple/scenes/)
     except OSError as exc:
-        raise _file_error(exc, case_dir) from None
+        raise _file_error(exc, case) from None

@@ -4,12 +4,10 @@ interrupted iteration left (time directories newer than the checkpoint) and repe
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from foamcouple import resume
-from foamcouple.foam.casedir import time_dirs
+from foamcouple.case import Case
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.physics.modulation import MODULATION_MODELS
 from foamcouple.scene import Scene
@@ -21,36 +19,36 @@ TURBULENCE_ARRAYS = ("sk", "sk_sp", "seps", "seps_sp")  # with coupling.turbulen
 
 
 class Checkpoint:
-    """``checkpoint.npz`` and the journal of ``out`` for the coupled run of ``scene`` in ``case_dir``."""
+    """The checkpoint and the journal of the coupled run of ``scene`` in ``case``."""
 
-    def __init__(self, scene: Scene, case_dir: Path, out: Path, mesh: AxisymmetricMesh) -> None:
-        self.scene, self.case_dir, self.out, self.mesh = scene, Path(case_dir), Path(out), mesh
-
-    @property
-    def path(self) -> Path:
-        return self.out / "checkpoint.npz"
+    def __init__(self, scene: Scene, case: Case, mesh: AxisymmetricMesh) -> None:
+        self.scene, self.case, self.mesh = scene, case, mesh
 
     def begin(self, iteration: int, gas_time: str) -> None:
         """Journal: outer iteration ``iteration`` starts from the gas at ``gas_time``."""
-        resume.begin_iteration(self.out, iteration, gas_time)
+        self.case.begin_iteration(iteration, gas_time)
 
     def save(self, meta: dict, arrays: dict[str, np.ndarray]) -> None:
-        """The checkpoint (``meta`` gets the scene's fingerprint), then the journal's end of the iteration."""
-        meta = meta | {"fingerprint": resume.scene_fingerprint(self.scene)}
-        resume.write_checkpoint(self.path, meta, arrays)
-        resume.end_iteration(self.out)
+        """The checkpoint (``meta`` gets the scene's fingerprint and the number of the tracker's counters), then
+        the journal's end of the iteration."""
+        meta = meta | {"fingerprint": resume.scene_fingerprint(self.scene), "n_counters": len(arrays["counters"])}
+        self.case.write_checkpoint(meta, arrays)
+        self.case.end_iteration()
 
     def load(self) -> tuple[dict, dict[str, np.ndarray]] | None:
         """The validated checkpoint's (meta, arrays) (None without one), after removing what an interrupted
-        iteration left; a case with coupled results but no checkpoint is refused (:mod:`foamcouple.resume`)."""
+        iteration left; a case with coupled results but no checkpoint is refused (:mod:`foamcouple.resume`), and
+        one whose counters are not the tracker's."""
         names = set(Tracker.state_names()) | set(ARRAYS)
         if MODULATION_MODELS.pick(self.scene.coupling.turbulence_modulation).active:
             names |= set(TURBULENCE_ARRAYS)
-        loaded = resume.read_checkpoint(self.path, self.case_dir, fingerprint=resume.scene_fingerprint(
-            self.scene), n_cells=self.mesh.n_cells, array_names=names, n_rows=self.mesh.cells_axial)
+        loaded = self.case.read_checkpoint(fingerprint=resume.scene_fingerprint(self.scene),
+                                           n_cells=self.mesh.n_cells, array_names=names, n_rows=self.mesh.cells_axial)
         if loaded is None:
-            resume.refuse_orphan_results(self.case_dir)
-            resume.clean_interrupted(self.case_dir, self.out, time_dirs(self.case_dir)[0].name)
+            resume.refuse_orphan_results(self.case)
+            resume.clean_interrupted(self.case, self.case.times[0].name)
             return None
-        resume.clean_interrupted(self.case_dir, self.out, loaded[0]["gas_time"])
+        if loaded[0]["n_counters"] != Tracker.counter_count():
+            raise self.case.checkpoint_damaged("the counters do not fit the tracker")
+        resume.clean_interrupted(self.case, loaded[0]["gas_time"])
         return loaded

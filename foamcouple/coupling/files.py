@@ -1,4 +1,4 @@
-"""What a coupled run writes besides the gas's fields, in its output directory: the window's statistics
+"""What a coupled run writes besides the gas's fields, in its case's output directory: the window's statistics
 (``statistics.npz``), the history (``history.csv``), the particle snapshots (``particles/``) and the run's
 summary (``coupling.json``), each atomically."""
 
@@ -6,11 +6,10 @@ from __future__ import annotations
 
 import csv
 import io
-from pathlib import Path
-
 import numpy as np
 
 from foamcouple import atomic
+from foamcouple.case import Case
 from foamcouple.coupling.window import WindowResult
 from foamcouple.snapshots import write_snapshot
 from foamcouple.tracker import Tracker
@@ -36,10 +35,10 @@ def particle_fields(window: WindowResult) -> dict[str, np.ndarray]:
 
 
 class RunFiles:
-    """The files of a coupled run in ``out``."""
+    """The files of a coupled run in ``case``."""
 
-    def __init__(self, out: Path) -> None:
-        self.out = Path(out)
+    def __init__(self, case: Case) -> None:
+        self.case = case
 
     def statistics(self, window: WindowResult) -> None:
         buffer = io.BytesIO()
@@ -49,7 +48,7 @@ class RunFiles:
                  collision_rate=window.collision_rate, beta=window.beta, gas_force=window.gas_force,
                  gas_velocity=window.gas_velocity,
                  source_batches=window.source_batches, axial_velocity_batches=window.axial_velocity_batches)
-        atomic.write_bytes(self.out / "statistics.npz", buffer.getvalue())
+        atomic.write_bytes(self.case.result("statistics.npz"), buffer.getvalue())
 
     def snapshot(self, tracker: Tracker, index: int, gas_time: str) -> None:
         """The parcels at the end of outer iteration ``index``, stamped with ``gas_time``: the gas time directory
@@ -59,7 +58,7 @@ class RunFiles:
         time [s] and the outer iteration are the snapshot's field data ``particle_time`` and ``outer_iteration``."""
         cloud = tracker.cloud
         velocity = cloud.live("velocity")
-        write_snapshot(self.out / "particles", index, float(gas_time), cloud.live("position"), {
+        write_snapshot(self.case.result("particles"), index, float(gas_time), cloud.live("position"), {
             "velocity": velocity, "speed": np.linalg.norm(velocity, axis=1),
             "diameter": cloud.live("diameter"), "ident": cloud.live("ident").astype(np.float64),
         }, {"particle_time": tracker.time, "outer_iteration": index})
@@ -69,7 +68,7 @@ class RunFiles:
         writer = csv.DictWriter(buffer, fieldnames=HISTORY_COLUMNS, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
-        atomic.write_text(self.out / "history.csv", buffer.getvalue())
+        atomic.write_text(self.case.history_file, buffer.getvalue())
 
     def summary(self, summary: dict) -> None:
-        atomic.write_json(self.out / "coupling.json", summary)
+        atomic.write_json(self.case.result("coupling.json"), summary)

@@ -14,13 +14,13 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 
 from foamcouple import resume
 from foamcouple.backends.numba import set_threads
 from foamcouple.batch_means import batch_standard_error
+from foamcouple.case import Case
 from foamcouple.collider import Collider
 from foamcouple.convergence import Verdict, judge, relative_change, relative_noise
 from foamcouple.coupling.checkpoint import TURBULENCE_ARRAYS, Checkpoint
@@ -28,7 +28,6 @@ from foamcouple.coupling.console import ConsoleTable
 from foamcouple.coupling.files import RunFiles, particle_fields
 from foamcouple.coupling.guards import Guards
 from foamcouple.coupling.window import WindowResult, track_window
-from foamcouple.foam.casedir import output_dir, require_setup_files
 from foamcouple.foam.coupled_gas import FoamGasStep
 from foamcouple.gas_field import GasField
 from foamcouple.gas_step import GasSolve, GasStep, Sources
@@ -297,24 +296,22 @@ class CoupledRun:
         return summary
 
 
-def run_coupled(scene: Scene, case_dir: Path, *, budget: BudgetFunction, restart: bool = False) -> dict:
-    """``foamcouple run`` for a riser with particles in the OpenFOAM case ``case_dir`` (``budget``:
+def run_coupled(scene: Scene, case: Case, *, budget: BudgetFunction, restart: bool = False) -> dict:
+    """``foamcouple run`` for a riser with particles in the OpenFOAM case ``case`` (``budget``:
     :func:`foamcouple.post.budget.pressure_budget`, which :func:`foamcouple.verbs.run` passes). ``restart``:
     move the previous results aside (the gas logs of its outer iterations with them) and start over. Reports
     through a :class:`~foamcouple.progress.RunReport` (log.foamcouple, progress, status.json). The caller holds
     the case lock (:func:`foamcouple.verbs.run`)."""
-    case_dir = Path(case_dir)
-    require_setup_files(case_dir)  # before the lock and the report write into it
-    out = output_dir(case_dir)
+    case.require_setup_files()  # before the lock and the report write into it
     set_threads(scene.run.threads)
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    with RunReport.for_scene(scene, case_dir, out, max_iterations=scene.coupling.max_iterations) as report:
-        gas = FoamGasStep(scene, case_dir, report)
-        run = CoupledRun(scene, gas, budget=budget, files=RunFiles(out),
-                         checkpoint=Checkpoint(scene, case_dir, out, mesh), console=ConsoleTable(case_dir, report),
+    with RunReport.for_scene(scene, case, max_iterations=scene.coupling.max_iterations) as report:
+        gas = FoamGasStep(scene, case, report)
+        run = CoupledRun(scene, gas, budget=budget, files=RunFiles(case),
+                         checkpoint=Checkpoint(scene, case, mesh), console=ConsoleTable(case, report),
                          mesh=mesh, report=report)
         with gas.running():
             gas.prepare(mesh)
             if restart:
-                resume.restart(case_dir, out, say=report.say)
+                resume.restart(case, say=report.say)
             return run.run()

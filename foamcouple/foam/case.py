@@ -22,8 +22,8 @@ from string import Template
 import numpy as np
 
 from foamcouple import atomic, data, scenes
+from foamcouple.case import RUN_OUTPUT_GLOBS, Case
 from foamcouple.errors import FoamcoupleError
-from foamcouple.foam.casedir import allclean_commands
 from foamcouple.foam.fields import write_cell_field
 from foamcouple.foam.library import library_path, solver_dir
 from foamcouple.foam.quoting import foam_comment, foam_number, foam_string, foam_word, shell_comment, shell_quote
@@ -291,11 +291,33 @@ def write_zero_alpha(scene: Scene, time_dir: str | Path) -> None:
     write_cell_field(time_dir, "alpha.particles", np.zeros(n), PATCHES[scene.scene.kind])
 
 
-def write_foam_case(scene: Scene, case_dir: str | Path) -> None:
-    """Write the OpenFOAM files of ``scene`` into ``case_dir`` (and nothing the scene does not use)."""
+def allclean_commands() -> str:
+    """The shell lines of the case's Allclean that remove what :meth:`foamcouple.case.Case.run_outputs` lists (the time directories
+    after 0 by a numeric-name test, as OpenFOAM's cleanTimeDirectories does), leaving an output alone when its
+    parent directory is a symbolic link (every pattern is at most one directory deep)."""
+    globs = " ".join(RUN_OUTPUT_GLOBS)
+    return f"""\
+for entry in {globs}; do
+    [ -e "$entry" ] || [ -L "$entry" ] || continue
+    parent="${{entry%/*}}"
+    if [ "$parent" != "$entry" ] && [ -L "$parent" ]; then
+        echo "Allclean: $entry left alone: $parent is a symbolic link (its target is not this case's)" >&2
+        continue
+    fi
+    rm -rf -- "$entry"
+done
+for entry in *; do
+    case "$entry" in
+        0|*[!0-9.eE+-]*|'') continue ;;
+    esac
+    [ -d "$entry" ] && awk -v t="$entry" 'BEGIN {{ exit !(t + 0 == t && t + 0 != 0) }}' && rm -rf -- "$entry"
+done"""
+
+
+def write_foam_case(scene: Scene, case: Case) -> None:
+    """Write the OpenFOAM files of ``scene`` into ``case`` (and nothing the scene does not use)."""
     if scene.scene.kind not in PATCHES:
         raise FoamcoupleError(f"scene.kind = {scene.scene.kind!r} has no OpenFOAM case (valid: {', '.join(PATCHES)})")
-    case_dir = Path(case_dir)
     values = _values(scene)
     # Allrun and Allclean are shell scripts: their values go through the shell quoting functions, not the OpenFOAM ones
     library_env = (LIBRARY_ENV if scene.has_particle_sources else "") + (
@@ -308,11 +330,11 @@ def write_foam_case(scene: Scene, case_dir: str | Path) -> None:
             text = Template(template.read_text()).substitute(shell_values if relative in SCRIPTS else values)
         except (KeyError, ValueError) as exc:
             raise FoamcoupleError(f"template {template}: bad placeholder {exc}") from None
-        atomic.write_text(case_dir / relative, text)
+        atomic.write_text(case.path(relative), text)
     for script in SCRIPTS:
-        os.chmod(case_dir / script, 0o777 & ~atomic.current_umask())
+        os.chmod(case.path(script), 0o777 & ~atomic.current_umask())
     if scene.has_particle_sources:
-        write_zero_sources(scene, case_dir / "0")
+        write_zero_sources(scene, case.path("0"))
     if uses_particle_solver(scene):
-        write_zero_alpha(scene, case_dir / "0")
-    atomic.write_text(case_dir / "case.foam", "")
+        write_zero_alpha(scene, case.path("0"))
+    atomic.write_text(case.path("case.foam"), "")

@@ -12,13 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 
 import numpy as np
 
+from foamcouple.case import Case
 from foamcouple.errors import warn
 from foamcouple.foam import fields as foam_fields
-from foamcouple.foam.casedir import latest_time_dir, patch_types
 from foamcouple.foam.runner import GasRunResult, check_mesh_matches, mesh_case, processors_removed, run_gas_solver
 from foamcouple.foam.summary import kinematic_pressure_drop
 from foamcouple.gas_field import GasField
@@ -29,11 +28,11 @@ from foamcouple.scene import Scene
 
 
 class FoamGasStep:
-    """The scene's gas solver (simpleFoam or particleSimpleFoam) in ``case_dir`` for the scene's gas
+    """The scene's gas solver (simpleFoam or particleSimpleFoam) in ``case`` for the scene's gas
     (:class:`foamcouple.gas_step.GasStep`), its progress told to ``report``."""
 
-    def __init__(self, scene: Scene, case_dir: Path, report: RunReport | None = None) -> None:
-        self.scene, self.case_dir = scene, Path(case_dir)
+    def __init__(self, scene: Scene, case: Case, report: RunReport | None = None) -> None:
+        self.scene, self.case = scene, case
         self.report = report if report is not None else RunReport()
         self._decomposed = False
 
@@ -41,19 +40,19 @@ class FoamGasStep:
     def running(self) -> Iterator[FoamGasStep]:
         """The run's span: with ``run.np`` > 1 the hint when the mesh is too small to gain from MPI, and the
         case's ``processor*`` removed when the run ends, however it ends."""
-        with processors_removed(self.case_dir, self.scene):
+        with processors_removed(self.case, self.scene):
             yield self
 
     def prepare(self, mesh: AxisymmetricMesh) -> None:
         """Mesh the case (once) and check its mesh is the scene's."""
-        mesh_case(self.case_dir)
-        check_mesh_matches(self.case_dir, mesh)
+        mesh_case(self.case)
+        check_mesh_matches(self.case, mesh)
 
     def time_label(self) -> str:
-        return latest_time_dir(self.case_dir).name
+        return self.case.latest_time.name
 
     def solve(self) -> GasRunResult:
-        result = run_gas_solver(self.case_dir, self.scene, report=self.report, log_index=self.report.iteration or 0,
+        result = run_gas_solver(self.case, self.scene, report=self.report, log_index=self.report.iteration or 0,
                                 decomposed=self._decomposed)
         self._decomposed = self.scene.run.np > 1
         if not result.converged and result.iterations >= self.scene.gas.max_iterations:
@@ -62,16 +61,16 @@ class FoamGasStep:
         return result
 
     def field(self) -> GasField:
-        return foam_fields.read_gas_field(self.case_dir, self.scene)
+        return foam_fields.read_gas_field(self.case, self.scene)
 
     def pressure_drop(self) -> float:
-        return self.scene.gas.density * kinematic_pressure_drop(self.case_dir)
+        return self.scene.gas.density * kinematic_pressure_drop(self.case)
 
     def publish(self, particle_fields: dict[str, np.ndarray], sources: Sources | None) -> str:
         """The particle fields and (two-way) ``particleForce``/``particleSp`` (and, with turbulence modulation,
         ``particleSk``/``particleSkSp``/``particleSeps``/``particleSepsSp``) into the latest time directory."""
-        time_dir = latest_time_dir(self.case_dir)
-        patches = patch_types(self.case_dir)
+        time_dir = self.case.latest_time
+        patches = foam_fields.patch_types(self.case)
         written = dict(particle_fields)
         if sources is not None:
             written |= sources.fields()

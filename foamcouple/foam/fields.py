@@ -17,8 +17,9 @@ import numpy as np
 from foamlib import FoamFieldFile
 
 from foamcouple import atomic
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError, one_line
-from foamcouple.foam.casedir import latest_time_dir
+from foamcouple.foam.dictionary import boundary_patches
 from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
 
@@ -110,9 +111,17 @@ def write_cell_field(
 _CELL_COUNT = re.compile(rb"nCells:\s*(\d+)")
 
 
-def _cell_count(case_dir: Path) -> int:
+def patch_types(case: Case) -> dict[str, str]:
+    """Patch name -> type from ``constant/polyMesh/boundary`` (written by blockMesh; read by PyFoam)."""
+    path = case.path("constant/polyMesh/boundary")
+    if not path.is_file():
+        raise FoamcoupleError(f"{path} is missing: run blockMesh first")
+    return boundary_patches(path)
+
+
+def _cell_count(case: Case) -> int:
     """The mesh's number of cells, from the note in the header of ``constant/polyMesh/owner``."""
-    owner = case_dir / "constant" / "polyMesh" / "owner"
+    owner = case.path("constant/polyMesh/owner")
     try:
         with owner.open("rb") as file:
             found = _CELL_COUNT.search(file.read(4096))
@@ -138,19 +147,18 @@ def _internal_field(path: Path, n_cells: int) -> np.ndarray:
     return values
 
 
-def read_cell_fields(case_dir: str | Path, fields: list[str]) -> dict[str, np.ndarray]:
+def read_cell_fields(case: Case, fields: list[str]) -> dict[str, np.ndarray]:
     """Cell values (float64, OpenFOAM cell order) of the latest time's named fields, to the digits written."""
-    case_dir = Path(case_dir)
-    time_dir = latest_time_dir(case_dir)
+    time_dir = case.latest_time
     missing = [name for name in fields if not (time_dir / name).is_file()]
     if missing:
-        raise FoamcoupleError(f"{case_dir}: fields {', '.join(missing)} not found in the latest time directory "
+        raise FoamcoupleError(f"{case}: fields {', '.join(missing)} not found in the latest time directory "
                               f"{time_dir.name}")
-    n_cells = _cell_count(case_dir)
+    n_cells = _cell_count(case)
     return {name: _internal_field(time_dir / name, n_cells) for name in fields}
 
 
-def read_gas_field(case_dir: str | Path, scene) -> GasField:
+def read_gas_field(case: Case, scene) -> GasField:
     """U, k, epsilon, nut and the kinematic p of the latest time as a :class:`GasField` on the structured (r, z)
     index.
 
@@ -158,9 +166,9 @@ def read_gas_field(case_dir: str | Path, scene) -> GasField:
     axial; the circumferential U_y is dropped (no swirl).
     """
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    values = read_cell_fields(case_dir, ["U", "k", "epsilon", "nut", "p"])
+    values = read_cell_fields(case, ["U", "k", "epsilon", "nut", "p"])
     if len(values["k"]) != mesh.n_cells:
-        raise FoamcoupleError(f"{case_dir}: {len(values['k'])} cells, the scene's mesh has {mesh.n_cells}")
+        raise FoamcoupleError(f"{case}: {len(values['k'])} cells, the scene's mesh has {mesh.n_cells}")
     velocity = values["U"]
     return GasField(
         mesh=mesh,

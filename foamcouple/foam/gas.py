@@ -9,10 +9,9 @@ solver logs to ``log.<solver>``.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 from foamcouple import atomic
-from foamcouple.foam.casedir import output_dir, require_setup_files
+from foamcouple.case import Case
 from foamcouple.foam.library import openfoam_version
 from foamcouple.foam.runner import mesh_case, openfoam_bin_dir, processors_removed, run_gas_solver
 from foamcouple.foam.summary import gas_summary
@@ -21,23 +20,21 @@ from foamcouple.provenance import provenance
 from foamcouple.scene import Scene
 
 
-def run_gas_case(scene: Scene, case_dir: str | Path) -> dict:
+def run_gas_case(scene: Scene, case: Case) -> dict:
     """Mesh, solve the gas to convergence and write ``postProcessing/foamcouple/summary.json``."""
-    case_dir = Path(case_dir)
-    require_setup_files(case_dir)
+    case.require_setup_files()
     openfoam_bin_dir()  # no OpenFOAM: the one-line error before anything is written
-    out = output_dir(case_dir)
-    with RunReport.for_scene(scene, case_dir, out) as report:
+    with RunReport.for_scene(scene, case) as report:
         began = time.perf_counter()
-        mesh_case(case_dir)
+        mesh_case(case)
         report.phase("gas")
-        with processors_removed(case_dir, scene):
-            result = run_gas_solver(case_dir, scene, report=report)
+        with processors_removed(case, scene):
+            result = run_gas_solver(case, scene, report=report)
         report.phase("write")
-        summary = gas_summary(scene, case_dir, result)
+        summary = gas_summary(scene, case, result)
         summary["wall_time_s"] = time.perf_counter() - began
         summary["provenance"] = provenance(scene, openfoam_version())
-        path = out / "summary.json"
+        path = case.summary_file
         atomic.write_json(path, summary)
         report.update(iteration=1, converged=bool(result.converged))
         state = "converged" if result.converged else "NOT converged"

@@ -34,9 +34,9 @@ from string import Template
 import numpy as np
 
 from foamcouple import atomic, data
+from foamcouple.case import OUTPUT_DIR, Case
 from foamcouple.errors import FoamcoupleError, warn
 from foamcouple.foam import solver_log
-from foamcouple.foam.casedir import OUTPUT_DIR, latest_time_dir
 from foamcouple.foam.dictionary import set_entries
 from foamcouple.foam.library import SOLVER, built_path, library_file, solver_file
 from foamcouple.foam.scan import warn_executable_entries
@@ -108,10 +108,10 @@ def openfoam_env() -> dict[str, str]:
 _TAIL = 80
 
 
-def _failure(label: str, log: Path, reason: str, tail: Sequence[str], case_dir: Path) -> FoamcoupleError:
+def _failure(label: str, log: Path, reason: str, tail: Sequence[str], case: Case) -> FoamcoupleError:
     """One line: ``<label> failed: <OpenFOAM's FATAL message> (file.C:N); full log: <log>`` when the log ends in
     a FATAL block, else ``<label> <reason>; full log: <log>``."""
-    message = fatal_error(tail, case_dir)
+    message = fatal_error(tail, case.root)
     if message is not None:
         return FoamcoupleError(f"{label} failed: {message}; full log: {log}")
     return FoamcoupleError(f"{label} {reason}; full log: {log}")
@@ -141,7 +141,7 @@ def _link_atomically(target: Path, alias: Path) -> None:
 
 
 def run_app(
-    case_dir: str | Path,
+    case: Case,
     app: str,
     args: Sequence[str] = (),
     *,
@@ -152,13 +152,12 @@ def run_app(
     np_ranks: int = 1,
     analyzer: SolverLogAnalyzer | None = None,
 ) -> list[str]:
-    """Run ``app`` in ``case_dir`` (``mpirun -np N app -parallel`` when ``np_ranks`` > 1), log to
-    ``case_dir/<log_name>`` (default ``log.<app>``; a new file, even where an old one was linked elsewhere) and,
+    """Run ``app`` in ``case`` (``mpirun -np N app -parallel`` when ``np_ranks`` > 1), log to the case's
+    ``<log_name>`` (default ``log.<app>``; a new file, even where an old one was linked elsewhere) and,
     with ``alias``, under that name too (linked while it runs, a copy after); returns the log lines. With an
     ``analyzer`` (a solver), every line goes through it as it comes: ``progress`` (a callable) gets it after
     each new iteration, a diverged solve stops the solver. Raises FoamcoupleError on failure or divergence,
     naming the app as ``label`` (default: its name)."""
-    case_dir = Path(case_dir)
     env = openfoam_env()
     command = [app, *args]
     if np_ranks > 1:
@@ -166,15 +165,15 @@ def run_app(
         if mpirun is None:
             raise FoamcoupleError("mpirun not found (openmpi-bin): run 'make system'")
         command = [mpirun, "--oversubscribe", "-np", str(np_ranks), app, *args, "-parallel"]
-    log = case_dir / (log_name or f"log.{app}")
+    log = case.path(log_name or f"log.{app}")
     lines: list[str] = []
     tail: deque[str] = deque(maxlen=_TAIL)
     log.unlink(missing_ok=True)
     with open(log, "w") as handle:
         if alias is not None:
-            _link_atomically(log, case_dir / alias)
+            _link_atomically(log, case.path(alias))
         try:
-            proc = subprocess.Popen(command, cwd=case_dir, env=env, stdout=subprocess.PIPE,
+            proc = subprocess.Popen(command, cwd=case.root, env=env, stdout=subprocess.PIPE,
                                     stderr=subprocess.STDOUT, text=True)
             reason = None
             for line in proc.stdout:
@@ -195,30 +194,30 @@ def run_app(
         finally:
             handle.flush()
             if alias is not None:
-                atomic.write_bytes(case_dir / alias, log.read_bytes())
+                atomic.write_bytes(case.path(alias), log.read_bytes())
     label = label or app
     if reason:
         if analyzer is not None:
             reason += f" after {analyzer.iterations} iterations"
-        raise _failure(label, log, reason, (), case_dir)
+        raise _failure(label, log, reason, (), case)
     if returncode != 0 or fatal_error(tail) is not None:
-        raise _failure(label, log, _exit_reason(returncode), tail, case_dir)
+        raise _failure(label, log, _exit_reason(returncode), tail, case)
     return lines
 
 
-def _set_end_time(case_dir: Path, end_time: float) -> None:
+def _set_end_time(case: Case, end_time: float) -> None:
     """controlDict's endTime (and writeInterval, so the last iteration is written) set to ``end_time``."""
     value = int(end_time) if float(end_time).is_integer() else float(end_time)
-    set_entries(case_dir / "system" / "controlDict", {"endTime": value, "writeInterval": value},
+    set_entries(case.path("system/controlDict"), {"endTime": value, "writeInterval": value},
                 required=("endTime",))
 
 
-def write_decompose_par_dict(scene: Scene, case_dir: str | Path, np_ranks: int) -> Path:
+def write_decompose_par_dict(scene: Scene, case: Case, np_ranks: int) -> Path:
     """Write the run's decomposeParDict (:data:`RUN_DECOMPOSE_DICT`) for ``np_ranks`` axial slices, from the
     case's template; returns its path."""
     text = DECOMPOSE_TEMPLATE.read_text()
     values = {"scene_name": foam_comment(scene.scene.name), "np": foam_number(int(np_ranks))}
-    path = Path(case_dir) / RUN_DECOMPOSE_DICT
+    path = case.path(RUN_DECOMPOSE_DICT)
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic.write_text(path, Template(text).substitute(values))
     return path
@@ -233,24 +232,23 @@ def warn_few_cells_per_rank(scene: Scene) -> None:
              "reconstructPar cost more than they save): use --np 1")
 
 
-def decompose(case_dir: str | Path, scene: Scene, *, fields_only: bool, report: RunReport) -> None:
+def decompose(case: Case, scene: Scene, *, fields_only: bool, report: RunReport) -> None:
     """The latest time into ``processor*`` for ``run.np`` ranks (:func:`write_decompose_par_dict`): the mesh and
     the fields (``decomposePar -force``), or, where this run has decomposed the case already, the fields only
     (``decomposePar -fields``: the sources written since go to the ranks; log ``log.decomposePar.fields``)."""
-    case_dir = Path(case_dir)
-    write_decompose_par_dict(scene, case_dir, scene.run.np)
+    write_decompose_par_dict(scene, case, scene.run.np)
     began = time.perf_counter()
     args = ["-fields"] if fields_only else ["-force"]
-    run_app(case_dir, "decomposePar", [*args, "-latestTime", "-decomposeParDict", RUN_DECOMPOSE_DICT],
+    run_app(case, "decomposePar", [*args, "-latestTime", "-decomposeParDict", RUN_DECOMPOSE_DICT],
             log_name="log.decomposePar.fields" if fields_only else None)
     what = "the latest fields" if fields_only else "the mesh and the latest fields"
     report.note(f"decomposePar{' -fields' if fields_only else ''}: {what} to {scene.run.np} ranks, "
                 f"{time.perf_counter() - began:.2f} s")
 
 
-def remove_processor_dirs(case_dir: str | Path) -> None:
+def remove_processor_dirs(case: Case) -> None:
     """Remove the case's ``processor*`` directories (a symbolic link as a link, never followed)."""
-    for path in sorted(Path(case_dir).glob("processor*")):
+    for path in case.processors:
         if path.is_symlink() or not path.is_dir():
             path.unlink()
         else:
@@ -258,7 +256,7 @@ def remove_processor_dirs(case_dir: str | Path) -> None:
 
 
 @contextmanager
-def processors_removed(case_dir: str | Path, scene: Scene) -> Iterator[None]:
+def processors_removed(case: Case, scene: Scene) -> Iterator[None]:
     """A run with ``run.np`` > 1: the hint when it has too few cells per rank first, and its ``processor*``
     removed when it ends, however it ends (a failure, Ctrl-C)."""
     warn_few_cells_per_rank(scene)
@@ -266,7 +264,7 @@ def processors_removed(case_dir: str | Path, scene: Scene) -> Iterator[None]:
         yield
     finally:
         if scene.run.np > 1:
-            remove_processor_dirs(case_dir)
+            remove_processor_dirs(case)
 
 
 def residual_text(residuals: dict[str, float], fields: Sequence[str]) -> str:
@@ -274,7 +272,7 @@ def residual_text(residuals: dict[str, float], fields: Sequence[str]) -> str:
     return "  ".join(f"{name} {residuals[name]:.1e}" for name in fields if name in residuals)
 
 
-def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True, report: RunReport | None = None,
+def run_gas_solver(case: Case, scene: Scene, *, progress: bool = True, report: RunReport | None = None,
                    log_index: int | None = None, decomposed: bool = False) -> GasRunResult:
     """The scene's gas solver (``gas.solver``: simpleFoam or particleSimpleFoam) from the latest time for up to
     ``gas.max_iterations`` (until residualControl holds); its log ``log.<solver>``, or ``log.<solver>.<log_index>``
@@ -288,22 +286,21 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
     ``reconstructPar -latestTime`` (the tracker and the summary read the reconstructed case); the caller removes
     ``processor*`` when the run ends (:func:`processors_removed`).
     """
-    case_dir = Path(case_dir)
     report = report if report is not None else RunReport(progress=progress)
     solver, gas = scene.gas.solver, scene.gas
     if solver == "particleSimpleFoam":
         built_path(SOLVER)  # built and current, or the error with its fix
-    start = float(latest_time_dir(case_dir).name)
-    _set_end_time(case_dir, start + gas.max_iterations)
+    start = float(case.latest_time.name)
+    _set_end_time(case, start + gas.max_iterations)
     np_ranks = scene.run.np
     fields = controlled_fields(gas.model)
     began = time.perf_counter()
     if np_ranks > 1:
-        decompose(case_dir, scene, fields_only=decomposed, report=report)
+        decompose(case, scene, fields_only=decomposed, report=report)
     log = SolverLogAnalyzer()
     log_name = f"log.{solver}" if log_index is None else f"log.{solver}.{log_index}"
     report.note(f"{solver} started from time {start:g} (at most {gas.max_iterations} iterations to residuals "
-                f"{gas.tolerance:g}; log {case_dir / log_name})")
+                f"{gas.tolerance:g}; log {case.path(log_name)})")
     report.update(gas_iterations=0, residuals={})
 
     def advanced(analyzer: SolverLogAnalyzer) -> None:
@@ -313,8 +310,8 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
         report.update(throttle=True, gas_iterations=analyzer.iterations, residuals=residuals)
 
     try:
-        with report.task(f"{solver} [{case_dir.name}]", 1.0, counted=False) as task:
-            run_app(case_dir, solver, ["-decomposeParDict", RUN_DECOMPOSE_DICT] if np_ranks > 1 else [],
+        with report.task(f"{solver} [{case.name}]", 1.0, counted=False) as task:
+            run_app(case, solver, ["-decomposeParDict", RUN_DECOMPOSE_DICT] if np_ranks > 1 else [],
                     log_name=log_name, alias=None if log_index is None else f"log.{solver}",
                     label=f"gas solver {solver}", progress=advanced, np_ranks=np_ranks, analyzer=log)
             advanced(log)  # the bar, which stays, ends where the solve did: its last iteration's residuals
@@ -323,7 +320,7 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
         report.update(gas_iterations=log.iterations, residuals=log.residuals)
     if np_ranks > 1:
         reconstructing = time.perf_counter()
-        run_app(case_dir, "reconstructPar", ["-latestTime"])
+        run_app(case, "reconstructPar", ["-latestTime"])
         report.note(f"reconstructPar -latestTime: {time.perf_counter() - reconstructing:.2f} s")
     wall = time.perf_counter() - began
     verdict = "converged" if log.converged else "stopped without meeting residualControl"
@@ -333,27 +330,26 @@ def run_gas_solver(case_dir: str | Path, scene: Scene, *, progress: bool = True,
                         wall_time_s=wall, end_time=log.end_time, residual_history=log.residual_history())
 
 
-def mesh_case(case_dir: str | Path) -> None:
+def mesh_case(case: Case) -> None:
     """blockMesh and checkMesh (once: skipped when the mesh exists); warns first when the dictionaries may run
     code foamcouple did not write (:func:`foamcouple.foam.scan.warn_executable_entries`, with the environment
     OpenFOAM will run with)."""
-    case_dir = Path(case_dir)
-    warn_executable_entries(case_dir, openfoam_env())
-    if (case_dir / "constant" / "polyMesh" / "owner").is_file():
+    warn_executable_entries(case, openfoam_env())
+    if case.path("constant/polyMesh/owner").is_file():
         return
-    run_app(case_dir, "blockMesh")
-    lines = run_app(case_dir, "checkMesh")
+    run_app(case, "blockMesh")
+    lines = run_app(case, "checkMesh")
     if not any("Mesh OK." in line for line in lines):
-        raise FoamcoupleError(f"checkMesh failed for {case_dir} (see {case_dir / 'log.checkMesh'})")
+        raise FoamcoupleError(f"checkMesh failed for {case} (see {case.log('checkMesh')})")
 
 
 _POINT = re.compile(rb"\(\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s*\)")
 
 
-def check_mesh_matches(case_dir: str | Path, mesh) -> None:
+def check_mesh_matches(case: Case, mesh) -> None:
     """The OpenFOAM mesh (``constant/polyMesh/points``) must be the scene's: the same radial faces and axial
     levels (a blockMeshDict or scene.toml edited after setup would otherwise track on another mesh)."""
-    path = Path(case_dir) / "constant" / "polyMesh" / "points"
+    path = case.path("constant/polyMesh/points")
     try:
         points = np.array(_POINT.findall(path.read_bytes()), dtype=float)
     except (OSError, ValueError) as exc:

@@ -48,8 +48,8 @@ from typing import Any
 
 from foamlib import FoamFile
 
+from foamcouple.case import Case
 from foamcouple.errors import one_line, warn
-from foamcouple.foam.casedir import time_dirs
 
 #: What foamcouple's own dictionaries load: the particleSources fvOption (controlDict) and the pressure
 #: function objects' library (system/functions).
@@ -174,8 +174,8 @@ class _FileScan:
     def expand(self, name: str, scopes: tuple[Mapping, ...]) -> str | None:
         """An include's file name expanded as OpenFOAM does (tags, then ``$VAR``/``${VAR}`` from the dictionary or
         the environment, unknown ones empty); None where a dictionary variable is not a plain string or word."""
-        case = self.scan.case_dir
-        for tag, where in (("<case>", case), ("<system>", case / "system"), ("<constant>", case / "constant"),
+        case = self.scan.case
+        for tag, where in (("<case>", case.root), ("<system>", case.path("system")), ("<constant>", case.path("constant")),
                            ("<etc>", self.scan.etc_dir)):
             if name.startswith(tag) and where is not None:
                 name = str(where) + name[len(tag):]
@@ -241,7 +241,7 @@ class _FileScan:
             key, value = named
             if key in ("libs", "type") or _CODE_KEY.fullmatch(key):
                 self.found(where, f"#{directive} {function}: argument {key}={_describe(value)}")
-        local = self.scan.case_dir / "system" / function.strip()
+        local = self.scan.case.path("system") / function.strip()
         if not etc_only and local.is_file():
             self.parsed.targets.append(local)
 
@@ -309,9 +309,9 @@ def _pattern_matches(keyword: str, name: str) -> bool:
 class _CaseScan:
     """The files of one case read once each (a file that includes itself is read once)."""
 
-    def __init__(self, case_dir: Path, environ: Mapping[str, str]) -> None:
-        self.case_dir = case_dir.resolve()
-        self.environ = {**environ, "FOAM_CASE": str(self.case_dir), "FOAM_CASENAME": self.case_dir.name}
+    def __init__(self, case: Case, environ: Mapping[str, str]) -> None:
+        self.case = Case(case.root.resolve())
+        self.environ = {**environ, "FOAM_CASE": str(self.case), "FOAM_CASENAME": self.case.name}
         project = environ.get("WM_PROJECT_DIR")
         self.etc_dir = Path(project).resolve() / "etc" if project else None
         self.parsed: dict[Path, _Parsed] = {}
@@ -365,8 +365,8 @@ class _CaseScan:
     def label(self, path: Path) -> str:
         """``path`` relative to the case where it is inside (by name, or once its links are resolved)."""
         for candidate in (Path(os.path.abspath(path)), path.resolve()):
-            if candidate.is_relative_to(self.case_dir):
-                return str(candidate.relative_to(self.case_dir))
+            if candidate.is_relative_to(self.case.root):
+                return str(candidate.relative_to(self.case.root))
         return str(path.resolve())
 
 
@@ -387,24 +387,23 @@ def _files(directory: Path) -> Iterator[Path]:
                 yield entry
 
 
-def executable_entries(case_dir: str | Path, environ: Mapping[str, str] | None = None) -> list[str]:
+def executable_entries(case: Case, environ: Mapping[str, str] | None = None) -> list[str]:
     """``relative/file: what`` for every entry of the case that makes OpenFOAM run code foamcouple did not write
     (the module docstring says which), and ``relative/file: could not be checked (why)`` for each dictionary the
     parser cannot read. ``environ``: the environment OpenFOAM runs with (default :data:`os.environ`), whose
     ``WM_PROJECT_DIR`` locates the installation's etc and whose variables ``#include`` names may use."""
-    case_dir = Path(case_dir)
-    directories = [case_dir / name for name in _SCANNED_DIRS]
-    times = time_dirs(case_dir)
+    directories = [case.path(name) for name in _SCANNED_DIRS]
+    times = case.times
     if times and times[-1].name != "0":
         directories.append(times[-1])
     roots = [path for directory in directories for path in _files(directory)]
-    return _CaseScan(case_dir, os.environ if environ is None else environ).run(roots)
+    return _CaseScan(case, os.environ if environ is None else environ).run(roots)
 
 
-def warn_executable_entries(case_dir: str | Path, environ: Mapping[str, str] | None = None) -> None:
+def warn_executable_entries(case: Case, environ: Mapping[str, str] | None = None) -> None:
     """A case is code, like any OpenFOAM case: say so when its dictionaries may run more than foamcouple wrote."""
-    found = executable_entries(case_dir, environ)
+    found = executable_entries(case, environ)
     if found:
         more = f"; and {len(found) - 4} more" if len(found) > 4 else ""
-        warn(f"{case_dir}: the dictionaries may run code foamcouple did not write ({'; '.join(found[:4])}{more}): "
+        warn(f"{case}: the dictionaries may run code foamcouple did not write ({'; '.join(found[:4])}{more}): "
              "run only cases you trust", stacklevel=2)

@@ -193,11 +193,11 @@ def shorten(text: str, limit: int = MESSAGE_LIMIT) -> str:
     return cut.rstrip(" ,;:") + " …"
 
 
-def fatal_error(lines: Iterable[str], case_dir: str | Path | None = None) -> str | None:
+def fatal_error(lines: Iterable[str], root: str | Path | None = None) -> str | None:
     """The last ``FOAM FATAL ERROR`` / ``FOAM FATAL IO ERROR`` of a log as one line: its message (the lines after
     the banner up to ``From function``, the stack trace or ``FOAM exiting``; an IO error's ``file: ...`` line
     after "; "), then where it was raised, ``in file ... at line N.`` condensed to ``(file.C:N)``; paths inside
-    ``case_dir`` relative to it; at most :data:`MESSAGE_LIMIT` characters. None when the log holds no such block."""
+    ``root`` (the case's directory) relative to it; at most :data:`MESSAGE_LIMIT` characters. None when the log holds no such block."""
     plain = [" ".join(_RANK.sub("", line).split()) for line in lines]  # tabs and runs of blanks: one space
     starts = [i for i, line in enumerate(plain) if _FATAL.search(line)]
     if not starts:
@@ -207,9 +207,9 @@ def fatal_error(lines: Iterable[str], case_dir: str | Path | None = None) -> str
     text = ""
     for part in filter(None, parts):
         text += (("; " if part.startswith("file:") else " ") if text else "") + part
-    if case_dir is not None:
-        for root in {str(Path(case_dir).absolute()), str(Path(case_dir).resolve())}:
-            text = text.replace(root.rstrip("/") + "/", "")
+    if root is not None:
+        for prefix in {str(Path(root).absolute()), str(Path(root).resolve())}:
+            text = text.replace(prefix.rstrip("/") + "/", "")
     text = shorten(text or "(no message)")
     for line in plain[end:]:
         if line.startswith("#0 "):  # the stack trace: no location after it

@@ -14,6 +14,7 @@ import math
 from pathlib import Path
 
 from foamcouple import atomic
+from foamcouple.case import Case
 from foamcouple.post.verdict import figure_text, headline
 
 REPORT = "report.html"
@@ -78,9 +79,9 @@ def _is_budget(key: str) -> bool:
     return key.startswith(("dp_", "mass_")) or key.endswith("_budget_residual_Pa") or key == "solids_holdup_kg"
 
 
-def case_page(out: Path, case_dir: Path, summary: dict, verdict: str, final: bool, settings: str,
-              pngs: list[Path]) -> Path:
-    """``out``/report.html of one case: verdict, headline figures, budgets, plots, settings and provenance."""
+def case_page(case: Case, summary: dict, verdict: str, final: bool, settings: str, pngs: list[Path]) -> Path:
+    """report.html of ``case`` (in its output directory): verdict, headline figures, budgets, plots, settings and
+    provenance."""
     figures = [[key, figure_text(value, se, unit)] for key, value, se, unit in headline(summary)]
     sections = [("Headline figures", table(["figure", "value ± one batch-means standard error"], figures))]
     budgets = [[key, value] for key, value in summary.items() if _is_budget(key) and not isinstance(value, dict)]
@@ -91,7 +92,7 @@ def case_page(out: Path, case_dir: Path, summary: dict, verdict: str, final: boo
         sections.append(("Plots", "".join(image(p) for p in pngs)))
     sections.append(("Settings", f"<p>{html.escape(settings)}</p>"))
     sections.append(("Provenance", table(["key", "value"], _flat(summary.get("provenance") or {}))))
-    return write_page(out / REPORT, f"foamcouple: {Path(case_dir).resolve().name}", verdict, final, sections)
+    return write_page(case.result(REPORT), f"foamcouple: {case.root.resolve().name}", verdict, final, sections)
 
 
 def study_page(out: Path, rows: list[dict], pngs: list[Path], about: str, provenance: dict) -> Path:

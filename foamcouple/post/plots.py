@@ -153,7 +153,7 @@ def plot_radial(path: Path, mesh: AxisymmetricMesh, alpha: np.ndarray, alpha_bat
 
 
 def draw_convergence(ax, history: tuple[list[int], dict[str, list[float]]], tolerance: float) -> None:
-    """The relative changes per outer iteration (``history``: :func:`foamcouple.post.inputs.read_history`, nan
+    """The relative changes per outer iteration (``history``: :func:`foamcouple.case.history.plotted`, nan
     where an iteration has no such figure) against ``coupling.tolerance`` and the noise levels of the alpha and
     source changes (a change within its noise counts as converged) on ``ax``, integer ticks; convergence.png's
     and ``foamcouple monitor``'s."""

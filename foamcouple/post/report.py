@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
-from foamcouple.foam.casedir import output_dir
+from foamcouple.case import Case
+from foamcouple.case.history import plotted
 from foamcouple.foam.fields import read_gas_field
 from foamcouple.foam.library import openfoam_version
 from foamcouple.mesh import AxisymmetricMesh
@@ -30,16 +31,10 @@ from foamcouple.provenance import provenance
 from foamcouple.scene import Scene
 
 
-def post_case(scene: Scene, case_dir: Path) -> dict:
-    """Every file is read and checked first (:mod:`foamcouple.post.inputs`: a damaged one is one line naming
-    it and the way out), then summary.json and the plots are written: a refused post writes nothing."""
-    return scene.scene_kind.post(scene, Path(case_dir))  # the kind's post (foamcouple/scenes/): one below
-
-
-def stamped(scene: Scene, out: Path, summary: dict) -> dict:
+def stamped(scene: Scene, case: Case, summary: dict) -> dict:
     """``summary`` with ``run_state`` (:func:`foamcouple.progress.last_run_state`: an interrupted run's summary
     is not converged) and its ``provenance`` block (the OpenFOAM version only for a scene with a gas)."""
-    state = last_run_state(out)
+    state = last_run_state(case)
     summary = summary | {"run_state": state}
     if state == "interrupted" and "converged" in summary:
         summary["converged"] = False
@@ -51,69 +46,56 @@ def verdict_of(summary: dict, scene: Scene) -> str:
     return verdict.verdict(summary, scene.coupling.max_iterations)
 
 
-def finish(scene: Scene, case_dir: Path, summary: dict, pngs: list[Path]) -> dict:
+def finish(scene: Scene, case: Case, summary: dict, pngs: list[Path]) -> dict:
     """The end of every post: report.html, the closing lines (verdict, headline figures, the report, ParaView)
     and the warning of a summary that is not final."""
-    out = output_dir(case_dir)
     said = verdict_of(summary, scene)
-    report = page.case_page(out, case_dir, summary, said, verdict.is_final(summary), plots.settings(scene), pngs)
-    for line in verdict.closing_lines(summary, scene.coupling.max_iterations, case_dir, report, scene.has_gas):
+    report = page.case_page(case, summary, said, verdict.is_final(summary), plots.settings(scene), pngs)
+    for line in verdict.closing_lines(summary, scene.coupling.max_iterations, case, report, scene.has_gas):
         print(f"foamcouple: {line}")
-    verdict.warn_if_not_final(summary, scene.coupling.max_iterations, case_dir)
+    verdict.warn_if_not_final(summary, scene.coupling.max_iterations, case)
     return summary
 
 
-def post_gas(scene: Scene, case_dir: Path) -> dict:
+def post_gas(scene: Scene, case: Case) -> dict:
     """A gas-only case: its run wrote summary.json; read and check it, and write it again with its provenance."""
-    out = output_dir(case_dir)
-    summary = stamped(scene, out, inputs.read_gas_summary(out, Path(case_dir)))
-    atomic.write_json(out / "summary.json", summary)
-    print(f"foamcouple: gas-only case; summary in {out / 'summary.json'}")
-    return finish(scene, Path(case_dir), summary, [])
+    summary = stamped(scene, case, inputs.read_gas_summary(case))
+    atomic.write_json(case.summary_file, summary)
+    print(f"foamcouple: gas-only case; summary in {case.summary_file}")
+    return finish(scene, case, summary, [])
 
 
-def post_riser(scene: Scene, case_dir: Path, with_section: bool = False) -> dict:
-    """A coupled riser: summary.json and the plots (:func:`_post_riser`); ``with_section``: also the measuring
-    section of a vertical pipe flow (:mod:`foamcouple.post.section`)."""
-    return _post_riser(scene, Path(case_dir), output_dir(case_dir), with_section)
-
-
-def post_gas_section(scene: Scene, case_dir: Path) -> dict:
+def post_gas_section(scene: Scene, case: Case) -> dict:
     """A gas-only vertical pipe: its run's summary.json with the gas figures of the measuring section."""
-    out = output_dir(case_dir)
-    summary = inputs.read_gas_summary(out, Path(case_dir))
+    summary = inputs.read_gas_summary(case)
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    gas = read_gas_field(case_dir, scene)
+    gas = read_gas_field(case, scene)
     figures, table = section.section_figures(mesh, scene.gas.velocity, gas.u_z, gas.k)
     summary["measuring_section"] = figures
-    summary = stamped(scene, out, summary)
-    atomic.write_json(out / "summary.json", summary)
-    png = plots.plot_section(out / "section_profiles.png", table, figures["section_height_m"], case_dir, scene,
-                             verdict_of(summary, scene), reference_of(scene))
-    paths = [_write_section_table(out, table), png]
-    print(f"foamcouple: gas-only case; summary in {out / 'summary.json'}; {', '.join(str(p) for p in paths)}")
-    return finish(scene, Path(case_dir), summary, [png])
+    summary = stamped(scene, case, summary)
+    atomic.write_json(case.summary_file, summary)
+    png = plots.plot_section(case.result("section_profiles.png"), table, figures["section_height_m"], case.root,
+                             scene, verdict_of(summary, scene), reference_of(scene))
+    paths = [_write_section_table(case, table), png]
+    print(f"foamcouple: gas-only case; summary in {case.summary_file}; {', '.join(str(p) for p in paths)}")
+    return finish(scene, case, summary, [png])
 
 
-def post_box(scene: Scene, case_dir: Path) -> dict:
+def post_box(scene: Scene, case: Case) -> dict:
     """A box: its run's summary.json written again with its provenance, and the plot of its box.csv (both read
     and checked before anything is written)."""
-    out = output_dir(case_dir)
-    columns, summary = inputs.read_box(out, Path(case_dir))
-    summary = stamped(scene, out, summary)
-    atomic.write_json(out / "summary.json", summary)
-    path = plots.plot_box(out / "box_temperature.png", columns, Path(case_dir), scene, verdict_of(summary, scene))
-    print(f"foamcouple: {path}; summary {out / 'summary.json'}")
-    return finish(scene, Path(case_dir), summary, [path])
+    columns, summary = inputs.read_box(case)
+    summary = stamped(scene, case, summary)
+    atomic.write_json(case.summary_file, summary)
+    path = plots.plot_box(case.result("box_temperature.png"), columns, case.root, scene, verdict_of(summary, scene))
+    print(f"foamcouple: {path}; summary {case.summary_file}")
+    return finish(scene, case, summary, [path])
 
 
-def riser_summary(scene: Scene, out: Path, stats: dict | None = None, run: dict | None = None) -> dict:
-    """summary.json of a coupled riser from the run's statistics and counters (read from ``out`` unless given,
-    as :func:`foamcouple.post.inputs.read_statistics` and ``read_coupling`` return them)."""
+def riser_summary(scene: Scene, stats: dict, run: dict) -> dict:
+    """summary.json of a coupled riser from the run's statistics and counters (as
+    :func:`foamcouple.post.inputs.read_statistics` and ``read_coupling`` return them)."""
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    case_dir = out.parent.parent
-    stats = stats if stats is not None else inputs.read_statistics(out, case_dir, mesh.n_cells)
-    run = run if run is not None else inputs.read_coupling(out, case_dir)
     alpha, batches = stats["alpha"], stats["alpha_batches"]
 
     def holdup(a: np.ndarray) -> float:
@@ -141,46 +123,49 @@ def riser_summary(scene: Scene, out: Path, stats: dict | None = None, run: dict 
     return summary
 
 
-def _post_riser(scene: Scene, case_dir: Path, out: Path, with_section: bool = False) -> dict:
-    """Read and check statistics.npz, coupling.json, history.csv and the particle series (and, with the
-    measuring section, the gas of the latest time), then write summary.json and the plots."""
+def post_riser(scene: Scene, case: Case, with_section: bool = False) -> dict:
+    """A coupled riser: read and check statistics.npz, coupling.json, history.csv and the particle series (and,
+    ``with_section``, the gas of the latest time for the measuring section of a vertical pipe flow,
+    :mod:`foamcouple.post.section`), then write summary.json and the plots."""
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
-    stats = inputs.read_statistics(out, case_dir, mesh.n_cells, with_velocity=with_section)
-    run = inputs.read_coupling(out, case_dir)
-    history = inputs.read_history(out, case_dir)
-    points = inputs.read_snapshot(out, case_dir)
-    gas = read_gas_field(case_dir, scene) if with_section else None
-    summary = riser_summary(scene, out, stats, run)
+    stats = inputs.read_statistics(case, mesh.n_cells, with_velocity=with_section)
+    run = inputs.read_coupling(case)
+    history = plotted(case.history(strict=True))
+    points = inputs.read_snapshot(case)
+    gas = read_gas_field(case, scene) if with_section else None
+    summary = riser_summary(scene, stats, run)
     summary["outer_iteration"] = history[0][-1] if history[0] else None  # the window statistics.npz holds
     figures = table = None
     if gas is not None:
         figures, table = section.section_figures(mesh, scene.gas.velocity, gas.u_z, gas.k, stats["velocity"][:, 2],
                                                  stats["axial_velocity_batches"])
         summary["measuring_section"] = figures
-    summary = stamped(scene, out, summary)
-    atomic.write_json(out / "summary.json", summary)
+    summary = stamped(scene, case, summary)
+    atomic.write_json(case.summary_file, summary)
     said = verdict_of(summary, scene)
     written = []
     if table is not None:
-        written += [_write_section_table(out, table),
-                    plots.plot_section(out / "section_profiles.png", table, figures["section_height_m"], case_dir,
-                                       scene, said, reference_of(scene))]
-    written += [plots.plot_axial(out / "alpha_axial.png", summary, case_dir, scene, said),
-                plots.plot_radial(out / "alpha_radial.png", mesh, stats["alpha"], stats["alpha_batches"], case_dir,
-                                  scene, said),
-                plots.plot_history(out / "convergence.png", history, scene.coupling.tolerance, case_dir, scene, said)]
+        written += [_write_section_table(case, table),
+                    plots.plot_section(case.result("section_profiles.png"), table, figures["section_height_m"],
+                                       case.root, scene, said, reference_of(scene))]
+    written += [plots.plot_axial(case.result("alpha_axial.png"), summary, case.root, scene, said),
+                plots.plot_radial(case.result("alpha_radial.png"), mesh, stats["alpha"], stats["alpha_batches"],
+                                  case.root, scene, said),
+                plots.plot_history(case.result("convergence.png"), history, scene.coupling.tolerance, case.root,
+                                   scene, said)]
     if points is not None:
-        written.append(plots.plot_snapshot(out / "particles_snapshot.png", points, mesh, case_dir, scene, said))
-    print(f"foamcouple: summary {out / 'summary.json'}")
+        written.append(plots.plot_snapshot(case.result("particles_snapshot.png"), points, mesh, case.root, scene,
+                                           said))
+    print(f"foamcouple: summary {case.summary_file}")
     print(f"foamcouple: plots {', '.join(str(p) for p in written)}")
-    return finish(scene, case_dir, summary, [p for p in written if p.suffix == ".png"])
+    return finish(scene, case, summary, [p for p in written if p.suffix == ".png"])
 
 
-def _write_section_table(out: Path, table: dict[str, np.ndarray]) -> Path:
+def _write_section_table(case: Case, table: dict[str, np.ndarray]) -> Path:
     """section_profiles.csv: one row per radial cell of the measuring section's profiles."""
     columns = list(table)
     lines = [",".join(columns)] + [",".join(f"{table[c][i]:.8g}" for c in columns)
                                    for i in range(len(table["r_over_R"]))]
-    path = out / "section_profiles.csv"
+    path = case.result("section_profiles.csv")
     atomic.write_text(path, "\n".join(lines) + "\n")
     return path

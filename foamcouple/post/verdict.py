@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from foamcouple.case import Case
 from foamcouple.errors import one_line, warn
 
 #: The headline figures: key of summary.json (dotted: nested), unit, key of its batch-means SE in the same
@@ -83,10 +84,10 @@ def figure_text(value: float, se: float | None, unit: str) -> str:
     return f"{value:.4g} ± {se:.2g}{unit}"
 
 
-def closing_lines(summary: dict, max_iterations: int, case_dir: Path, report: Path, paraview: bool) -> list[str]:
+def closing_lines(summary: dict, max_iterations: int, case: Case, report: Path, paraview: bool) -> list[str]:
     """What ``post`` ends with: the verdict, the headline figures with their SEs, the report page and (a case
     with a mesh, ``paraview``) how to open the case in ParaView."""
-    case = one_line(str(case_dir))
+    shown = one_line(str(case))
     lines = [f"result: {verdict(summary, max_iterations)}"]
     figures = headline(summary)
     width = max((len(key) for key, *_ in figures), default=0)
@@ -95,17 +96,17 @@ def closing_lines(summary: dict, max_iterations: int, case_dir: Path, report: Pa
         lines.append("  (± one batch-means standard error)")
     lines.append(f"report: {one_line(str(report))}")
     if paraview:
-        lines.append(f"open it in ParaView: {PARAVIEW} (in {case})")
+        lines.append(f"open it in ParaView: {PARAVIEW} (in {shown})")
     return lines
 
 
-def warn_if_not_final(summary: dict, max_iterations: int, case_dir: Path) -> None:
+def warn_if_not_final(summary: dict, max_iterations: int, case: Case) -> None:
     """A one-line warning when the summary is not final (:func:`is_final`): what it is and the way on."""
     if is_final(summary):
         return
-    case = one_line(str(case_dir))
+    shown = one_line(str(case))
     if summary.get("run_state") == "interrupted":
-        way = f"'foamcouple run {case}' resumes the run, then post again"
+        way = f"'foamcouple run {shown}' resumes the run, then post again"
     else:
-        way = f"'foamcouple status {case}' says what failed and what is left"
-    warn(f"{case}: {verdict(summary, max_iterations)}: its summary.json and plots are not final results; {way}")
+        way = f"'foamcouple status {shown}' says what failed and what is left"
+    warn(f"{shown}: {verdict(summary, max_iterations)}: its summary.json and plots are not final results; {way}")

@@ -74,19 +74,19 @@ class SceneKind:
         """The case-relative template files to write (``wanted``: the common and the kind's, as found)."""
         return wanted
 
-    def gas_figures(self, scene, case_dir) -> dict:
+    def gas_figures(self, scene, case) -> dict:
         """The pressure figures of a finished gas run for its summary.json."""
         raise FoamcoupleError(f"scene.kind = {self.name!r} has no gas summary")
 
     # --- the verbs -----------------------------------------------------------------------------------
-    def write_case(self, scene, case_dir) -> None:
-        """``setup``: every file the scene needs in ``case_dir`` (scene.toml is written by the verb)."""
+    def write_case(self, scene, case) -> None:
+        """``setup``: every file the scene needs in ``case`` (scene.toml is written by the verb)."""
 
-    def run(self, scene, case_dir, *, restart: bool = False) -> bool:
+    def run(self, scene, case, *, restart: bool = False) -> bool:
         """``run``: returns whether the run met its convergence tests."""
         raise FoamcoupleError(f"scene.kind = {self.name!r}: nothing to run")
 
-    def post(self, scene, case_dir) -> dict:
+    def post(self, scene, case) -> dict:
         """``post``: summary.json and the plots; returns the summary."""
         raise FoamcoupleError(f"scene.kind = {self.name!r}: nothing to post-process")
 

@@ -4,8 +4,6 @@ OpenFOAM case."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
-
 import numpy as np
 
 from foamcouple.errors import FoamcoupleError
@@ -37,16 +35,16 @@ class Box(SceneKind):
         number_density = _check_particles(scene)
         _check_step(scene, number_density)
 
-    def run(self, scene, case_dir, *, restart: bool = False) -> bool:
+    def run(self, scene, case, *, restart: bool = False) -> bool:
         from foamcouple.box import run_box
 
-        run_box(scene, Path(case_dir))
+        run_box(scene, case)
         return True
 
-    def post(self, scene, case_dir) -> dict:
+    def post(self, scene, case) -> dict:
         from foamcouple.post import report
 
-        return report.post_box(scene, Path(case_dir))
+        return report.post_box(scene, case)
 
 
 def _check_steps(scene) -> None:

@@ -13,11 +13,11 @@ class Pipe(WedgeKind):
     foam_patches = {**WedgeKind.foam_patches, "inlet": "cyclic", "outlet": "cyclic"}
     foam_axial_patches = ("type cyclic; neighbourPatch outlet;", "type cyclic; neighbourPatch inlet;")
 
-    def gas_figures(self, scene, case_dir) -> dict:
+    def gas_figures(self, scene, case) -> dict:
         """``dp_dz`` = ρ × meanVelocityForce's pressure gradient, ``dp_total_Pa`` = dp_dz × length."""
         from foamcouple.foam.summary import pipe_pressure_gradient
 
-        dp_dz = scene.gas.density * pipe_pressure_gradient(case_dir, scene.gas.solver)
+        dp_dz = scene.gas.density * pipe_pressure_gradient(case, scene.gas.solver)
         return {"dp_dz": dp_dz, "dp_total_Pa": dp_dz * scene.geometry.length}
 
 

@@ -5,8 +5,6 @@ over the last 20 diameters (:mod:`foamcouple.post.section`). Its OpenFOAM case i
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from foamcouple.scenes import register
 from foamcouple.scenes.riser import Riser
 
@@ -16,12 +14,12 @@ class VerticalPipe(Riser):
     order = 15
     foam_template_layers = ("riser",)
 
-    def post(self, scene, case_dir) -> dict:
+    def post(self, scene, case) -> dict:
         from foamcouple.post import report
 
         if not scene.has_particles:
-            return report.post_gas_section(scene, Path(case_dir))
-        return report.post_riser(scene, Path(case_dir), with_section=True)
+            return report.post_gas_section(scene, case)
+        return report.post_riser(scene, case, with_section=True)
 
 
 KIND = register(VerticalPipe())

@@ -4,8 +4,6 @@ Registers no kind itself."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from foamcouple.errors import FoamcoupleError
 from foamcouple.scene import MAX_STEPS
 from foamcouple.scenes import SceneKind
@@ -34,32 +32,32 @@ class WedgeKind(SceneKind):
                                   f"(coupling.warmup_time + coupling.averaging_time): at most {MAX_STEPS:g}; "
                                   "raise particles.dt or shorten the coupling times")
 
-    def gas_figures(self, scene, case_dir) -> dict:
+    def gas_figures(self, scene, case) -> dict:
         """``dp_total_Pa``: ρ (area-averaged p on the inlet − on the outlet)."""
         from foamcouple.foam.summary import kinematic_pressure_drop
 
-        return {"dp_total_Pa": scene.gas.density * kinematic_pressure_drop(case_dir)}
+        return {"dp_total_Pa": scene.gas.density * kinematic_pressure_drop(case)}
 
-    def write_case(self, scene, case_dir) -> None:
+    def write_case(self, scene, case) -> None:
         if scene.has_gas:
             from foamcouple.foam.case import write_foam_case
 
-            write_foam_case(scene, case_dir)
+            write_foam_case(scene, case)
 
-    def run(self, scene, case_dir, *, restart: bool = False) -> bool:
+    def run(self, scene, case, *, restart: bool = False) -> bool:
         if scene.has_particles:
             from foamcouple.coupling import run_coupled
             from foamcouple.post.budget import pressure_budget
 
-            return bool(run_coupled(scene, case_dir, budget=pressure_budget, restart=restart)["converged"])
+            return bool(run_coupled(scene, case, budget=pressure_budget, restart=restart)["converged"])
         from foamcouple.foam.gas import run_gas_case
 
-        run_gas_case(scene, case_dir)
+        run_gas_case(scene, case)
         return True
 
-    def post(self, scene, case_dir) -> dict:
+    def post(self, scene, case) -> dict:
         from foamcouple.post import report
 
         if not scene.has_particles:
-            return report.post_gas(scene, Path(case_dir))
-        return report.post_riser(scene, Path(case_dir))
+            return report.post_gas(scene, case)
+        return report.post_riser(scene, case)

@@ -14,10 +14,10 @@ dt = 0.05 s no axial row of alpha is zero.
 import numpy as np
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.collider import Collider
 from foamcouple.foam.fields import read_gas_field
 from foamcouple.post import profiles
-from foamcouple.scene import read_case_scene
 from foamcouple.tracker import Tracker
 
 pytestmark = [pytest.mark.openfoam, pytest.mark.slow]
@@ -26,9 +26,9 @@ BATCHES = 8
 
 
 def _figures(case, dt, parcels):
-    scene = read_case_scene(case).replace(**{"particles.dt": dt, "particles.parcels": parcels, "run.seed": 4,
+    scene = Case(case).scene.replace(**{"particles.dt": dt, "particles.parcels": parcels, "run.seed": 4,
                                              "collisions.scheme": "babovsky_pairs"})
-    tracker = Tracker(scene, read_gas_field(case, scene))
+    tracker = Tracker(scene, read_gas_field(Case(case), scene))
     collider = Collider(scene, tracker.mesh.ring_volumes())
     tracker.run(int(round(2.0 / dt)), collide=collider.collide)
     batches = []

@@ -3,8 +3,8 @@ dp/dz = f rho U_b^2 / (2 D) = 2.27 Pa/m at rho = 1.2; U_c/U_b = 1.17-1.22 (log-l
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.mesh import graded_faces
-from foamcouple.scene import read_case_scene
 
 pytestmark = pytest.mark.openfoam
 
@@ -20,7 +20,7 @@ def test_centreline_over_bulk_velocity(pipe_case, summary_of):
 
 
 def test_wall_cell_is_in_the_log_law_range(pipe_case, summary_of):
-    scene = read_case_scene(pipe_case)
+    scene = Case(pipe_case).scene
     g = scene.geometry
     faces = graded_faces(g.diameter / 2, g.cells_radial, g.radial_grading)
     friction_velocity = (summary_of(pipe_case)["dp_dz"] * g.diameter / 4 / scene.gas.density) ** 0.5

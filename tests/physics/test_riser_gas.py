@@ -3,8 +3,8 @@ exceeds the fully developed 11.4 Pa (2.27 Pa/m x 5 m) and the centreline still a
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.foam.fields import read_gas_field
-from foamcouple.scene import read_case_scene
 
 pytestmark = pytest.mark.openfoam
 
@@ -19,8 +19,8 @@ def test_pressure_drop_exceeds_fully_developed(riser_gas_case, summary_of):
 
 
 def test_centreline_velocity_still_rising_at_outlet(riser_gas_case):
-    scene = read_case_scene(riser_gas_case)
-    gas = read_gas_field(riser_gas_case, scene)
+    scene = Case(riser_gas_case).scene
+    gas = read_gas_field(Case(riser_gas_case), scene)
     nr, nz = scene.geometry.cells_radial, scene.geometry.cells_axial
     axis = gas.u_z[::nr]
     assert axis.shape == (nz,)

@@ -6,6 +6,7 @@ serial and parallel runs agree."""
 import numpy as np
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.foam import library
 from foamcouple.foam.case import PATCHES, write_foam_case
 from foamcouple.foam.fields import write_cell_field
@@ -30,12 +31,12 @@ def pressure_drop(tmp_path_factory):
         if key not in done:
             scene = load_scene("riser", ["coupling.mode=two-way", TOLERANCE, f"run.np={np_ranks}"])
             case = root / f"f{force}-sp{sp}-np{np_ranks}"
-            write_foam_case(scene, case)
+            write_foam_case(scene, Case(case))
             n = scene.geometry.cells_radial * scene.geometry.cells_axial
             write_cell_field(case / "0", "particleForce", np.tile([0.0, 0.0, force], (n, 1)), PATCHES["riser"])
             write_cell_field(case / "0", "particleSp", np.full(n, sp), PATCHES["riser"])
-            assert run_gas_case(scene, case)["converged"]
-            done[key] = kinematic_pressure_drop(case)
+            assert run_gas_case(scene, Case(case))["converged"]
+            done[key] = kinematic_pressure_drop(Case(case))
         return done[key]
 
     return run

@@ -6,6 +6,7 @@ on both equations (to the solver's tolerance)."""
 import numpy as np
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.foam import library
 from foamcouple.foam.case import PATCHES, write_foam_case
 from foamcouple.foam.fields import read_cell_fields, write_cell_field
@@ -21,13 +22,13 @@ SINK = 2.0  # [1/s]
 def _run(root, name, fields):
     scene = load_scene("riser", ["coupling.mode=two-way", "gas.tolerance=1e-6"])
     case = root / name
-    write_foam_case(scene, case)
+    write_foam_case(scene, Case(case))
     n = scene.geometry.cells_radial * scene.geometry.cells_axial
     write_cell_field(case / "0", "particleForce", np.zeros((n, 3)), PATCHES["riser"])
     for field, values in fields.items():
         write_cell_field(case / "0", field, np.broadcast_to(values, (n,)).copy(), PATCHES["riser"])
-    assert run_gas_case(scene, case)["converged"]
-    return read_cell_fields(case, ["k", "epsilon"])
+    assert run_gas_case(scene, Case(case))["converged"]
+    return read_cell_fields(Case(case), ["k", "epsilon"])
 
 
 def test_implicit_and_explicit_turbulence_sinks_act_as_written(tmp_path):

@@ -12,19 +12,19 @@ instantaneous slip) the wall ring held 1.26 of the mean for 10 um parcels.
 import numpy as np
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.foam.fields import read_gas_field
 from foamcouple.post import profiles
-from foamcouple.scene import read_case_scene
 from foamcouple.tracker import Tracker
 
 WARMUP_STEPS, WINDOW_STEPS, BATCHES = 1000, 800, 8
 
 
 def _profiles(riser_gas_case, parcels, **overrides):
-    scene = read_case_scene(riser_gas_case).replace(**{
+    scene = Case(riser_gas_case).scene.replace(**{
         "coupling.mode": "one-way", "collisions.scheme": "off", "particles.diameter": 1e-5,
         "particles.parcels": parcels, "run.seed": 3, **overrides})
-    tracker = Tracker(scene, read_gas_field(riser_gas_case, scene))
+    tracker = Tracker(scene, read_gas_field(Case(riser_gas_case), scene))
     tracker.run(WARMUP_STEPS)
     batches = []
     for _ in range(BATCHES):

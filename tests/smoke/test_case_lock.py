@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from foamcouple.run_lock import running_pid
+from foamcouple.case import Case
 from tests.conftest import foamcouple_cli, hang_guard
 
 SMALL_GAS = ("geometry.cells_radial=4", "geometry.cells_axial=8")
@@ -27,9 +27,8 @@ def _start_paused(case: Path) -> subprocess.Popen:
     """``foamcouple run CASE`` in the background, stopped (SIGSTOP) once it holds the case's lock."""
     run = subprocess.Popen([sys.executable, "-m", "foamcouple.cli", "run", str(case)], stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
-    out = case / "postProcessing" / "foamcouple"
     began = time.monotonic()
-    while running_pid(out) != run.pid:
+    while Case(case).running_pid != run.pid:
         assert run.poll() is None, run.communicate()
         assert time.monotonic() - began < HANG_GUARD_S, "the run never took its lock"
         time.sleep(0.02)
@@ -88,6 +87,6 @@ def test_a_coupled_run_holds_the_case_and_a_killed_one_lets_it_go(tmp_path):
     finally:
         first.kill()
         first.communicate()
-    assert running_pid(case / "postProcessing" / "foamcouple") is None
+    assert Case(case).running_pid is None
     proc = foamcouple_cli("status", str(case), "--json")
     assert proc.returncode == 0 and json.loads(proc.stdout)["state"] != "running", proc.stdout

@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from foamcouple.case import Case
 from foamcouple import cli
 from foamcouple.foam.casedir import latest_time_dir
 from foamcouple.foam.fields import read_cell_fields, read_gas_field
-from foamcouple.scene import read_case_scene
 
 pytestmark = pytest.mark.openfoam
 
@@ -40,7 +40,7 @@ def gas_case(tmp_path_factory) -> Path:
 def test_the_fields_are_the_written_digits(gas_case):
     time_dir = latest_time_dir(gas_case)
     assert time_dir.name != "0"
-    read = read_cell_fields(gas_case, ["U", "k", "epsilon"])
+    read = read_cell_fields(Case(gas_case), ["U", "k", "epsilon"])
     for name, values in read.items():
         written = written_values(time_dir / name)
         assert values.dtype == np.float64 and values.shape == written.shape
@@ -49,7 +49,7 @@ def test_the_fields_are_the_written_digits(gas_case):
 
 
 def test_the_tracker_gets_them(gas_case):
-    gas = read_gas_field(gas_case, read_case_scene(gas_case))
+    gas = read_gas_field(Case(gas_case), Case(gas_case).scene)
     written = written_values(latest_time_dir(gas_case) / "U")
     np.testing.assert_allclose(gas.u_z, written[:, 2], rtol=1e-12, atol=0)
     np.testing.assert_allclose(gas.u_r, written[:, 0], rtol=1e-12, atol=0)

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.cli import main
 from foamcouple.foam import library
 from foamcouple.foam.runner import mesh_case, run_gas_solver
-from foamcouple.scene import read_case_scene
 
 pytestmark = [pytest.mark.openfoam,
               pytest.mark.skipif(not library.is_current(), reason="fvOption library not built (make library)")]
@@ -60,14 +60,14 @@ def test_copied_case_runs_its_allrun_gas_step(set_up_case, tmp_path):
 
 def test_copied_case_runs_with_the_runner(set_up_case, tmp_path):
     copy = _copied(set_up_case, tmp_path)
-    scene = read_case_scene(copy)
+    scene = Case(copy).scene
     env = _env_without_library_paths()
     old = dict(os.environ)
     os.environ.clear()
     os.environ.update(env)
     try:
-        mesh_case(copy)
-        result = run_gas_solver(copy, scene, progress=False)
+        mesh_case(Case(copy))
+        result = run_gas_solver(Case(copy), scene, progress=False)
     finally:
         os.environ.clear()
         os.environ.update(old)

@@ -9,8 +9,8 @@ import csv
 import json
 from pathlib import Path
 
+from foamcouple.case import Case
 from foamcouple.cli import main
-from foamcouple.scene import read_case_scene
 
 BASE = ["box.end_time=0.01", "box.cells=2"]
 
@@ -40,12 +40,12 @@ def test_changed_base_reruns_and_unchanged_base_reuses(tmp_path):
     assert set(second) == set(first)
     for name in first:
         assert second[name][0] != first[name][0], name
-        scene = read_case_scene(out / name)
+        scene = Case(out / name).scene
         assert scene.collisions.restitution == 0.5 and scene.run.seed == 7
     with open(out / "study.csv") as handle:
         rows = list(csv.DictReader(handle))
     assert [r["run"] for r in rows] == sorted(first)
     for row in rows:
         summary = json.loads((out / row["run"] / "postProcessing" / "foamcouple" / "summary.json").read_text())
-        assert float(row["parcels"]) == read_case_scene(out / row["run"]).particles.parcels
+        assert float(row["parcels"]) == Case(out / row["run"]).scene.particles.parcels
         assert summary  # the table was built from the rerun's own summaries

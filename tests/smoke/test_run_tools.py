@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from foamcouple.foam.dictionary import read_dictionary, set_entries
-from foamcouple.run_lock import CaseLock
+from foamcouple.case import Case
 from tests.conftest import foamcouple_cli, hang_guard
 
 pytestmark = pytest.mark.openfoam
@@ -109,7 +109,7 @@ def test_clean_keeps_a_users_own_controldict_edits(ran, tmp_path):
 
 def test_clean_refuses_a_running_case_and_a_directory_that_is_no_case(ran, tmp_path):
     case, _ = ran
-    with CaseLock(case / "postProcessing" / "foamcouple", case, "run"):
+    with Case(case).lock("run"):
         proc = foamcouple_cli("clean", str(case))
     assert proc.returncode == 2 and "being run by another" in proc.stderr
     assert (case / "postProcessing" / "foamcouple" / "coupling.json").is_file()

@@ -23,10 +23,10 @@ from pathlib import Path
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.foam.library import openfoam_version
 from foamcouple.post import report
 from foamcouple.provenance import PACKAGE_DIR
-from foamcouple.scene import read_case_scene
 from tests.conftest import foamcouple_cli, read_summary
 from tests.smoke.test_riser_coupled import TINY
 
@@ -85,7 +85,7 @@ def cases(tmp_path_factory, riser_gas_case, pipe_case) -> dict:
     posted = _cli_ok("post", str(riser))
     section = root / "riser-section"
     shutil.copytree(riser, section, symlinks=True)
-    report.post_riser(read_case_scene(section), section, with_section=True)
+    report.post_riser(Case(section).scene, Case(section), with_section=True)
     gas = [shutil.copytree(case, root / name, symlinks=True) for case, name in ((riser_gas_case, "riser-gas"),
                                                                                    (pipe_case, "pipe"))]
     vertical = root / "tsuji-gas"
@@ -122,7 +122,7 @@ def test_every_summary_holds_its_provenance(cases):
     for kind in KINDS:
         for case in cases[kind]:
             block = read_summary(case)["provenance"]
-            scene = read_case_scene(case)
+            scene = Case(case).scene
             assert block["scene_sha256"] == hashlib.sha256(scene.to_toml().encode()).hexdigest(), case.name
             assert block["foamcouple_version"] == importlib.metadata.version("foamcouple")
             assert block["git_commit"] == (commit.stdout.strip() if commit.returncode == 0 else None)
@@ -131,7 +131,7 @@ def test_every_summary_holds_its_provenance(cases):
             assert block["machine"]["cpu_count"] == os.cpu_count()
             assert now - timedelta(hours=1) < datetime.fromisoformat(block["date_utc"]) <= now + timedelta(seconds=5)
     scenes = {read_summary(case)["provenance"]["scene_sha256"] for kind in KINDS for case in cases[kind]}
-    assert len(scenes) == len({read_case_scene(c).to_toml() for kind in KINDS for c in cases[kind]})
+    assert len(scenes) == len({Case(c).scene.to_toml() for kind in KINDS for c in cases[kind]})
 
 
 def test_post_draws_every_plot_without_vtk_or_a_display(cases):

@@ -28,25 +28,33 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
                                      one particle step; the DSMC stage; checkpoint and resume; the
                                      analytic gas of the coupled loop's tests and the momentum box
     7  cloud                         parcel state
-    8  backends.* | foam.*           the Numba kernels; OpenFOAM cases, fields, runs (layered inside, below)
-    9  scene | gas_field | gas_step | psic | convergence | batch_means | snapshots | progress | timers |
-       provenance | run_lock | manifest
+    8  backends.* | foam.* | manifest
+                                     the Numba kernels; OpenFOAM cases, fields, runs (layered inside, below);
+                                     setup's manifest of a case
+    9  progress                      the run's reporter: progress bars, log.foamcouple, status.json (above the
+                                     case whose files it writes, below foam, which reports through it)
+    10 case.*                        the case directory as one object (issue 31): its paths, time directories,
+                                     logs, scene, lock, journal, checkpoint and history; below everything that
+                                     takes a case (foam, the coupled run, post, status, the verbs), above the
+                                     scene and the lock it owns
+    11 scene | gas_field | gas_step | psic | convergence | batch_means | snapshots | timers |
+       provenance | run_lock
                                      the typed scene, the gas on the mesh, the coupled loop's gas seam
                                      (protocol), PSIC sources, convergence tests,
-                                     batch-means errors, the particle VTK series writer, progress bar, timers,
+                                     batch-means errors, the particle VTK series writer, timers,
                                      the provenance block of summary.json (below foam, so foam.gas may use it),
-                                     the case lock, setup's manifest
-    10 physics.* | mesh | data | scenes
+                                     the case lock
+    12 physics.* | mesh | data | scenes
                                      pure formulas; the (r, z) index; package data; the registry of scene
                                      kinds (foamcouple/scenes/__init__.py: the scene and foam/ pick a kind by
                                      name from it and call what the plug-in registered)
-    11 registry | extras             the model registries' machinery (pick by name; arch-registries branch);
+    13 registry | extras             the model registries' machinery (pick by name; arch-registries branch);
                                      the [studies] extra's packages, imported or a one-line error
-    12 errors | atomic | user_cache  the error and warning types; atomic file writes; the user's cache directory
+    14 errors | atomic | user_cache  the error and warning types; atomic file writes; the user's cache directory
 
 Inside ``foam`` (a layer of its own above):
 ``foam.gas | foam.coupled_gas → foam.case | foam.summary → foam.fields → foam.runner → foam.scan →
-foam.casedir | foam.library | foam.solver_log | foam.quoting → foam.dictionary``.
+foam.library | foam.solver_log | foam.quoting → foam.dictionary``.
 
 An import may go to a lower layer, or stay inside its own entry (``post.report → post.inputs``); entries of
 one layer are independent of each other (``coupling`` must not import ``post``, ``box`` not ``coupling``).
@@ -75,10 +83,12 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.coupling.*", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
     ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume", "foamcouple.uniform_gas"),
     ("foamcouple.cloud",),
-    ("foamcouple.backends.*", "foamcouple.foam.*"),
+    ("foamcouple.backends.*", "foamcouple.foam.*", "foamcouple.manifest"),
+    ("foamcouple.progress",),
+    ("foamcouple.case.*",),
     ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.gas_step", "foamcouple.psic", "foamcouple.convergence",
-     "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers",
-     "foamcouple.provenance", "foamcouple.run_lock", "foamcouple.manifest"),
+     "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.timers", "foamcouple.provenance",
+     "foamcouple.run_lock"),
     ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data", "foamcouple.scenes"),
     ("foamcouple.registry", "foamcouple.extras"),
     ("foamcouple.errors", "foamcouple.atomic", "foamcouple.user_cache"),
@@ -90,7 +100,7 @@ FOAM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.foam.fields",),
     ("foamcouple.foam.runner",),
     ("foamcouple.foam.scan",),
-    ("foamcouple.foam.casedir", "foamcouple.foam.library", "foamcouple.foam.solver_log", "foamcouple.foam.quoting"),
+    ("foamcouple.foam.library", "foamcouple.foam.solver_log", "foamcouple.foam.quoting"),
     ("foamcouple.foam.dictionary",),
 )
 
@@ -246,9 +256,9 @@ def test_an_injected_bad_import_is_reported(importer, imported, says):
 
 def test_an_injected_cycle_is_reported():
     bad = _build()
-    bad.add_import(importer="foamcouple.foam.casedir", imported="foamcouple.foam.fields")  # fields -> casedir exists
-    assert ["foamcouple.foam.casedir", "foamcouple.foam.fields"] in cycles(bad)
-    assert any("foamcouple.foam.casedir" in line and "above it" in line
+    bad.add_import(importer="foamcouple.foam.dictionary", imported="foamcouple.foam.fields")  # fields -> dictionary exists
+    assert ["foamcouple.foam.dictionary", "foamcouple.foam.fields"] in cycles(bad)
+    assert any("foamcouple.foam.dictionary" in line and "above it" in line
                for line in layer_violations(bad, FOAM_LAYERS, modules=_in_foam))
 
 

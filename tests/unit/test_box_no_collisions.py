@@ -5,6 +5,7 @@ import json
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.box import run_box
 from foamcouple.errors import FoamcoupleWarning
 from foamcouple.scene import load_scene
@@ -17,7 +18,7 @@ from foamcouple.scene import load_scene
 ])  # fmt: skip
 def test_box_without_collisions_says_so(tmp_path, capsys, overrides, why):
     scene = load_scene("box").replace(**{"box.end_time": 0.01, **overrides})
-    result = run_box(scene, tmp_path)
+    result = run_box(scene, Case(tmp_path))
     out = capsys.readouterr().out
     assert f"no collisions ({why})" in out and "nan" not in out
     assert result.summary["collision_rate_ratio"] is None and result.summary["collision_rate_tolerance"] is None
@@ -32,6 +33,6 @@ def test_nanbu_box_prints_the_bias_warning(tmp_path, capsys):
         "particles.parcels": 1280, "box.cells": 4, "box.end_time": 0.002,
     })  # fmt: skip
     with pytest.warns(FoamcoupleWarning) as caught:  # the CLI prints it as one line "foamcouple: warning: ..."
-        run_box(scene, tmp_path)
+        run_box(scene, Case(tmp_path))
     err = " ".join(str(w.message) for w in caught)
     assert "collisions.scheme = 'nanbu_babovsky' undercounts" in err and "collisions.scheme=babovsky_pairs" in err

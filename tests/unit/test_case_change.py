@@ -11,11 +11,11 @@ from pathlib import Path
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.case_change import change_case
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
 from foamcouple.manifest import MANIFEST
-from foamcouple.scene import read_case_scene
 
 SMALL = ("geometry.cells_radial=4", "geometry.cells_axial=8")
 
@@ -35,15 +35,15 @@ def case(tmp_path, capsys) -> Path:
 
 def test_a_tracker_key_is_recorded_and_nothing_else_changes(case):
     before = _files(case)
-    scene, restart = change_case(case, ("coupling.max_iterations=7",), say=lambda line: None)
-    assert scene.coupling.max_iterations == 7 and read_case_scene(case).coupling.max_iterations == 7 and not restart
+    scene, restart = change_case(Case(case), ("coupling.max_iterations=7",), say=lambda line: None)
+    assert scene.coupling.max_iterations == 7 and Case(case).scene.coupling.max_iterations == 7 and not restart
     after = _files(case)
     assert {name for name in after if after[name] != before.get(name)} == {"scene.toml"}
 
 
 def test_a_dictionary_key_rewrites_the_files_setup_would_have_written(case, tmp_path, capsys):
     said = []
-    change_case(case, ("gas.velocity=5",), say=said.append)
+    change_case(Case(case), ("gas.velocity=5",), say=said.append)
     fresh = tmp_path / "fresh"
     assert main(["setup", "riser", "-o", str(fresh), *SMALL, "coupling.mode=off", "gas.velocity=5"]) == 0
     assert _files(case) == _files(fresh)  # byte for byte the case setup writes for the new scene
@@ -51,7 +51,7 @@ def test_a_dictionary_key_rewrites_the_files_setup_would_have_written(case, tmp_
 
 
 def test_a_key_that_adds_files_adds_them_to_the_manifest(case, tmp_path, capsys):
-    change_case(case, ("coupling.mode=two-way",), say=lambda line: None)
+    change_case(Case(case), ("coupling.mode=two-way",), say=lambda line: None)
     fresh = tmp_path / "fresh"
     assert main(["setup", "riser", "-o", str(fresh), *SMALL]) == 0
     assert _files(case) == _files(fresh) and "system/fvOptions" in json.loads((case / MANIFEST).read_text())["files"]
@@ -62,14 +62,14 @@ def test_a_dictionary_edited_since_setup_is_not_overwritten(case):
     before = _files(case)
     with pytest.raises(FoamcoupleError, match=r"gas.velocity=5: changes 0/U, which differ from what setup wrote.*"
                                               r"foamcouple setup .*/scene.toml -o .* --force gas.velocity=5"):
-        change_case(case, ("gas.velocity=5",), say=print)
+        change_case(Case(case), ("gas.velocity=5",), say=print)
     assert _files(case) == before
 
 
 def test_a_mesh_key_needs_a_new_setup(case):
     before = _files(case)
     with pytest.raises(FoamcoupleError, match=r"changes the mesh \(system/blockMeshDict\)"):
-        change_case(case, ("geometry.cells_axial=10",), say=print)
+        change_case(Case(case), ("geometry.cells_axial=10",), say=print)
     assert _files(case) == before
 
 
@@ -78,9 +78,9 @@ def test_the_checkpoint_decides_between_resume_and_start_over(case):
     checkpoint.parent.mkdir(parents=True)
     checkpoint.write_bytes(b"a checkpoint")
     said = []
-    assert change_case(case, ("coupling.max_iterations=9",), say=said.append)[1] is False  # resume-free key
+    assert change_case(Case(case), ("coupling.max_iterations=9",), say=said.append)[1] is False  # resume-free key
     assert "starts over" not in said[-1]
-    assert change_case(case, ("particles.parcels=300",), say=said.append)[1] is True
+    assert change_case(Case(case), ("particles.parcels=300",), say=said.append)[1] is True
     assert "the run starts over" in said[-1]
 
 

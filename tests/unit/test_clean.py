@@ -64,7 +64,7 @@ def test_clean_does_not_restore_setup_files_through_a_link(tmp_path, capsys):
 
 
 def test_every_output_pattern_is_at_most_one_folder_deep():
-    # Allclean's link test looks at an output's parent only (foam/casedir.py: allclean_commands)
-    from foamcouple.foam.casedir import RUN_OUTPUT_GLOBS
+    # Allclean's link test looks at an output's parent only (foam/case.py: allclean_commands)
+    from foamcouple.case import RUN_OUTPUT_GLOBS
 
     assert all(pattern.count("/") <= 1 for pattern in RUN_OUTPUT_GLOBS)

@@ -26,6 +26,7 @@ import math
 import numpy as np
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.coupling import HISTORY_COLUMNS, CoupledRun
 from foamcouple.coupling.files import RunFiles
 from foamcouple.mesh import AxisymmetricMesh
@@ -74,14 +75,14 @@ def _run(scene: Scene, tmp_path, response_time: float):
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
     gas = RecordingGas(mesh, u_z=U0, response_time=response_time, density=scene.gas.density,
                        viscosity=scene.gas.density * scene.gas.kinematic_viscosity, pressure_gradient=GRADIENT)
-    run = CoupledRun(scene, gas, budget=_budget, files=RunFiles(tmp_path))
+    run = CoupledRun(scene, gas, budget=_budget, files=RunFiles(Case(tmp_path)))
     return run, gas, run.run(), mesh
 
 
 @pytest.fixture(scope="module")
 def two_way(tmp_path_factory):
-    out = tmp_path_factory.mktemp("two-way")
-    return (*_run(_scene(), out, TAU), out)
+    case = Case(tmp_path_factory.mktemp("two-way"))
+    return (*_run(_scene(), case.root, TAU), case.output)
 
 
 def test_two_way_converges_against_the_analytic_gas(two_way):
@@ -161,4 +162,4 @@ def test_a_run_cut_short_says_why(tmp_path):
     assert not summary["converged"] and summary["outer_iterations"] == 1
     assert summary["convergence_failures"] == {"alpha": "only one outer iteration, need 2"}
     assert "coupling.max_iterations" in run.verdict.advice()
-    assert json.loads((tmp_path / "coupling.json").read_text())["converged"] is False
+    assert json.loads(Case(tmp_path).result("coupling.json").read_text())["converged"] is False

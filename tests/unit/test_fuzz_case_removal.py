@@ -22,6 +22,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from foamcouple.case import Case
 from foamcouple.cli import main
 from foamcouple.manifest import MANIFEST
 from tests.conftest import tree_state
@@ -101,10 +102,9 @@ def _one_line(capsys) -> None:
 
 def _foreign(case: Path, template: Path) -> set[str]:
     """The case's entries (top-level names of each chain) that neither setup nor a run wrote."""
-    from foamcouple.foam.casedir import run_outputs
     from foamcouple.manifest import foreign_entries, read_manifest
 
-    return set(foreign_entries(case, read_manifest(template), run_outputs(case)))
+    return set(foreign_entries(Case(case), read_manifest(Case(template)), Case(case).run_outputs()))
 
 
 @settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

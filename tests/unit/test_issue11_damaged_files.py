@@ -14,6 +14,8 @@ import pytest
 from foamcouple.backends.numba.move import N_COUNTERS
 
 from foamcouple import resume
+from foamcouple.case import Case
+from foamcouple.case.reading import read_npz
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
 from foamcouple.post import inputs
@@ -49,16 +51,16 @@ def test_read_npz_turns_every_damaged_archive_into_a_value_error(tmp_path, conte
     path = tmp_path / "x.npz"
     path.write_bytes(content)
     with pytest.raises(ValueError, match=cause):
-        resume.read_npz(path)
+        read_npz(path)
 
 
 def test_read_npz_refuses_a_bare_npy_and_a_directory(tmp_path):
     np.save(tmp_path / "a.npy", np.zeros(3))
     with pytest.raises(ValueError, match="not an npz archive"):
-        resume.read_npz(tmp_path / "a.npy")
+        read_npz(tmp_path / "a.npy")
     (tmp_path / "d.npz").mkdir()
     with pytest.raises(ValueError, match="IsADirectoryError"):
-        resume.read_npz(tmp_path / "d.npz")
+        read_npz(tmp_path / "d.npz")
 
 
 # --- the checkpoint: what coupling.py and Tracker.restore use beyond the first validation ------------------------
@@ -79,18 +81,18 @@ def _arrays(parcels=3):
 def _meta(**changes):
     meta = {"iteration": 1, "gas_time": "143", "gas_only_dp": 12.9, "wall_time": 1.0, "converged": False,
             "history": [{"iteration": 0}], "failed": {"alpha": "only one outer iteration, need 2"}, "budget": None,
-            "fingerprint": resume.scene_fingerprint(Scene())}
+            "fingerprint": resume.scene_fingerprint(Scene()), "n_counters": N_COUNTERS}
     return meta | changes
 
 
 def _read(case, out):
-    return resume.read_checkpoint(out / "checkpoint.npz", case, fingerprint=resume.scene_fingerprint(Scene()),
-                                  n_cells=N_CELLS, array_names=set(Tracker.state_names()) | {"force", "sp"}, n_rows=2)
+    return Case(case).read_checkpoint(fingerprint=resume.scene_fingerprint(Scene()),
+                                      n_cells=N_CELLS, array_names=set(Tracker.state_names()) | {"force", "sp"}, n_rows=2)
 
 
 def test_the_checkpoint_of_a_real_layout_is_accepted(tmp_path):
     case, out = _case(tmp_path)
-    resume.write_checkpoint(out / "checkpoint.npz", _meta(), _arrays())
+    Case(case).write_checkpoint(_meta(), _arrays())
     meta, arrays = _read(case, out)
     assert meta["failed"] and arrays["previous_U"].shape == (N_CELLS, 2)
 
@@ -121,7 +123,7 @@ def _without(key):
 ])  # fmt: skip
 def test_a_checkpoint_the_run_cannot_use_is_one_line(tmp_path, meta, arrays, says):
     case, out = _case(tmp_path)
-    resume.write_checkpoint(out / "checkpoint.npz", meta, arrays)
+    Case(case).write_checkpoint(meta, arrays)
     with pytest.raises(FoamcoupleError, match=says) as error:
         _read(case, out)
     assert "\n" not in str(error.value) and "--restart" in str(error.value) and "checkpoint.npz" in str(error.value)
@@ -141,7 +143,7 @@ def test_statistics_missing_on_a_finished_run_names_restart(tmp_path):
     out = tmp_path / "postProcessing" / "foamcouple"
     out.mkdir(parents=True)
     with pytest.raises(FoamcoupleError, match=r"statistics.npz: missing: .*'foamcouple run --restart ") as error:
-        inputs.read_statistics(out, tmp_path, N_CELLS)
+        inputs.read_statistics(Case(tmp_path), N_CELLS)
     assert "\n" not in str(error.value)
 
 
@@ -158,7 +160,7 @@ def test_statistics_of_the_wrong_shape_or_range_are_one_line(tmp_path, arrays, s
     out.mkdir(parents=True)
     (out / "statistics.npz").write_bytes(_npz(**arrays))
     with pytest.raises(FoamcoupleError, match=says):
-        inputs.read_statistics(out, tmp_path, N_CELLS)
+        inputs.read_statistics(Case(tmp_path), N_CELLS)
 
 
 @pytest.mark.parametrize("series, says", [
@@ -173,12 +175,12 @@ def test_a_series_naming_another_file_is_one_line(tmp_path, series, says):
     (out / "particles").mkdir(parents=True)
     (out / "particles" / "particles.vtp.series").write_text(json.dumps(series))
     with pytest.raises(FoamcoupleError, match=says) as error:
-        inputs.read_snapshot(out, tmp_path)
+        inputs.read_snapshot(Case(tmp_path))
     assert "post then draws no particle snapshot" in str(error.value)
 
 
 def test_no_series_is_no_snapshot(tmp_path):
-    assert inputs.read_snapshot(tmp_path, tmp_path) is None
+    assert inputs.read_snapshot(Case(tmp_path)) is None
 
 
 @pytest.mark.parametrize("csv_text, says", [

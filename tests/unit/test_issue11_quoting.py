@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam import library
 from foamcouple.foam.case import write_foam_case
@@ -73,7 +74,7 @@ def _case_with_name(tmp_path: Path, name: str, label: str) -> Path:
                                  "run.np=2"])
     scene = dataclasses.replace(scene, scene=SceneInfo(name=name, kind="riser"))
     case = tmp_path / label
-    write_foam_case(scene, case)
+    write_foam_case(scene, Case(case))
     return case
 
 

@@ -13,11 +13,11 @@ import warnings
 import pytest
 from rich.progress import Progress
 
+from foamcouple.case import Case
 from foamcouple.box import run_box
 from foamcouple.errors import FoamcoupleError, FoamcoupleWarning, warn
 from foamcouple.coupling.console import ConsoleTable
-from foamcouple.progress import (LOG_FILE, PHASES, PROGRESS_INTERVAL_ENV, STATES, STATUS_FILE, PaceColumn,
-                                 RunReport)
+from foamcouple.progress import PHASES, PROGRESS_INTERVAL_ENV, STATES, PaceColumn, RunReport
 from foamcouple.scene import Scene, load_scene
 
 #: The status.json contract that ``foamcouple status`` / ``monitor`` read (key -> type).
@@ -28,8 +28,8 @@ STATUS_KEYS = {"case": str, "pid": int, "host": str, "command": str, "started": 
                "message": str}
 
 
-def _status(out) -> dict:
-    return json.loads((out / STATUS_FILE).read_text())
+def _status(case: Case) -> dict:
+    return json.loads(case.status_file.read_text())
 
 
 def _assert_contract(status: dict) -> None:
@@ -40,22 +40,22 @@ def _assert_contract(status: dict) -> None:
 
 
 def test_the_status_follows_the_phases_and_ends_finished(tmp_path):
-    out = tmp_path / "postProcessing" / "foamcouple"
-    with RunReport.for_scene(Scene(), tmp_path, out, max_iterations=12) as report:
-        assert _status(out)["state"] == "running" and _status(out)["phase"] == "prepare"
+    case = Case(tmp_path)
+    with RunReport.for_scene(Scene(), case, max_iterations=12) as report:
+        assert _status(case)["state"] == "running" and _status(case)["phase"] == "prepare"
         report.begin_iteration(0)
         report.phase("gas")
-        running = _status(out)
+        running = _status(case)
         report.update(throttle=True, gas_iterations=7, residuals={"p": 0.5})  # within 2 s of the last write
-        assert _status(out)["gas_iterations"] == 0
+        assert _status(case)["gas_iterations"] == 0
         report.phase("track")
-        assert _status(out)["gas_iterations"] == 7 and _status(out)["residuals"] == {"p": 0.5}
+        assert _status(case)["gas_iterations"] == 7 and _status(case)["residuals"] == {"p": 0.5}
         report.wall_time(30.0)  # a resumed run's earlier invocations
     _assert_contract(running)
     assert running["phase"] == "gas" and running["iteration"] == 0 and running["max_iterations"] == 12
     assert running["gas_max_iterations"] == 2000 and running["gas_tolerance"] == 1e-4
     assert running["case"] == str(tmp_path)
-    done = _status(out)
+    done = _status(case)
     _assert_contract(done)
     assert done["state"] == "finished" and done["phase"] == "done" and done["message"] == ""
     assert done["wall_time_s"] >= 30.0
@@ -68,24 +68,24 @@ def test_the_status_follows_the_phases_and_ends_finished(tmp_path):
 ])  # fmt: skip
 def test_an_exception_ends_the_status_and_propagates(tmp_path, error, state, says):
     with pytest.raises(type(error)):
-        with RunReport(tmp_path, tmp_path) as report:
+        with RunReport(Case(tmp_path)) as report:
             report.phase("track")
             raise error
-    status = _status(tmp_path)
+    status = _status(Case(tmp_path))
     _assert_contract(status)
     assert status["state"] == state and status["message"] == says and status["phase"] == "track"
-    assert (tmp_path / LOG_FILE).read_text().splitlines()[-1] == f"foamcouple: {says}"
+    assert Case(tmp_path).log_file.read_text().splitlines()[-1] == f"foamcouple: {says}"
 
 
 def test_the_log_gets_a_header_per_invocation_the_lines_and_the_warnings(tmp_path, capsys):
     for run in range(2):
-        with warnings.catch_warnings(record=True) as caught, RunReport(tmp_path, tmp_path) as report:
+        with warnings.catch_warnings(record=True) as caught, RunReport(Case(tmp_path)) as report:
             warnings.simplefilter("always")
             report.say(f"row {run}")
             report.say("not converged", error=True)
             warn("a result to look at")
         assert [str(w.message) for w in caught] == ["a result to look at"]  # still issued as before
-    lines = (tmp_path / LOG_FILE).read_text().splitlines()
+    lines = Case(tmp_path).log_file.read_text().splitlines()
     assert [line.startswith("=== ") and " (pid " in line for line in lines] == [True, False, False, False] * 2
     assert lines[1:4] == ["row 0", "not converged", "foamcouple: warning: a result to look at"]
     assert capsys.readouterr().out == "row 0\nrow 1\n"
@@ -93,7 +93,7 @@ def test_the_log_gets_a_header_per_invocation_the_lines_and_the_warnings(tmp_pat
 
 def test_off_a_terminal_progress_goes_to_stderr_in_lines(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "0")
-    with RunReport(tmp_path, tmp_path, terminal=False) as report:
+    with RunReport(Case(tmp_path), terminal=False) as report:
         report.begin_iteration(3)
         report.note("tracking started")
         with report.task("particles", 4) as task:
@@ -102,12 +102,12 @@ def test_off_a_terminal_progress_goes_to_stderr_in_lines(tmp_path, capsys, monke
     err = capsys.readouterr().err.splitlines()
     assert err == ["foamcouple: iteration 3: tracking started", "foamcouple: iteration 3: particles: 1/4 (25 %)",
                    "foamcouple: iteration 3: particles: 4/4 (100 %)"]
-    assert (tmp_path / LOG_FILE).read_text().count("particles: ") == 2  # timestamped there
+    assert Case(tmp_path).log_file.read_text().count("particles: ") == 2  # timestamped there
 
 
 def test_a_task_in_simulated_seconds_says_its_unit_and_the_iteration_once(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "0")
-    with RunReport(tmp_path, tmp_path, terminal=False) as report:
+    with RunReport(Case(tmp_path), terminal=False) as report:
         report.begin_iteration(0)
         with report.task("particles", 200 * 0.002, unit="s") as task:
             task.update(50 * 0.002)
@@ -144,7 +144,7 @@ def test_the_table_rows_are_aligned_with_the_first_iteration_s_unknown_changes(c
 
 def test_progress_lines_wait_for_the_interval_and_a_quiet_report_prints_none(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "3600")
-    with RunReport(tmp_path, tmp_path, terminal=False) as report, report.task("gas", 1.0, counted=False) as task:
+    with RunReport(Case(tmp_path), terminal=False) as report, report.task("gas", 1.0, counted=False) as task:
         task.update(0.5, "p 1e-3")
     monkeypatch.setenv(PROGRESS_INTERVAL_ENV, "0")
     quiet = RunReport(progress=False, terminal=False)
@@ -170,11 +170,11 @@ def test_an_unknown_phase_or_status_key_is_refused():
 
 def test_a_box_run_reports_like_the_others(tmp_path, capsys):
     scene = load_scene("box").replace(**{"box.end_time": 0.01, "particles.parcels": 200})
-    run_box(scene, tmp_path)
-    status = _status(tmp_path / "postProcessing" / "foamcouple")
+    run_box(scene, Case(tmp_path))
+    status = _status(Case(tmp_path))
     _assert_contract(status)
     assert status["state"] == "finished" and status["iteration"] == 1 and status["converged"] is None
-    log = (tmp_path / LOG_FILE).read_text()
+    log = Case(tmp_path).log_file.read_text()
     assert "foamcouple: box babovsky_pairs: 200 parcels" in log and "box started" in log
 
 
@@ -185,8 +185,8 @@ def test_a_failed_box_run_ends_failed(tmp_path):
     scene = load_scene("box").replace(**{"box.end_time": 0.01, "box.cells": 2, "particles.parcels": 300,
                                          "box.Txx": 1e10})
     with pytest.raises(FoamcoupleError, match=r"sub-cycles \(limit 100000\)"):
-        run_box(scene, tmp_path)
-    status = _status(tmp_path / "postProcessing" / "foamcouple")
+        run_box(scene, Case(tmp_path))
+    status = _status(Case(tmp_path))
     assert status["state"] == "failed" and "lower particles.dt" in status["message"]
 
 
@@ -195,5 +195,5 @@ def test_the_box_warnings_reach_the_log(tmp_path):
         "collisions.scheme": "nanbu_babovsky", "collisions.g0": "CarnahanStarling", "box.volume_fraction": 0.3,
         "particles.parcels": 1280, "box.cells": 4, "box.end_time": 0.002})  # fmt: skip
     with pytest.warns(FoamcoupleWarning):
-        run_box(scene, tmp_path)
-    assert "foamcouple: warning: collisions.scheme = 'nanbu_babovsky' undercounts" in (tmp_path / LOG_FILE).read_text()
+        run_box(scene, Case(tmp_path))
+    assert "foamcouple: warning: collisions.scheme = 'nanbu_babovsky' undercounts" in Case(tmp_path).log_file.read_text()

@@ -10,36 +10,38 @@ import sys
 import pytest
 
 from foamcouple.errors import FoamcoupleError
-from foamcouple.run_lock import LOCK_NAME, CaseLock, Holder, lock_holder, running_pid
+from foamcouple.case import Case
+from foamcouple.run_lock import LOCK_NAME, Holder, lock_holder
 
 
 def test_a_second_holder_is_refused_with_the_first_ones_verb_and_pid(tmp_path):
-    out = tmp_path / "postProcessing" / "foamcouple"
-    with CaseLock(out, tmp_path, "run"):
+    case = Case(tmp_path)
+    with case.lock("run"):
         with pytest.raises(FoamcoupleError, match=r"being run by another 'foamcouple run' \(pid \d+\).*'foamcouple post'"):
-            with CaseLock(out, tmp_path, "post"):
+            with case.lock("post"):
                 pass
-        assert running_pid(out) == os.getpid()  # a lock belongs to the open file: this process's other one is refused
-    with CaseLock(out, tmp_path, "clean"):  # released with the first
+        assert case.running_pid == os.getpid()  # a lock belongs to the open file: this process's other one is refused
+    with case.lock("clean"):  # released with the first
         with pytest.raises(FoamcoupleError, match="being written by another 'foamcouple clean'"):
-            with CaseLock(out, tmp_path, "run"):
+            with case.lock("run"):
                 pass
 
 
 def test_status_sees_a_run_holder_and_not_a_post_one(tmp_path):
-    out = tmp_path / "out"
-    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(out), "run"], stdout=subprocess.PIPE, text=True)
+    case = Case(tmp_path / "case")
+    out = case.output
+    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(case), "run"], stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "locked"
-        assert lock_holder(out) == Holder(holder.pid, "run") and running_pid(out) == holder.pid
+        assert lock_holder(out) == Holder(holder.pid, "run") and case.running_pid == holder.pid
     finally:
         holder.kill()
         holder.wait()
-    assert lock_holder(out) is None and running_pid(out) is None  # the kernel released the dead process's lock
-    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(out), "post"], stdout=subprocess.PIPE, text=True)
+    assert lock_holder(out) is None and case.running_pid is None  # the kernel released the dead process's lock
+    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(case), "post"], stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "locked"
-        assert lock_holder(out) == Holder(holder.pid, "post") and running_pid(out) is None
+        assert lock_holder(out) == Holder(holder.pid, "post") and case.running_pid is None
     finally:
         holder.kill()
         holder.wait()
@@ -61,32 +63,33 @@ def test_a_lock_file_of_an_older_version_holds_a_run(tmp_path):
 
 
 def test_without_create_nothing_is_written(tmp_path):
-    out = tmp_path / "postProcessing" / "foamcouple"
-    with CaseLock(out, tmp_path, "post", create=False):
+    case = Case(tmp_path)
+    out = case.output
+    with case.lock("post", create=False):
         pass
     assert list(tmp_path.iterdir()) == []
     assert lock_holder(out) is None and not out.exists()
 
 
-#: Holds the lock of the output directory argv[1] for verb argv[2], says so, and waits to be killed.
+#: Holds the lock of the case argv[1] for verb argv[2], says so, and waits to be killed.
 HOLD = """
 import sys, time
-from pathlib import Path
-from foamcouple.run_lock import CaseLock
-with CaseLock(Path(sys.argv[1]), Path(sys.argv[1]), sys.argv[2]):
+from foamcouple.case import Case
+with Case(sys.argv[1]).lock(sys.argv[2]):
     print("locked", flush=True)
     time.sleep(600)
 """
 
 
 def test_a_released_lock_names_nobody_and_a_holder_that_wrote_nothing_leaves_nothing(tmp_path):
-    out = tmp_path / "postProcessing" / "foamcouple"
-    with CaseLock(out, tmp_path, "run"):
+    case = Case(tmp_path)
+    out = case.output
+    with case.lock("run"):
         assert (out / LOCK_NAME).read_text() == f"{os.getpid()} run"
     assert list(tmp_path.iterdir()) == []  # the lock made postProcessing/foamcouple, and nothing else came
-    with CaseLock(out, tmp_path, "run"):
+    with case.lock("run"):
         (out / "history.csv").write_text("a run's output")
     assert (out / LOCK_NAME).read_text() == "" and (out / "history.csv").is_file()
-    with CaseLock(out, tmp_path, "post"):  # the directory was there: its lock file stays, empty
+    with case.lock("post"):  # the directory was there: its lock file stays, empty
         pass
     assert sorted(p.name for p in out.iterdir()) == ["history.csv", LOCK_NAME] and (out / LOCK_NAME).read_text() == ""

@@ -2,7 +2,7 @@
 ``foamcouple/coupling/checkpoint.py`` (the first time directory of none). Every wedge run (coupled riser, gas-only
 riser, periodic pipe, vertical pipe) now refuses it in one line naming the case, ``0/`` and the way back
 (``foamcouple setup CASE/scene.toml -o CASE --force``), before the run writes anything; and that way back works.
-``foamcouple.foam.casedir.require_setup_files``."""
+``foamcouple.case.Case.require_setup_files``."""
 
 from __future__ import annotations
 

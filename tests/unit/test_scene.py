@@ -2,8 +2,9 @@
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError
-from foamcouple.scene import builtin_scenes, load_scene, parse_override, read_case_scene
+from foamcouple.scene import builtin_scenes, load_scene, parse_override
 
 
 def test_builtin_riser_is_the_seed_case():
@@ -73,12 +74,12 @@ def test_unknown_scene_name():
 def test_resolved_scene_round_trips_through_toml(tmp_path):
     scene = load_scene("pipe", ["gas.tolerance=1e-6"])
     (tmp_path / "scene.toml").write_text(scene.to_toml())
-    assert read_case_scene(tmp_path) == scene
+    assert Case(tmp_path).scene == scene
 
 
 def test_directory_without_scene_is_not_a_case(tmp_path):
     with pytest.raises(FoamcoupleError, match="not a foamcouple case"):
-        read_case_scene(tmp_path)
+        Case(tmp_path).scene
 
 
 def test_particle_simple_foam_keys():

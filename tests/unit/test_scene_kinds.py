@@ -9,11 +9,12 @@ from pathlib import Path
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple import scenes
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
 from foamcouple.manifest import MANIFEST
-from foamcouple.scene import load_scene, read_case_scene, reference_markdown
+from foamcouple.scene import load_scene, reference_markdown
 
 
 class Toy(scenes.SceneKind):
@@ -29,16 +30,16 @@ class Toy(scenes.SceneKind):
         if scene.particles.parcels > 50:
             raise FoamcoupleError(f"particles.parcels = {scene.particles.parcels}: a toy holds at most 50")
 
-    def write_case(self, scene, case_dir) -> None:
-        (Path(case_dir) / "toy.txt").write_text(f"{scene.particles.parcels} parcels in {scene.box.cells} cells\n")
+    def write_case(self, scene, case) -> None:
+        case.path("toy.txt").write_text(f"{scene.particles.parcels} parcels in {scene.box.cells} cells\n")
 
-    def run(self, scene, case_dir, *, restart: bool = False) -> bool:
-        (Path(case_dir) / "ran.json").write_text(json.dumps({"parcels": scene.particles.parcels}))
+    def run(self, scene, case, *, restart: bool = False) -> bool:
+        case.path("ran.json").write_text(json.dumps({"parcels": scene.particles.parcels}))
         return True
 
-    def post(self, scene, case_dir) -> dict:
-        summary = {"ran": json.loads((Path(case_dir) / "ran.json").read_text())}
-        (Path(case_dir) / "summary.json").write_text(json.dumps(summary))
+    def post(self, scene, case) -> dict:
+        summary = {"ran": json.loads(case.path("ran.json").read_text())}
+        case.path("summary.json").write_text(json.dumps(summary))
         return summary
 
 
@@ -57,7 +58,7 @@ def test_a_registered_kind_is_set_up_run_and_posted_through_its_plug_in(tmp_path
     assert main(["setup", str(scene_file), "-o", str(case)]) == 0
     assert f"foamcouple: wrote toy case 'toy one' to {case}" in capsys.readouterr().out
     assert sorted(p.name for p in case.iterdir()) == [MANIFEST, "scene.toml", "toy.txt"]  # its files, no OpenFOAM case
-    scene = read_case_scene(case)
+    scene = Case(case).scene
     assert scene.scene.kind == "toy" and scene.scene_kind is TOY and not scene.has_gas and not scene.has_particles
     assert scene.box.cells == 3  # the kind's default, under the scene file
     assert (case / "toy.txt").read_text() == "7 parcels in 3 cells\n"
@@ -96,4 +97,4 @@ def test_a_kind_without_an_openfoam_case_is_refused_by_the_case_writer(tmp_path)
 
     assert list(PATCHES) == ["riser", "vertical_pipe", "pipe"] and "toy" not in PATCHES
     with pytest.raises(FoamcoupleError, match=r"scene.kind = 'toy' has no OpenFOAM case \(valid: riser, vertical_pipe, pipe\)"):
-        write_foam_case(load_scene(_toml(tmp_path, '[scene]\nkind = "toy"\n')), tmp_path / "case")
+        write_foam_case(load_scene(_toml(tmp_path, '[scene]\nkind = "toy"\n')), Case(tmp_path / "case"))

@@ -119,8 +119,8 @@ def test_failure_while_writing_keeps_the_old_case(sandbox, capsys, monkeypatch):
     _old_result(case)
     before = _tree(sandbox)
 
-    def broken(scene, case_dir):
-        (Path(case_dir) / "half").write_text("half-written")
+    def broken(scene, case):
+        case.path("half").write_text("half-written")
         raise FoamcoupleError("the fvOption library is not built")
 
     monkeypatch.setattr(verbs, "write_case", broken)
@@ -342,10 +342,8 @@ def test_force_is_refused_while_the_case_is_locked(sandbox, capsys):
 #: Holds a case's lock as 'foamcouple run' does, says so, and waits to be killed.
 HOLD_LOCK = """
 import sys, time
-from pathlib import Path
-from foamcouple.run_lock import CaseLock
-case = Path(sys.argv[1])
-with CaseLock(case / "postProcessing" / "foamcouple", case, "run"):
+from foamcouple.case import Case
+with Case(sys.argv[1]).lock("run"):
     print("locked", flush=True)
     time.sleep(600)
 """

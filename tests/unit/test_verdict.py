@@ -12,10 +12,11 @@ import re
 import numpy as np
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.post import page, plots, verdict
 from foamcouple.post.tsuji import REFERENCE, reference_of
-from foamcouple.progress import STATUS_FILE, last_run_state
+from foamcouple.progress import last_run_state
 from foamcouple.scene import load_scene
 
 RISER = load_scene("riser", ["particles.parcels=2000"])
@@ -53,11 +54,13 @@ def test_the_headline_figures_carry_their_standard_errors():
 
 
 def test_the_state_of_the_last_run_comes_from_its_status(tmp_path):
-    assert last_run_state(tmp_path) == "finished"  # no status file: a box
+    case = Case(tmp_path)
+    assert last_run_state(case) == "finished"  # no status file: a box
     for state, said in (("finished", "finished"), ("running", "interrupted"), ("failed", "interrupted"),
                         ("interrupted", "interrupted")):
-        (tmp_path / STATUS_FILE).write_text(json.dumps({"state": state}))
-        assert last_run_state(tmp_path) == said, state
+        case.status_file.parent.mkdir(parents=True, exist_ok=True)
+        case.status_file.write_text(json.dumps({"state": state}))
+        assert last_run_state(case) == said, state
 
 
 @pytest.fixture
@@ -111,7 +114,7 @@ def test_only_a_tsuji_flow_gets_the_papers_points():
 def test_the_case_page_is_self_contained(tmp_path):
     png = tmp_path / "alpha_axial.png"
     png.write_bytes(b"\x89PNG\r\n\x1a\n fake")
-    path = page.case_page(tmp_path, tmp_path / "case", SUMMARY, verdict.verdict(SUMMARY, 6), False, "scene 'riser'",
+    path = page.case_page(Case(tmp_path / "case"), SUMMARY, verdict.verdict(SUMMARY, 6), False, "scene 'riser'",
                           [png])
     text = path.read_text()
     assert path.name == "report.html" and 'id="verdict">NOT converged (after 2' in text

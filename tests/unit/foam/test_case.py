@@ -5,6 +5,7 @@ import re
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.foam import library
 from foamcouple.foam.case import inlet_turbulence, write_foam_case
 from foamcouple.scene import load_scene
@@ -14,7 +15,7 @@ needs_library = pytest.mark.skipif(not library.is_current(), reason="fvOption li
 
 def _written(tmp_path, scene_name, *overrides):
     scene = load_scene(scene_name, list(overrides))
-    write_foam_case(scene, tmp_path)
+    write_foam_case(scene, Case(tmp_path))
     return scene, {str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file()}
 
 

@@ -8,6 +8,7 @@ from contextlib import nullcontext
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleWarning
 from foamcouple.foam.runner import NO_GAIN_CELLS_PER_RANK, processors_removed
 from foamcouple.scene import load_scene
@@ -30,7 +31,7 @@ def test_processor_dirs_go_when_the_run_ends_however_it_ends(tmp_path, ending):
     with warnings.catch_warnings(record=True):
         warnings.simplefilter("always")
         with pytest.raises(ending) if ending else nullcontext():
-            with processors_removed(case, scene):
+            with processors_removed(Case(case), scene):
                 _decomposed(case)
                 (case / "processor9").symlink_to(outside)
                 if ending:
@@ -44,13 +45,13 @@ def test_the_hint_names_the_cells_per_rank_and_a_large_mesh_gets_none(tmp_path):
     large = load_scene("riser", ["run.np=2", "geometry.cells_radial=100", "geometry.cells_axial=1000"])
     with pytest.warns(FoamcoupleWarning, match=f"run.np = 2 gives 2000 cells per rank: at {NO_GAIN_CELLS_PER_RANK} "
                                                "cells per rank and fewer"):
-        with processors_removed(tmp_path, small):
+        with processors_removed(Case(tmp_path), small):
             pass
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        with processors_removed(tmp_path, large):
+        with processors_removed(Case(tmp_path), large):
             pass
         _decomposed(tmp_path)
-        with processors_removed(tmp_path, load_scene("riser", [])):
+        with processors_removed(Case(tmp_path), load_scene("riser", [])):
             pass
     assert (tmp_path / "processor0" / "0" / "U").is_file()

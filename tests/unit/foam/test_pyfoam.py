@@ -10,6 +10,7 @@ import subprocess
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.case import write_foam_case
 from foamcouple.foam.dictionary import boundary_patches, read_dictionary, set_entries
@@ -87,11 +88,11 @@ def test_a_log_file_is_analysed_the_same(tmp_path):
 
 
 def test_end_time_is_set_in_place_and_the_rest_of_controldict_keeps_its_layout(tmp_path):
-    write_foam_case(load_scene("riser", ["coupling.mode=off"]), tmp_path)
+    write_foam_case(load_scene("riser", ["coupling.mode=off"]), Case(tmp_path))
     control = tmp_path / "system" / "controlDict"
     set_up = control.read_text().splitlines(keepends=True)
     for end in (176.0, 2176.0):
-        _set_end_time(tmp_path, end)
+        _set_end_time(Case(tmp_path), end)
         parsed = read_dictionary(control)
         assert parsed["endTime"] == int(end) and parsed["writeInterval"] == int(end)
         assert parsed["application"] == "simpleFoam" and parsed["startFrom"] == "latestTime"

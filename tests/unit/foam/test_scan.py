@@ -10,6 +10,7 @@ import warnings
 
 import pytest
 
+from foamcouple.case import Case
 from foamcouple import verbs
 from foamcouple.foam.scan import executable_entries, warn_executable_entries
 from foamcouple.scene import load_scene
@@ -36,7 +37,7 @@ def case(template, tmp_path):
 
 
 def scan(case):
-    return executable_entries(case, ENV)
+    return executable_entries(Case(case), ENV)
 
 
 def append(path, text):
@@ -234,7 +235,7 @@ def test_a_symlinked_subdirectory_is_followed(case, tmp_path):
 def test_the_warning_names_the_entries(case):
     append(case / "system" / "controlDict", 'libs ("libevil.so");')
     with pytest.warns(UserWarning, match=r"system/controlDict: libs loads libevil\.so.*run only cases you trust"):
-        warn_executable_entries(case, ENV)
+        warn_executable_entries(Case(case), ENV)
 
 
 @pytest.mark.parametrize("name, overrides", [
@@ -251,5 +252,5 @@ def test_every_case_foamcouple_writes_scans_clean(tmp_path, name, overrides):
     assert scan(case) == []
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        warn_executable_entries(case, ENV)
+        warn_executable_entries(Case(case), ENV)
 

@@ -438,6 +438,16 @@ def _with_overrides(data: dict, overrides: list[str] | tuple[str, ...]) -> Scene
     return scene_from_dict(data)
 
 
+def read_case_scene(directory: str | Path) -> Scene:
+    """Transitional (issue 31): the scene of the case in ``directory``, for the study modules that still import
+    it (``foamcouple/post/study.py``, moving on another branch); :attr:`foamcouple.case.Case.scene` is the case's
+    own. Remove it when those modules take a case."""
+    path = Path(directory) / "scene.toml"
+    if not path.is_file():
+        raise FoamcoupleError(f"{directory} is not a foamcouple case (no scene.toml): create one with 'foamcouple setup'")
+    return _with_overrides(_read_toml(path), ())
+
+
 def key_reference() -> list[dict[str, str]]:
     """Every scene key as ``{"key", "default", "valid", "meaning"}`` (plain text), from the schema: the source
     of ``foamcouple keys`` and of the README's table (:func:`reference_markdown`)."""

@@ -100,7 +100,7 @@ FOAM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple.foam.fields",),
     ("foamcouple.foam.runner",),
     ("foamcouple.foam.scan",),
-    ("foamcouple.foam.library", "foamcouple.foam.solver_log", "foamcouple.foam.quoting"),
+    ("foamcouple.foam.casedir", "foamcouple.foam.library", "foamcouple.foam.solver_log", "foamcouple.foam.quoting"),
     ("foamcouple.foam.dictionary",),
 )
 

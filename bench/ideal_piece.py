@@ -23,11 +23,10 @@ import argparse
 import math
 import time
 
-import numba
 import numpy as np
 
 import measure
-from foamcouple.backends.numba.conf import JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 from foamcouple.backends.numba.streams import next_uniform
 
 TARGET_STEP = 1e7  # parcel-steps/s, 1 thread (issue 13)
@@ -51,7 +50,7 @@ DRAG_PIECE_OPERATIONS = {"sqrt": 4, "div": 12, "log": 1, "exp": 2.35, "normal": 
 DRAG_PARCELS = 20_000  # bench/run.py's DPMFoam drag problem's parcels
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def exp_polynomial(x, out, scale):
     """out = exp(x): 2^k e^r, |r| <= ln2/2, Horner to r^12; ``scale`` float64 scratch for 2^k's bits."""
     for i in range(x.shape[0]):
@@ -71,7 +70,7 @@ def exp_polynomial(x, out, scale):
         out[i] *= scale[i]
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def log_polynomial(x, out, mantissa):
     """out = log(x), x > 0 normal: e ln2 + 2 atanh((m - 1)/(m + 1)), m in [sqrt(1/2), sqrt 2), series to s^17."""
     bits = x.view(np.int64)
@@ -91,7 +90,7 @@ def log_polynomial(x, out, mantissa):
         out[i] = (out[i] + (1.0 if big else 0.0)) * 0.6931471805599453 + s * p
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def sincos_polynomial(u, cosine, sine):
     """(cos, sin)(2 pi u) for u in [0, 1): the quadrant by selects, Taylor to x^13 / x^12 on [-pi/4, pi/4]."""
     for i in range(u.shape[0]):
@@ -111,26 +110,26 @@ def sincos_polynomial(u, cosine, sine):
         cosine[i] = co if quadrant == 0.0 else (-s if quadrant == 1.0 else (-co if quadrant == 2.0 else s))
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def splitmix_uniforms(state, out):
     """out = one uniform on [0, 1) per lane's SplitMix64 stream (the kernels' generator, streams.next_uniform)."""
     for i in range(state.shape[0]):
         state[i], out[i] = next_uniform(state[i])
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def square_roots(x, out):
     for i in range(x.shape[0]):
         out[i] = math.sqrt(x[i])
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def divisions(x, y, out):
     for i in range(x.shape[0]):
         out[i] = x[i] / y[i]
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def multiply_adds(x, y, out):
     """240 multiplications and additions per element in ten independent chains."""
     for i in range(x.shape[0]):
@@ -142,7 +141,7 @@ def multiply_adds(x, y, out):
         out[i] = s0 + s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def gathers(cell, table, out):
     """12 loads per element from a per-cell table at the element's cell (the gas's stencil)."""
     for i in range(cell.shape[0]):
@@ -153,7 +152,7 @@ def gathers(cell, table, out):
         out[i] = total
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def scatter_adds(cell, value, sums):
     """12 additions per element into per-cell sums (the deposits)."""
     for i in range(cell.shape[0]):
@@ -162,13 +161,13 @@ def scatter_adds(cell, value, sums):
             sums[j, c] += value[i]
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def glibc_expm1(x, out):
     for i in range(x.shape[0]):
         out[i] = math.expm1(x[i])
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def glibc_power(x, out):
     for i in range(x.shape[0]):
         out[i] = x[i] ** 0.687

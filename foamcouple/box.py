@@ -28,12 +28,10 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
-from foamcouple.backends.numba import set_threads
 from foamcouple.batch_means import batch_standard_error
-from foamcouple.backends.numba.moments import SUM_C4, SUM_CXX, SUM_CZZ, SUM_ROT, peculiar_moments
-from foamcouple.backends.numba.periodic import free_flight_periodic
 from foamcouple.cloud import CARRIED_WITHOUT_DISPERSION, Cloud
 from foamcouple.collider import Collider, CollisionCounters, one_sided_bias_warning
+from foamcouple.compute import SUM_C4, SUM_CXX, SUM_CZZ, SUM_ROT, mass_moments, periodic_free_flight, set_threads
 from foamcouple.errors import WARNING_PREFIX, FoamcoupleError, warn
 from foamcouple.foam.casedir import output_dir
 from foamcouple.mesh import PeriodicBoxMesh
@@ -58,9 +56,8 @@ class BoxResult:
 
 def moments(cloud: Cloud) -> dict[str, float]:
     """Mass-weighted T, Txx, Tyy, Tzz, Trot (per unit mass) and a2 of the live parcels (one parallel Numba
-    reduction, :func:`foamcouple.backends.numba.moments.peculiar_moments`: no BLAS in the stepping loop)."""
-    total, _mean, sums = peculiar_moments(cloud.velocity, cloud.omega, cloud.weight, cloud.diameter, cloud.density,
-                                          cloud.n)
+    reduction, :func:`foamcouple.compute.mass_moments`: no BLAS in the stepping loop)."""
+    total, _mean, sums = mass_moments(cloud)
     tii = sums[SUM_CXX : SUM_CZZ + 1] / total
     mean_c2 = float(tii.sum())
     mean_c4 = sums[SUM_C4] / total
@@ -95,15 +92,9 @@ def _initial_cloud(scene: Scene, mesh: PeriodicBoxMesh, parcel_weight: float, rn
     cloud.weight[slots] = parcel_weight
     cloud.diameter[slots] = particles.diameter
     cloud.density[slots] = particles.density
-    _free_flight(cloud, 0.0, mesh)
+    periodic_free_flight(cloud, 0.0, mesh)
     cloud.sort()
     return cloud
-
-
-def _free_flight(cloud: Cloud, dt: float, mesh: PeriodicBoxMesh) -> None:
-    """The parcels' free flight over dt in the periodic box, and their cells."""
-    free_flight_periodic(cloud.position, cloud.velocity, cloud.cell, cloud.n, dt, mesh.length, mesh.cells,
-                         *mesh.flight_grid)
 
 
 def _check_flight(cloud: Cloud, dt: float, length: float) -> None:
@@ -175,7 +166,7 @@ def simulate_box(scene: Scene, *, progress=None) -> BoxResult:
     real_collisions = 0.0
     for step in range(1, steps + 1):
         with timers("move"):
-            _free_flight(cloud, dt, mesh)
+            periodic_free_flight(cloud, dt, mesh)
         with timers("sort"):
             if step % scene.particles.sort_interval == 0:
                 cloud.sort()

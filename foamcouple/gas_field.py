@@ -1,7 +1,7 @@
 """The gas field the particle tracker reads: per-cell values on the structured (r, z) index.
 
 Arrays are indexed by OpenFOAM cell id (``iz * nr + ir``, see :mod:`foamcouple.mesh`). The move kernel
-interpolates them to the parcel (``particles.gas_interpolation``, :mod:`foamcouple.backends.numba.move`). The
+interpolates them to the parcel (``particles.gas_interpolation``: :mod:`foamcouple.physics.interpolation`). The
 velocity is axisymmetric without swirl: at a parcel at (x, y, z) it is (u_r x/r, u_r y/r, u_z).
 """
 

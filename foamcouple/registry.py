@@ -1,14 +1,15 @@
 """One small registry per model family: the names a scene key may take, and what each name stands for.
 
-A family (drag law, dispersion model, eddy lifetime rule, g0 closure, collision scheme) keeps one
-:class:`Registry` next to its physics (``foamcouple/physics/*.py``). The scene takes the key's valid
+A family (drag law, dispersion model, eddy lifetime rule, gas interpolation, wall model, g0 closure, collision
+scheme) keeps one :class:`Registry` next to its physics (``foamcouple/physics/*.py``); the scene kinds keep theirs
+in :mod:`foamcouple.scene_kinds`. The scene takes the key's valid
 choices from it (``choices=DRAG_LAWS``: the registry itself, so a law registered later is valid at once);
 callers get the model with :meth:`Registry.pick`, whose error names the scene key and the valid names;
 a Numba kernel reads the integer ``code`` of its entries as named module constants
 (``DRAG_STOKES = DRAG_LAWS.pick("Stokes").code``), so the kernel's branches and the names cannot drift
 apart. An entry with ``code`` None has no kernel branch (collision scheme ``off``: nothing to run). A code,
 once given, stays: Numba freezes the constant when it compiles (its on-disk cache is keyed on a digest of the
-registries too, :mod:`foamcouple.backends.numba`, so an edit here compiles afresh).
+registries too, :mod:`foamcouple.backends.numba.cache`, so an edit here compiles afresh).
 
 Adding a model = one ``register`` call next to its formula, its kernel function (and its branch on the
 code, where a kernel runs it) and its test.
@@ -16,7 +17,7 @@ code, where a kernel runs it) and its test.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -36,12 +37,14 @@ class Registry:
     """Names of one model family, in the order they are registered (the order the README lists them).
 
     ``family`` names the family in errors ("drag law"), ``key`` the scene key that picks it
-    ("particles.drag"). Iterating, ``in`` and ``len`` see the names, so a registry serves as a scene
-    key's ``choices``."""
+    ("particles.drag"); ``order``, if given, sorts the names by ``order(entry)`` before the registration order
+    (the scene kinds: built-in ones first, whatever order their modules are imported in). Iterating, ``in`` and
+    ``len`` see the names, so a registry serves as a scene key's ``choices``."""
 
-    def __init__(self, family: str, key: str) -> None:
+    def __init__(self, family: str, key: str, order: Callable[[Any], Any] | None = None) -> None:
         self.family = family
         self.key = key
+        self._order = order
         self._entries: dict[str, Any] = {}
 
     def register(self, name: str, entry: Any = None, **fields: Any) -> Any:
@@ -58,6 +61,8 @@ class Registry:
         if code is not None and any(getattr(e, "code", None) == code for e in self._entries.values()):
             raise FoamcoupleError(f"{self.family} '{name}' ({self.key}): kernel code {code} is taken")
         self._entries[name] = entry
+        if self._order is not None:  # a stable sort: entries of one order keep their registration order
+            self._entries = dict(sorted(self._entries.items(), key=lambda item: self._order(item[1])))
         return entry
 
     def unregister(self, name: str) -> None:

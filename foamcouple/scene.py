@@ -20,14 +20,16 @@ from typing import Any, get_type_hints
 import numpy as np
 import tomli_w
 
-from foamcouple import data, scenes
+from foamcouple import data
 from foamcouple.errors import FoamcoupleError
 from foamcouple.physics.collision import COLLISION_SCHEMES
 from foamcouple.physics.dispersion import DISPERSION_MODELS, LIFETIME_RULES
 from foamcouple.physics.drag import DRAG_LAWS
 from foamcouple.physics.g0 import CLOSURES as G0_CLOSURES
+from foamcouple.physics.interpolation import GAS_INTERPOLATIONS
 from foamcouple.physics.modulation import C_EPS3, MODULATION_MODELS
 from foamcouple.physics.wall import DEFAULT_ROUGHNESS_DEG, WALL_MODELS
+from foamcouple.scene_kinds import SCENE_KINDS, SceneKind, shipped_names
 
 CASES_DIR = data.CASES_DIR  # package data: foamcouple/data/cases/*.toml
 
@@ -44,7 +46,7 @@ def _key(default, *, choices=None, low=None, high=None, low_open=False, high_ope
 @dataclass(frozen=True)
 class SceneInfo:
     name: str = _key("riser", doc="scene name: 1–64 of A-Z a-z 0-9 . _ + - and space")
-    kind: str = _key("riser", choices=scenes.names, doc_choices=scenes.shipped_names, doc="what is simulated")
+    kind: str = _key("riser", choices=SCENE_KINDS, doc_choices=shipped_names, doc="what is simulated")
 
 
 @dataclass(frozen=True)
@@ -99,7 +101,7 @@ class Particles:
                                  doc="rough walls: std of the roughness angle [deg] (S&H 1999: 3.8-6.5)")
     sort_interval: int = _key(1, low=1, doc="steps between sorts of the parcels in memory by cell; with collisions "
                               "the steps between only index them by cell (SPARTA's reorder interval)")
-    gas_interpolation: str = _key("conservative", choices=("conservative", "cell"),
+    gas_interpolation: str = _key("conservative", choices=GAS_INTERPOLATIONS,
                                   doc="gas at the parcel: divergence-free velocity, bilinear k (conservative) or the cell value")
 
 
@@ -172,9 +174,9 @@ class Scene:
 
     # --- what the scene uses (a scene declares its physics; unused stages are not run) ------------
     @property
-    def scene_kind(self) -> scenes.SceneKind:
-        """The plug-in of ``scene.kind`` (:mod:`foamcouple.scenes`): its stages, checks and verbs."""
-        return scenes.pick(self.scene.kind)
+    def scene_kind(self) -> SceneKind:
+        """The plug-in of ``scene.kind`` (:mod:`foamcouple.scene_kinds`): its stages, checks and verbs."""
+        return SCENE_KINDS.pick(self.scene.kind)
 
     @property
     def has_gas(self) -> bool:
@@ -253,7 +255,7 @@ def _with_kind_defaults(data: dict[str, Any]) -> dict[str, Any]:
     info = data.get("scene")
     kind = info.get("kind", SceneInfo.kind) if isinstance(info, dict) else SceneInfo.kind
     try:
-        defaults = scenes.pick(kind).defaults
+        defaults = SCENE_KINDS.pick(kind).defaults
     except FoamcoupleError:
         return data
     if not defaults:

@@ -34,13 +34,12 @@ from foamcouple.gas_field import GasField
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.physics.dispersion import dispersion_code, lagrangian_time
 from foamcouple.physics.drag import STANDARD_GRAVITY, drag_model, terminal_velocity
+from foamcouple.physics.interpolation import GAS_INTERPOLATIONS
 from foamcouple.physics.wall import wall_model_code
 from foamcouple.timers import PhaseTimers
 
 GRAVITY = (0.0, 0.0, -STANDARD_GRAVITY)  # z is the riser axis, up
 
-
-INTERPOLATION_CODES = {"cell": _move.INTERPOLATION_CELL, "conservative": _move.INTERPOLATION_CONSERVATIVE}
 
 
 def mesh_arguments(mesh: AxisymmetricMesh) -> tuple:
@@ -277,7 +276,7 @@ class Tracker:
         self.continuous_fraction = np.ones(self.mesh.n_cells)  # the capped alpha_c the kernel interpolates
         self._gas_args = self._gas_arguments(gas)
         self._physics_args = (*self.gravity, float(gas.density), float(gas.viscosity), self.drag.code,
-                              self.dispersion, INTERPOLATION_CODES[self.particles.gas_interpolation],
+                              self.dispersion, GAS_INTERPOLATIONS.pick(self.particles.gas_interpolation).code,
                               float(self.particles.wall_restitution), float(self.particles.wall_friction),
                               float(scene.dispersion.crossing_beta), self.voidage, self.pressure_force,
                               wall_model_code(self.particles.wall_model), math.radians(self.particles.wall_roughness))

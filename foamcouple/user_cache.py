@@ -1,7 +1,8 @@
 """The user's cache directory for foamcouple: ``$XDG_CACHE_HOME/foamcouple``, else ``~/.cache/foamcouple``.
 
 Where a plain install (no source checkout, or a package directory it may not write) keeps what it builds: the
-OpenFOAM library (:mod:`foamcouple.foam.library`) and the Numba kernels' cache (:mod:`foamcouple.backends.numba`).
+OpenFOAM library (:mod:`foamcouple.foam.library`) and the Numba kernels' cache
+(:mod:`foamcouple.backends.numba.cache`).
 A relative ``$XDG_CACHE_HOME`` is ignored, as the XDG Base Directory specification says.
 """
 

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import resume
-from foamcouple.backends.numba import set_threads
 from foamcouple.batch_means import batch_standard_error
 from foamcouple.collider import Collider
+from foamcouple.compute import set_threads
 from foamcouple.convergence import Verdict, judge, relative_change, relative_noise
 from foamcouple.coupling.checkpoint import TURBULENCE_ARRAYS, Checkpoint
 from foamcouple.coupling.console import ConsoleTable

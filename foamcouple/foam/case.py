@@ -21,7 +21,7 @@ from string import Template
 
 import numpy as np
 
-from foamcouple import atomic, data, scenes
+from foamcouple import atomic, data
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import allclean_commands
 from foamcouple.foam.fields import write_cell_field
@@ -30,17 +30,18 @@ from foamcouple.foam.quoting import foam_comment, foam_number, foam_string, foam
 from foamcouple.foam.solver_log import controlled_fields
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.scene import Scene
+from foamcouple.scene_kinds import SCENE_KINDS
 
 TEMPLATES = data.TEMPLATES_DIR / "openfoam"
 C_MU = 0.09
 
 class _KindPatches(Mapping):
     """scene kind -> the patches of its wedge mesh and their types, for the kinds with an OpenFOAM case (each
-    kind's ``foam_patches``, :mod:`foamcouple.scenes`)."""
+    kind's ``foam_patches``, :mod:`foamcouple.scene_kinds`)."""
 
     def __getitem__(self, kind: str) -> dict[str, str]:
         try:
-            patches = scenes.pick(kind).foam_patches
+            patches = SCENE_KINDS.pick(kind).foam_patches
         except FoamcoupleError:
             patches = None
         if patches is None:
@@ -48,7 +49,7 @@ class _KindPatches(Mapping):
         return patches
 
     def __iter__(self) -> Iterator[str]:
-        return (name for name in scenes.names() if scenes.pick(name).foam_patches is not None)
+        return (name for name, kind in zip(SCENE_KINDS.names(), SCENE_KINDS.entries()) if kind.foam_patches is not None)
 
     def __len__(self) -> int:
         return sum(1 for _ in self)

@@ -12,7 +12,7 @@ from foamcouple.errors import FoamcoupleError
 from foamcouple.physics import kinetic
 from foamcouple.physics.g0 import radial_distribution
 from foamcouple.scene import FLIGHT_LIMIT, MAX_BOX_ROWS, MAX_STEPS, MAX_SUB_CYCLES
-from foamcouple.scenes import SceneKind, register
+from foamcouple.scene_kinds import SceneKind, register
 
 
 class Box(SceneKind):

@@ -3,7 +3,7 @@ driven by meanVelocityForce (``system/fvOptions`` of its templates)."""
 
 from __future__ import annotations
 
-from foamcouple.scenes import register
+from foamcouple.scene_kinds import register
 from foamcouple.scenes.wedge import WedgeKind
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from foamcouple.errors import FoamcoupleError
 from foamcouple.physics.g0 import check_closure
-from foamcouple.scenes import register
+from foamcouple.scene_kinds import register
 from foamcouple.scenes.wedge import WedgeKind
 
 

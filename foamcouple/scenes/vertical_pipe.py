@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from foamcouple.scenes import register
+from foamcouple.scene_kinds import register
 from foamcouple.scenes.riser import Riser
 
 

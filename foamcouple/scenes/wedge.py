@@ -8,7 +8,7 @@ from pathlib import Path
 
 from foamcouple.errors import FoamcoupleError
 from foamcouple.scene import MAX_STEPS
-from foamcouple.scenes import SceneKind
+from foamcouple.scene_kinds import SceneKind
 
 
 class WedgeKind(SceneKind):

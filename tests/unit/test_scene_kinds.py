@@ -1,6 +1,7 @@
-"""Scene kinds are plug-ins (issue 12, item 2): a kind registered here, by this module alone (its one
-``scenes.register`` below, no edit anywhere else), is a valid ``scene.kind`` that ``foamcouple setup``,
-``run`` and ``post`` dispatch to; an unknown kind is one line listing the valid ones."""
+"""Scene kinds are plug-ins (issue 12, item 2; their registry ``foamcouple/scene_kinds.py``): a kind registered
+here, by this module alone (its one ``scene_kinds.register`` below, no edit anywhere else), is a valid
+``scene.kind`` that ``foamcouple setup``, ``run`` and ``post`` dispatch to; an unknown kind is one line listing the
+valid ones."""
 
 from __future__ import annotations
 
@@ -9,14 +10,14 @@ from pathlib import Path
 
 import pytest
 
-from foamcouple import scenes
+from foamcouple import scene_kinds
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
 from foamcouple.manifest import MANIFEST
 from foamcouple.scene import load_scene, read_case_scene, reference_markdown
 
 
-class Toy(scenes.SceneKind):
+class Toy(scene_kinds.SceneKind):
     """A kind without gas or OpenFOAM: its case is one text file, its run and post one JSON file each."""
 
     name = "toy"
@@ -42,7 +43,7 @@ class Toy(scenes.SceneKind):
         return summary
 
 
-TOY = scenes.register(Toy())
+TOY = scene_kinds.register(Toy())
 
 
 def _toml(tmp_path: Path, text: str) -> Path:
@@ -81,14 +82,23 @@ def test_an_unknown_kind_is_one_line_listing_the_valid_kinds(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err == "foamcouple: scene.kind = 'nosuch': valid choices are riser, vertical_pipe, pipe, box, toy\n"
     assert not case.exists()
-    with pytest.raises(FoamcoupleError, match=r"^scene.kind = 'nosuch': valid choices are riser, vertical_pipe, pipe, box, toy$"):
-        scenes.pick("nosuch")
+    with pytest.raises(FoamcoupleError,
+                       match=r"^unknown scene kind 'nosuch' \(scene.kind\): valid are riser, vertical_pipe, pipe, box, toy$"):
+        scene_kinds.SCENE_KINDS.pick("nosuch")
 
 
 def test_the_built_in_kinds_come_first_and_the_readme_lists_only_them():
-    assert scenes.names() == ("riser", "vertical_pipe", "pipe", "box", "toy")
-    assert scenes.names(shipped=True) == ("riser", "vertical_pipe", "pipe", "box")
+    assert scene_kinds.SCENE_KINDS.names() == ("riser", "vertical_pipe", "pipe", "box", "toy")
+    assert scene_kinds.shipped_names() == ("riser", "vertical_pipe", "pipe", "box")
     assert "| riser / vertical_pipe / pipe / box |" in reference_markdown()
+
+
+def test_a_kind_is_registered_once_and_only_as_a_scene_kind():
+    with pytest.raises(FoamcoupleError, match=r"^scene kind 'toy' \(scene.kind\) is already registered$"):
+        scene_kinds.register(Toy())
+    with pytest.raises(TypeError, match="register a SceneKind with a name"):
+        scene_kinds.register(object())
+    assert scene_kinds.SCENE_KINDS.pick("toy") is TOY
 
 
 def test_a_kind_without_an_openfoam_case_is_refused_by_the_case_writer(tmp_path):

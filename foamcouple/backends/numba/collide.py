@@ -55,7 +55,7 @@ import numba
 import numpy as np
 
 from foamcouple.backends.numba.borrow import borrowed
-from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 from foamcouple.backends.numba.streams import next_uniform, stream
 from foamcouple.physics.collision import COLLISION_SCHEMES
 
@@ -82,7 +82,7 @@ _TANGENTIAL_INERTIA = 3.5  # B = 1 + 1/(2/5) for any pair of solid spheres (phys
 
 
 # --- one binary collision -------------------------------------------------------------------------
-@numba.njit(**JIT_FLAGS)
+@kernel
 def collision_normal(gx, gy, gz, u_theta, u_phi):
     """Contact normal k ~ (g_hat . k) on the hemisphere (physics.collision.collision_normal)."""
     g = math.sqrt(gx * gx + gy * gy + gz * gz)
@@ -107,7 +107,7 @@ def collision_normal(gx, gy, gz, u_theta, u_phi):
     )
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, friction):
     """Impulse on i (physics.collision.hard_sphere_impulse) as (J_n, J_t), 3 + 3 components;
     s = a_i omega_i + a_j omega_j. Only J_t turns the spins (k x J_n = 0), so mu = 0 leaves them exact."""
@@ -130,7 +130,7 @@ def hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, 
     return j_n * kx, j_n * ky, j_n * kz, f * tx, f * ty, f * tz
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _pair_impulse(gx, gy, gz, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho_j, restitution, friction, u_theta,
                   u_phi):
     """Impulse J on i (-J on j) for relative velocity g and spins w_i, w_j, with a sampled normal k;
@@ -150,7 +150,7 @@ def _pair_impulse(gx, gy, gz, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho
     return nx + tx, ny + ty, nz + tz, qx, qy, qz, m_i, m_j
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _impulse_change(sign, Jx, Jy, Jz, qx, qy, qz, mass, diameter):
     """(dv, dw) of a parcel taking the impulse sign J: dv = sign J/m, dw = a (k x J)/I with I = m d^2/10. Scalars
     only: an array passed into an inlined function costs reference-count calls (backends/numba/borrow.py)."""
@@ -159,7 +159,7 @@ def _impulse_change(sign, Jx, Jy, Jz, qx, qy, qz, mass, diameter):
     return sign * Jx / mass, sign * Jy / mass, sign * Jz / mass, spin * qx, spin * qy, spin * qz
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def collide_parcels(velocity, omega, diameter, density, i, j, restitution, friction, u_theta, u_phi, update_i, update_j):
     """Collide parcels i and j with a sampled normal; update i and/or j. Returns False if g = 0."""
     gx = velocity[i, 0] - velocity[j, 0]
@@ -183,7 +183,7 @@ def collide_parcels(velocity, omega, diameter, density, i, j, restitution, frict
     return True
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution, friction, u_theta, u_phi):
     """Nanbu's one-sided update of i by partner k, both taken at their start-of-(sub-)step state ``old``
     (rows: vx, vy, vz, wx, wy, wz): v_i(t + dt) depends on the velocities at t only (Nanbu 1980), not on
@@ -205,7 +205,7 @@ def collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution
 
 
 # --- per cell -------------------------------------------------------------------------------------
-@numba.njit(**JIT_FLAGS)
+@kernel
 def _cell_bounds(velocity, diameter, weight, members, start, end):
     """(g_max = 2 max|v - <v>|, largest diameter, largest weight) of the cell's parcels."""
     count = end - start
@@ -234,7 +234,7 @@ def _cell_bounds(velocity, diameter, weight, members, start, end):
     return 2.0 * math.sqrt(c2_max), d_max, w_max
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def _relative_speed(velocity, i, j):
     gx = velocity[i, 0] - velocity[j, 0]
     gy = velocity[i, 1] - velocity[j, 1]
@@ -249,7 +249,7 @@ def _relative_speed(velocity, i, j):
 _NO_TALLY = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _tally_candidate(tally, q):
     """Count a candidate and its acceptance probability q (largest, above 1); (False, tally) with q counted
     invalid when q is negative or not finite."""
@@ -264,13 +264,13 @@ def _tally_candidate(tally, q):
     return True, (cand, acc, coll, real, p_max, above, invalid)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _tally_collision(tally, collisions, real_collisions):
     cand, acc, coll, real, p_max, above, invalid = tally
     return cand, acc + 1.0, coll + collisions, real + real_collisions, p_max, above, invalid
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _test(P, state, tally):
     """SPARTA's test stage for a symmetric candidate pair: accept with probability P. Returns (state, tally,
     accepted). Scalars only: an array passed into an inlined function and live across its branches costs an
@@ -283,7 +283,7 @@ def _test(P, state, tally):
     return state, tally, R < P
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def _perform(velocity, omega, diameter, density, weight, i, j, restitution, friction, state, tally):
     """SPARTA's perform stage for an accepted pair (a call: it runs for the accepted pairs only), with the weight
     rule: the lighter-weight parcel is updated always, the heavier with probability W_min/W_max; the pair stands for
@@ -304,7 +304,7 @@ def _perform(velocity, omega, diameter, density, weight, i, j, restitution, fric
 
 
 # --- one cell's sub-cycles: the selection (and test and perform) stage of each scheme ----------------------
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
                            restitution, friction, state, old):
     """nanbu_babovsky, ``sub_cycles`` times: each parcel i tests one candidate k = floor(R N) against its
@@ -341,7 +341,7 @@ def _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, dia
     return state, tally
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
                            restitution, friction, state, perm):
     """babovsky_pairs, ``sub_cycles`` times: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count
@@ -374,7 +374,7 @@ def _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, dia
     return state, tally
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
                 restitution, friction, sigma_max, g_max, w_max, state):
     """ntc, ``sub_cycles`` times: (1/2) N (N-1) W_max (sigma g)_max dt g0/V candidate pairs (stochastic
@@ -412,7 +412,7 @@ def _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, dens
 
 
 # --- the generic per-cell loop -------------------------------------------------------------------------
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _needed_sub_cycles(count, w_max, sigma_max, g_max, dt, g0, volume, max_probability):
     """The sub-cycles (a float, >= 1) that keep a cell's bound N W_max sigma_max g_max dt g0/V per sub-cycle below
     max_probability; 0 when the bound is negative or not finite (invalid)."""
@@ -422,7 +422,7 @@ def _needed_sub_cycles(count, w_max, sigma_max, g_max, dt, g0, volume, max_proba
     return 1.0 if bound <= max_probability else bound / max_probability
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def _collide_range(
     c_start, c_stop, scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt,
     restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, counters,
@@ -475,7 +475,7 @@ def _collide_range(
         counters[c, _SUB] = sub_cycles
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def _collide_cells(
     scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt, restitution,
     friction, max_probability, max_sub_cycles, seed, step, perm, old, counters, chunks,
@@ -496,7 +496,7 @@ def _collide_cells(
         )  # fmt: skip
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def _column_sums_and_maxima(per_cell):
     """Sums and maxima of the per-cell counters' columns in one pass (counters are >= 0)."""
     totals = np.zeros(per_cell.shape[1])

@@ -11,26 +11,26 @@ import math
 import numba
 import numpy as np
 
-from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 
 CHUNKS = 64
 # columns of the second-pass sums
 (SUM_CXX, SUM_CYY, SUM_CZZ, SUM_C4, SUM_ROT) = range(5)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _mass(weight, diameter, density, p):
     """Real mass of parcel p: W rho pi d^3/6 [kg]."""
     d = diameter[p]
     return weight[p] * density[p] * math.pi * d * d * d / 6.0
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _chunk(n, k):
     return n * k // CHUNKS, n * (k + 1) // CHUNKS
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def peculiar_moments(velocity, omega, weight, diameter, density, n):
     """Sums over the first n parcels, m = W rho pi d^3/6 and c = v - <v>_m:
     (M = sum m, <v>_m (3,), [sum m c_x^2, sum m c_y^2, sum m c_z^2, sum m |c|^4, sum m (d^2/10) |omega|^2]).

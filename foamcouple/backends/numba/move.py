@@ -88,10 +88,11 @@ import math
 import numba
 import numpy as np
 
-from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 from foamcouple.backends.numba.streams import next_exponential, next_normal, stream
 from foamcouple.physics.dispersion import DISPERSION_MODELS, LIFETIME_RULES
 from foamcouple.physics.drag import DRAG_LAWS
+from foamcouple.physics.interpolation import GAS_INTERPOLATIONS
 from foamcouple.physics.wall import ROUGH_IMPACTS, WALL_MODELS
 
 # Layout of the counters array (float64; masses in kg are of real particles).
@@ -129,7 +130,8 @@ DISPERSION_OFF = DISPERSION_MODELS.pick("off").code
 DISPERSION_FIXED = LIFETIME_RULES.pick("fixed").code
 DISPERSION_EXPONENTIAL = LIFETIME_RULES.pick("exponential").code
 DISPERSION_LANGEVIN = DISPERSION_MODELS.pick("langevin").code
-INTERPOLATION_CELL, INTERPOLATION_CONSERVATIVE = 0, 1
+INTERPOLATION_CELL = GAS_INTERPOLATIONS.pick("cell").code
+INTERPOLATION_CONSERVATIVE = GAS_INTERPOLATIONS.pick("conservative").code
 WALL_SMOOTH = WALL_MODELS.pick("smooth").code
 WALL_ROUGH = WALL_MODELS.pick("rough").code
 PIECE_WHOLE, PIECE_LEAVES, PIECE_WALL, PIECE_MIRRORED, PIECE_FACE = range(5)  # what ends a piece
@@ -145,13 +147,13 @@ def dummy_accumulators(chunks: int = 0):
     return np.zeros(1), np.zeros((1, 2)), np.zeros((1, N_WORK)), np.zeros((1, N_STATISTICS))
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def stokes_factor(re):
     """Stokes: f = 1 (physics.drag.Stokes)."""
     return 1.0
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def schiller_naumann_factor(re):
     """Schiller–Naumann: f = 1 + 0.15 Re^0.687 below Re 1000, C_d = 0.44 above (physics.drag.SchillerNaumann)."""
     if re < 1000.0:
@@ -159,13 +161,13 @@ def schiller_naumann_factor(re):
     return 0.44 * re / 24.0
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def wen_yu_factor(re, alpha_c):
     """Wen–Yu (model A): f = f_SN(alpha_c Re) alpha_c^-2.65 (physics.drag.WenYu)."""
     return schiller_naumann_factor(alpha_c * re) * alpha_c**-2.65
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def di_felice_factor(re, alpha_c):
     """Di Felice (model A): f = (0.63 Re_c^0.5 + 4.8)^2/24 alpha_c^(1 - chi), Re_c = alpha_c Re (physics.drag.DiFelice)."""
     re_c = alpha_c * re
@@ -173,7 +175,7 @@ def di_felice_factor(re, alpha_c):
     return (0.63 * math.sqrt(re_c) + 4.8) ** 2 / 24.0 * alpha_c ** (1.0 - chi)
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def gidaspow_factor(re, alpha_c):
     """Gidaspow: Ergun f = (150 (1 - alpha_c)/alpha_c + 1.75 Re)/18 for alpha_c <= 0.8, Wen–Yu above
     (physics.drag.Gidaspow)."""
@@ -182,10 +184,10 @@ def gidaspow_factor(re, alpha_c):
     return wen_yu_factor(re, alpha_c)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def drag_factor(code, re, alpha_c):
     """f(Re_p, alpha_c) = F / (3 pi mu d |u - v|) of the drag law with that registry code (physics.drag.DRAG_LAWS):
-    one branch per registered law (DRAG_CODES; tests/unit/test_registries.py checks every registered code has
+    one branch per registered law (DRAG_CODES; tests/unit/test_registry.py checks every registered code has
     one); a code without a branch gives NaN, never another law's value. Stokes and Schiller–Naumann ignore
     alpha_c. Inlined: a call per piece made the move spill its live registers around it (−2 % per Langevin
     piece, bench/RESULTS.md; the same arithmetic, results bitwise unchanged)."""
@@ -202,7 +204,7 @@ def drag_factor(code, re, alpha_c):
     return math.nan
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def locate_cell(r, z, mesh):
     """Cell id ``iz * nr + ir`` of the point (r, z), -1 outside; O(1) (see ``AxisymmetricMesh.locate``)."""
     radius, length, nr, nz, dr0, growth, log_growth, dz, r_faces, _ = mesh
@@ -222,7 +224,7 @@ def locate_cell(r, z, mesh):
     return iz * nr + ir
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def locate_cells(position, n, cell, mesh):
     """cell[i] for the first n parcels from their positions."""
     for i in range(n):
@@ -230,7 +232,7 @@ def locate_cells(position, n, cell, mesh):
         cell[i] = locate_cell(r, position[i, 2], mesh)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def relocate(r, z, ir, mesh):
     """Cell of (r, z) for a parcel last in radial ring ``ir``: while r stays inside that ring's faces only
     the axial index is computed (no log); the result is :func:`locate_cell`'s."""
@@ -240,7 +242,7 @@ def relocate(r, z, ir, mesh):
     return locate_cell(r, z, mesh)
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def wall_rebound(vx, vy, vz, wx, wy, wz, nx, ny, nz, diameter, restitution, friction):
     """Hard-sphere impact on a wall of infinite mass with restitution e and Coulomb friction mu.
 
@@ -272,7 +274,7 @@ def wall_rebound(vx, vy, vz, wx, wy, wz, nx, ny, nz, diameter, restitution, fric
             wx + spin * (ny * jz - nz * jy), wy + spin * (nz * jx - nx * jz), wz + spin * (nx * jy - ny * jx))
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def rough_rebound(state, vx, vy, vz, wx, wy, wz, nx, ny, nz, diameter, restitution, friction, roughness):
     """Sommerfeld & Huber's (1999) rough wall (:mod:`foamcouple.physics.wall`): per impact a roughness angle
     gamma ~ N(0, roughness) [rad], drawn again while gamma <= -alpha (the shadow effect; alpha the impact
@@ -305,7 +307,7 @@ def rough_rebound(state, vx, vy, vz, wx, wy, wz, nx, ny, nz, diameter, restituti
     return state, vx, vy, vz, wx, wy, wz
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _wall_impact(state, wall_model, roughness, vx, vy, vz, wx, wy, wz, nx, ny, nz, diameter, restitution, friction):
     """The wall model's rebound: (state, v, omega)."""
     if wall_model == WALL_ROUGH:
@@ -314,7 +316,7 @@ def _wall_impact(state, wall_model, roughness, vx, vy, vz, wx, wy, wz, nx, ny, n
     return state, vx, vy, vz, wx, wy, wz
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def eddy_scales(k, epsilon, c_mu, scales):
     """Per cell the eddy scales of Gosman & Ioannides (1983), computed once per gas field:
     ``scales[c] = (sigma, l_e, t_e)`` with sigma = sqrt(2k/3), l_e = C_mu^{3/4} k^{3/2}/epsilon,
@@ -330,7 +332,7 @@ def eddy_scales(k, epsilon, c_mu, scales):
             scales[c, 0], scales[c, 1], scales[c, 2] = 0.0, 0.0, 0.0
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _bilinear(a0, b0, a1, b1, tr, tz, dr, dz, across):
     """(value, d/dr, d/dz) between the cell-centre values a0 = (j0, i0), b0 = (j0, i1), a1 = (j1, i0),
     b1 = (j1, i1) at radial weight tr (spacing dr; ``across`` False: j0 == j1, constant in r) and axial weight tz."""
@@ -339,7 +341,7 @@ def _bilinear(a0, b0, a1, b1, tr, tz, dr, dz, across):
     return s0 + tr * (s1 - s0), d_dr, ((b0 - a0) + tr * ((b1 - b0) - (a1 - a0))) / dz
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _gas_in_cell(c, gas, with_voidage):
     """gas_at's ``cell`` interpolation: the values of cell c."""
     u_r, u_z, scales, lagrangian_time, _, _, _, continuous_fraction, _ = gas
@@ -347,7 +349,7 @@ def _gas_in_cell(c, gas, with_voidage):
     return u_r[c], u_z[c], scales[c, 0], 0.0, 0.0, lagrangian_time[c], 0.0, 0.0, alpha_cell if with_voidage else 1.0
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _gas_conservative(r, z, c, mesh, gas, with_time_scale, with_voidage):
     """gas_at's ``conservative`` interpolation. Every array is read before the first branch, with the stencil
     indices from min/max alone: an array still live across a branch costs two atomic reference counts per call
@@ -385,7 +387,7 @@ def _gas_conservative(r, z, c, mesh, gas, with_time_scale, with_voidage):
     return ugr, ugz, sig, dsig_dr, dsig_dz, t_l, dt_dr, dt_dz, alpha_c
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def gas_at(r, z, c, mesh, gas, interpolation, with_time_scale, with_voidage):
     """(u_r, u_z, sigma, d sigma/dr, d sigma/dz, T_L, d T_L/dr, d T_L/dz, alpha_c) at (r, z) for a parcel in cell
     c (module docstring); T_L and its gradient only ``with_time_scale`` (langevin), else zero; the gas volume
@@ -396,7 +398,7 @@ def gas_at(r, z, c, mesh, gas, interpolation, with_time_scale, with_voidage):
     return _gas_conservative(r, z, c, mesh, gas, with_time_scale, with_voidage)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _count_leaving(counters, through_outlet, real_mass):
     """A parcel left the domain: through the outlet (top) or back through the inlet (bottom)."""
     if through_outlet:
@@ -407,7 +409,7 @@ def _count_leaving(counters, through_outlet, real_mass):
         counters[INLET_COUNT] += 1.0
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _circle_exit(x, y, dx, dy, radius2):
     """Chord fraction s in [0, 1] where (x, y) + s (dx, dy) leaves the circle r^2 = radius2 (start inside)."""
     qa = dx * dx + dy * dy
@@ -419,7 +421,7 @@ def _circle_exit(x, y, dx, dy, radius2):
     return min(max((-qb + math.sqrt(disc)) / (2.0 * qa), 0.0), 1.0)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _face_crossing(x, y, z, xe, ye, ze, c, ir, iz, nr, nz, dz, r_in, r_out):
     """(chord fraction, neighbour cell) of the first face of cell c = iz nr + ir (radial faces r_in, r_out) that
     the chord (x, y, z) -> (xe, ye, ze) crosses into another cell; (2, c) when it stays (faces on the wall, inlet or
@@ -450,7 +452,7 @@ def _face_crossing(x, y, z, xe, ye, ze, c, ir, iz, nr, nz, dz, r_in, r_out):
     return s, neighbour
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _piece_integrals(weight, particle_mass, particle_volume, drag_rate, h, x, y, dx, dy, dz, vx, vy, vz, ex, ey, ez,
                      fx, fy, fz, reach, reach2, ax, ay, az, ux, uy, uz, px, py, pz):
     """The time integrals of one piece (duration h, drag rate 1/tau, displacement d, velocity v -> e, v_inf f, mean
@@ -480,7 +482,7 @@ def _piece_integrals(weight, particle_mass, particle_volume, drag_rate, h, x, y,
             real_mass * (dy * cr - dx * sr), real_mass * dz, real_mass * energy)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _reflect(qx, qy, qz, nx, ny):
     """The fluctuation seen mirrored in the wall's tangent plane (normal (nx, ny, 0)): its normal component
     reversed, inward or outward alike, the image of the joint (v, u') state that keeps its stationary density for
@@ -490,7 +492,7 @@ def _reflect(qx, qy, qz, nx, ny):
     return qx - 2.0 * qn * nx, qy - 2.0 * qn * ny, qz
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _crossing_times(t_l, sigma, sx, sy, sz, beta):
     """(T_par, T_perp, unit slip) of the fluid seen by a parcel with slip s (Csanady 1963)."""
     slip = math.sqrt(sx * sx + sy * sy + sz * sz)
@@ -502,7 +504,7 @@ def _crossing_times(t_l, sigma, sx, sy, sz, beta):
             sx * inv_slip, sy * inv_slip, sz * inv_slip)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _seen_drift(a, sig, ds_dx, ds_dy, ds_dz, t_ratio, dlt_dx, dlt_dy, dlt_dz):
     """grad(sigma a) = a (grad sigma + sigma (1 - a) grad ln T) for a = T/(T + tau), the drift of w for one
     time scale T = T_L f with Csanady's factor f = t_ratio: grad ln T = grad ln T_L + (1 - f^2) grad ln sigma."""
@@ -513,7 +515,7 @@ def _seen_drift(a, sig, ds_dx, ds_dy, ds_dz, t_ratio, dlt_dx, dlt_dy, dlt_dz):
             a * (ds_dz + scale * dlt_dz + (1.0 - a) * q * ds_dz))
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz):
     """Exact update over h of dw = (-w/T + G) dt + sqrt(2/T) dW with T = T_par and drift G = g along the
     unit vector n, T = T_perp and G = p across it (n = 0: isotropic T_perp, drift p)."""
@@ -536,7 +538,7 @@ def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, px, py, pz
             a_perp * qz + d_perp * pz + b_perp * xi_z + along * nz)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _draw_eddy(state, sigma_cell, eddy_time, dispersion_code, remaining):
     """A new eddy in a cell of rms fluctuation sigma_cell and eddy time t_e (Gosman & Ioannides): (state, u',
     lifetime, drawn); none without turbulence."""
@@ -552,7 +554,7 @@ def _draw_eddy(state, sigma_cell, eddy_time, dispersion_code, remaining):
     return state, sigma_cell * qx, sigma_cell * qy, sigma_cell * qz, life, True
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _eddy_crossing_life(eddy_size, tau, slip, life):
     """The lifetime cut to the crossing time t_r = -tau ln(1 - l_e/(tau |slip|)) when l_e < tau |slip|; since
     t_r >= l_e/|slip|, it can shorten the lifetime only when l_e < |slip| life."""
@@ -562,7 +564,7 @@ def _eddy_crossing_life(eddy_size, tau, slip, life):
     return life
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _langevin_time_scales(mean_slip, c, cx, cy, ax, ay, az, tau, t_l, sig, beta):
     """(T_par, T_perp, unit slip) from the cell's measured mean slip, or the parcel's settling slip a tau."""
     if mean_slip[c, 2] > 0.0:
@@ -572,7 +574,7 @@ def _langevin_time_scales(mean_slip, c, cx, cy, ax, ay, az, tau, t_l, sig, beta)
     return _crossing_times(t_l, sig, slip_x, slip_y, slip_z, beta)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau, sig, dsig_dr, dsig_dz, t_l,
                       dtl_dr, dtl_dz, cx, cy):
     """w over a piece of length ``elapsed``, with the drift grad(sigma a) per time scale, a = T/(T + tau)."""
@@ -585,7 +587,7 @@ def _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau
     return _langevin_update(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz)
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut, h, rate, fx, fy, vx, vy, may_bounce):
     """What ends the piece (x, y, z) -> (xe, ye, ze) in cell c (``cell_geometry`` = (ir, iz, nr, nz, dz, r_in, r_out),
     :func:`_face_crossing`) first — leaving through the inlet/outlet, the wall, a cell face, or nothing: (kind,
@@ -618,7 +620,7 @@ def _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut, 
     return PIECE_WHOLE, 1.0, neighbour, s_end, xc, yc
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _mirror(state, xm, ym, r_wall, vx, vy, vz, wx, wy, wz, d, restitution, friction, wall_model, roughness):
     """An end point (xm, ym) beyond the wall surface mirrored in it: (state, x, y, v, omega, normal) with the
     normal (nx, ny) at which the caller reflects the fluctuation seen (after its update over the piece: the image
@@ -639,7 +641,7 @@ def _mirror(state, xm, ym, r_wall, vx, vy, vz, wx, wy, wz, d, restitution, frict
     return state, nxw * rm, nyw * rm, vx, vy, vz, wx, wy, wz, nxw, nyw
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay, counters,
                   psic, accumulate_psic, stats, accumulate_stats):
     """Advance parcels [start, stop) by dt (see the module docstring); counters and accumulators are added to.
@@ -843,7 +845,7 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
     counters[FACE_CROSSINGS] += crossings
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def move(n, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay, counters, psic, accumulate_psic,
          stats, accumulate_stats):
     """Advance parcels [0, n) by dt, serially. counters: (N_COUNTERS,); psic = (psic_time (n_cells,),
@@ -853,7 +855,7 @@ def move(n, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay,
                   accumulate_psic, stats, accumulate_stats)
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def move_threaded(n, parcels, mesh, gas, physics, dt, seed, step, first_new, entry_delay, counters, psic,
                   accumulate_psic, stats, accumulate_stats):
     """As :func:`move`, parcels split into ``counters.shape[0]`` chunks run in parallel; each chunk adds to

@@ -13,10 +13,10 @@ import math
 
 import numba
 
-from foamcouple.backends.numba.conf import JIT_FLAGS, PARALLEL_JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 
 
-@numba.njit(**JIT_FLAGS, inline="always")
+@kernel(inline="always")
 def _wrapped(x, length, wrap_limit, per_length, faces, cells):
     """(x wrapped into [0, length), its cell index along that axis), equal to the bit to x - length floor(x/length)
     (0 where round-off leaves it outside [0, length)) and min(int(x/size), cells - 1) (module docstring)."""
@@ -31,7 +31,7 @@ def _wrapped(x, length, wrap_limit, per_length, faces, cells):
     return x, i
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def free_flight_periodic(position, velocity, cell, n, dt, length, cells, wrap_limit, faces):
     """x += v dt wrapped into [0, length)^3; cell = (iz * cells + iy) * cells + ix (PeriodicBoxMesh);
     ``wrap_limit`` and ``faces``: ``PeriodicBoxMesh(length, cells).flight_grid``."""

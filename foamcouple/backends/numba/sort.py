@@ -14,10 +14,10 @@ order. The gather then moves the carried arrays one at a time, each in one paral
 import numba
 import numpy as np
 
-from foamcouple.backends.numba.conf import PARALLEL_JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def counting_sort_order(cell, n, n_cells, order, cell_start, slices):
     """Fill ``order`` (the source slot of each sorted slot) and ``cell_start`` (n_cells + 1 offsets) using
     ``slices`` slices of the slots; return the number of parcels kept (those with cell >= 0)."""
@@ -44,7 +44,7 @@ def counting_sort_order(cell, n, n_cells, order, cell_start, slices):
     return total
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def gather_parcels(vectors, vector_spares, scalars, scalar_spares, ident, ident_spare, order, kept):
     """spare[j] = source[order[j]] for j < kept, for every array of the tuples ``vectors`` ((capacity, 3)
     float64) and ``scalars`` (float64) and for ``ident`` (the caller swaps the spares in). One array at a time, each
@@ -69,7 +69,7 @@ def gather_parcels(vectors, vector_spares, scalars, scalar_spares, ident, ident_
         ident_spare[j] = ident[order[j]]
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def fill_sorted(cell, members, cell_start, n_cells):
     """cell[j] = c and members[j] = j on the sorted slots of every cell (written from the offsets: nothing to
     gather; after the gather slot j holds the j-th parcel of the order)."""

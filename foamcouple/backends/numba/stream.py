@@ -7,13 +7,13 @@ triad 24 (two reads, one write); write-allocate traffic is not counted. ``bench/
 
 import numba
 
-from foamcouple.backends.numba.conf import PARALLEL_JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 
 COPY_BYTES_PER_ELEMENT = 16
 TRIAD_BYTES_PER_ELEMENT = 24
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def copy(a, b, chunks):
     """b[:] = a[:], split into ``chunks`` contiguous ranges run in parallel."""
     n = a.shape[0]
@@ -22,7 +22,7 @@ def copy(a, b, chunks):
             b[i] = a[i]
 
 
-@numba.njit(**PARALLEL_JIT_FLAGS)
+@kernel(parallel=True)
 def triad(a, b, c, scalar, chunks):
     """a[:] = b[:] + scalar * c[:], split into ``chunks`` contiguous ranges run in parallel."""
     n = a.shape[0]

@@ -13,10 +13,9 @@ depend on the order parcels or cells are visited in, nor on the number of thread
 
 import math
 
-import numba
 import numpy as np
 
-from foamcouple.backends.numba.conf import JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -48,35 +47,35 @@ def _ziggurat_tables(layers: int = ZIGGURAT_LAYERS, r: float = ZIGGURAT_R, v: fl
 _ZIG_X, _ZIG_RATIO = _ziggurat_tables()
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def _mix(z):
     z = (z ^ (z >> _S30)) * _MIX1
     z = (z ^ (z >> _S27)) * _MIX2
     return z ^ (z >> _S31)
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def stream(seed, step, key):
     """Starting state of the stream keyed by (seed, step, key)."""
     s = _mix(np.uint64(seed) + _GOLDEN * np.uint64(step + 1))
     return _mix(s ^ (np.uint64(key) * _MIX2 + _GOLDEN))
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def next_bits(state):
     """SplitMix64: (new state, 64 random bits)."""
     state = state + _GOLDEN
     return state, _mix(state)
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def next_uniform(state):
     """(new state, uniform on [0, 1)) from the top 53 bits."""
     state, bits = next_bits(state)
     return state, (bits >> _S11) * _TO_UNIT
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def next_normal(state):
     """(new state, standard normal deviate) by the ziggurat (module docstring)."""
     while True:
@@ -100,14 +99,14 @@ def next_normal(state):
             return state, x
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def next_exponential(state, mean):
     """(new state, exponential deviate of the given mean) by inversion."""
     state, u = next_uniform(state)
     return state, -mean * math.log1p(-u)
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def fill_normal(out, seed, step, key):
     """out[:] = successive normal deviates of the stream (seed, step, key): the kernels' draws in bulk,
     for checks of their distribution."""
@@ -116,7 +115,7 @@ def fill_normal(out, seed, step, key):
         state, out[i] = next_normal(state)
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def fill_exponential(out, mean, seed, step, key):
     """out[:] = successive exponential deviates of the given mean of the stream (seed, step, key)."""
     state = stream(seed, step, key)

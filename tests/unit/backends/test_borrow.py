@@ -2,21 +2,20 @@
 
 import sys
 
-import numba
 import numpy as np
 
 from foamcouple.backends.numba.borrow import borrowed
-from foamcouple.backends.numba.conf import JIT_FLAGS
+from foamcouple.backends.numba.conf import kernel
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def _scale_rows(view, factor):
     for i in range(view.shape[0]):
         for j in range(view.shape[1]):
             view[i, j] *= factor
 
 
-@numba.njit(**JIT_FLAGS)
+@kernel
 def _through_borrowed_views(table, factor, calls):
     """Pass a borrowed view of a 2-D array to a non-inlined function ``calls`` times; return the view's shape,
     strides and sum (read back through the view)."""

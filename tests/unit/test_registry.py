@@ -1,5 +1,6 @@
-"""The model registries (issue 12 item 1): a scene key's choices are its registry's names, ``pick`` returns the
-model or a one-line error naming the key and the valid names, and the kernels' codes come from the entries."""
+"""The registries (``foamcouple/registry.py``; issue 12 item 1, issue 31 item 4): a scene key's choices are its
+registry's names, ``pick`` returns the model or a one-line error naming the key and the valid names, the kernels'
+codes come from the entries, and an ordered registry (the scene kinds') lists by order, then registration."""
 
 import dataclasses
 
@@ -12,6 +13,7 @@ from foamcouple.physics.collision import COLLISION_SCHEMES
 from foamcouple.physics.dispersion import DISPERSION_MODELS, LIFETIME_RULES, dispersion_code
 from foamcouple.physics.drag import DRAG_LAWS, drag_model
 from foamcouple.physics.g0 import CLOSURES
+from foamcouple.physics.interpolation import GAS_INTERPOLATIONS
 from foamcouple.registry import Registry
 from foamcouple.scene import Collisions, Dispersion, Particles, Scene
 
@@ -55,7 +57,8 @@ def test_unknown_name_is_a_one_line_error_naming_the_key_and_the_valid_names():
     assert str(error.value) == ("unknown drag law 'Ergun' (particles.drag): valid are SchillerNaumann, Stokes, WenYu, "
                                 "DiFelice, Gidaspow")
     for registry, key in ((DISPERSION_MODELS, "dispersion.model"), (LIFETIME_RULES, "dispersion.lifetime"),
-                          (CLOSURES, "collisions.g0"), (COLLISION_SCHEMES, "collisions.scheme")):
+                          (CLOSURES, "collisions.g0"), (COLLISION_SCHEMES, "collisions.scheme"),
+                          (GAS_INTERPOLATIONS, "particles.gas_interpolation")):
         with pytest.raises(FoamcoupleError) as error:
             registry.pick("nonsense")
         text = str(error.value)
@@ -71,9 +74,25 @@ def test_registering_a_name_or_a_code_twice_is_an_error():
         registry.register("b", code=0)
 
 
+def test_an_ordered_registry_lists_by_order_then_registration():
+    # Arrange: the scene kinds' case, entries registered in another order than they are listed
+    ordered = Registry("toy kind", "toy.kind", order=lambda entry: int(entry.doc))
+    plain = Registry("toy kind", "toy.kind")
+
+    # Act
+    for name, order in (("late", 30), ("first", 10), ("also_late", 30), ("middle", 20)):
+        ordered.register(name, doc=str(order))
+        plain.register(name, doc=str(order))
+
+    # Assert: ties keep their registration order; without an order a registry keeps the registration order
+    assert ordered.names() == ("first", "middle", "late", "also_late") == tuple(ordered)
+    assert plain.names() == ("late", "first", "also_late", "middle")
+
+
 @pytest.mark.parametrize("cls, key, registry", [
     (Particles, "drag", DRAG_LAWS), (Dispersion, "model", DISPERSION_MODELS), (Dispersion, "lifetime", LIFETIME_RULES),
-    (Collisions, "g0", CLOSURES), (Collisions, "scheme", COLLISION_SCHEMES)])
+    (Collisions, "g0", CLOSURES), (Collisions, "scheme", COLLISION_SCHEMES),
+    (Particles, "gas_interpolation", GAS_INTERPOLATIONS)])
 def test_the_scene_takes_its_choices_from_the_registry(cls, key, registry):
     assert {f.name: f for f in dataclasses.fields(cls)}[key].metadata["choices"] is registry
 
@@ -87,6 +106,12 @@ def test_every_registered_drag_code_has_its_own_kernel_branch():
             if law.voidage:
                 assert move.drag_factor(law.code, re, 0.7) == law.factor(re, 0.7)
     assert move.drag_factor(99, 45.6, 1.0) != move.drag_factor(99, 45.6, 1.0)  # a code without a branch: NaN
+
+
+def test_the_gas_interpolation_codes_come_from_the_registry():
+    assert (move.INTERPOLATION_CELL, move.INTERPOLATION_CONSERVATIVE) == (
+        GAS_INTERPOLATIONS.pick("cell").code, GAS_INTERPOLATIONS.pick("conservative").code)
+    assert GAS_INTERPOLATIONS.names() == ("conservative", "cell")  # the default first, as the README lists them
 
 
 def test_dispersion_and_collision_kernel_codes_come_from_the_registries():

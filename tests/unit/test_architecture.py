@@ -1,97 +1,111 @@
-"""The architecture contract (issue 12, item 5): foamcouple's import graph has no cycle, and every import
-points down these layers, top to bottom (``foo.*`` is a package with everything in it, a plain name one
-module; a module belongs to its most specific entry, a plain name before a ``.*`` of the same package:
-``scenes`` is the package's ``__init__``, ``scenes.*`` its other modules)::
+"""The architecture contract (issue 12 item 5, issue 31): foamcouple's import graph has no cycle, every import
+points down the layers of :data:`LAYERS` (top to bottom, a one-line description per entry), a few imports never
+happen at all (:data:`NEVERS`), and, each package seen as one node, no arrow points up.
 
-    0  foamcouple                    the package's __init__ (re-exports Scene, load_scene, ... for users)
-    1  cli                           argument parsing, printing, exit codes
-       monitor                       the live convergence view (it draws what status reads)
-       post.validation | post.sensitivity
-                                     the Tsuji validation; Sobol' indices (issue 14): both run their cases
-                                     through the study's run loop (its own layer between cli and post.study)
-    2  post.study                    a study drives the verbs per run (on post.executor, layer 5: in-process
-                                     or Dask)
-    3  verbs | doctor | status | clean
-                                     setup / run / post as plain functions; the environment check; where a
-                                     run stands; removing a run's outputs
-       case_change                   run CASE key=value: a set-up case's scene changed in place
-    4  scenes.*                      the scene kinds' plug-ins (riser, pipe, box, the wedge scenes' common
-                                     part): their write_case / run / post call the layers below; the verbs
-                                     reach them through the registry (scenes, layer 10), not by import
-    5  coupling.* | box | momentum_box | post.*
-                                     the coupled riser loop (run, window, checkpoint, files, console,
-                                     guards), the DSMC box, the coupled momentum box;
-                                     post: report, inputs, profiles, the pressure budget (post.budget,
-                                     handed to the coupled run by the riser's plug-in: coupling does not
-                                     import post)
-    6  tracker | collider | resume | uniform_gas
-                                     one particle step; the DSMC stage; checkpoint and resume; the
-                                     analytic gas of the coupled loop's tests and the momentum box
-    7  cloud                         parcel state
-    8  backends.* | foam.*           the Numba kernels; OpenFOAM cases, fields, runs (layered inside, below)
-    9  scene | gas_field | gas_step | psic | convergence | batch_means | snapshots | progress | timers |
-       provenance | run_lock | manifest
-                                     the typed scene, the gas on the mesh, the coupled loop's gas seam
-                                     (protocol), PSIC sources, convergence tests,
-                                     batch-means errors, the particle VTK series writer, progress bar, timers,
-                                     the provenance block of summary.json (below foam, so foam.gas may use it),
-                                     the case lock, setup's manifest
-    10 physics.* | mesh | data | scenes
-                                     pure formulas; the (r, z) index; package data; the registry of scene
-                                     kinds (foamcouple/scenes/__init__.py: the scene and foam/ pick a kind by
-                                     name from it and call what the plug-in registered)
-    11 registry | extras             the model registries' machinery (pick by name; arch-registries branch);
-                                     the [studies] extra's packages, imported or a one-line error
-    12 errors | atomic | user_cache  the error and warning types; atomic file writes; the user's cache directory
+``foo.*`` is a package with everything in it, a plain name one module; a module belongs to its most specific
+entry, a plain name before a ``.*`` of the same package. An import may go to a lower layer, or stay inside its own
+entry (``post.report → post.inputs``); entries of one layer are independent of each other (``coupling`` must not
+import ``post``, ``box`` not ``coupling``). ``foam`` is layered inside as well (:data:`FOAM_LAYERS`). The graph is
+grimp's, function-level ("lazy") imports included, so an import hidden in a function is held to the same rules; a
+new module must be placed in a layer here before the test passes.
 
-Inside ``foam`` (a layer of its own above):
-``foam.gas | foam.coupled_gas → foam.case | foam.summary → foam.fields → foam.runner → foam.scan →
-foam.casedir | foam.library | foam.solver_log | foam.quoting → foam.dictionary``.
-
-An import may go to a lower layer, or stay inside its own entry (``post.report → post.inputs``); entries of
-one layer are independent of each other (``coupling`` must not import ``post``, ``box`` not ``coupling``).
-The graph is grimp's, function-level ("lazy") imports included, so an import hidden in a function is held
-to the same rules; a new module must be placed in a layer here before the test passes. The last tests
-prove the check bites: an upward edge, a sibling edge, a cycle and an unplaced module injected into the
-graph are each reported.
+The README's Architecture section shows these layers and nevers: ``python -m tests.unit.test_architecture
+--readme`` writes it from them, and :func:`test_the_readme_shows_these_layers` fails when it lags. The last tests
+prove the checks bite: an upward edge, a sibling edge, a cycle, an unplaced module, each never and an upward
+package arrow injected into the graph are each reported; importing the kernels writes nothing to disk.
 """
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import grimp
 import pytest
 
 PACKAGE = "foamcouple"
+README = Path(__file__).resolve().parents[2] / "README.md"
+README_COMMAND = "python -m tests.unit.test_architecture --readme"
 
-LAYERS: tuple[tuple[str, ...], ...] = (
-    ("foamcouple",),
-    ("foamcouple.cli",),
-    ("foamcouple.monitor",),
-    ("foamcouple.post.validation", "foamcouple.post.sensitivity"),
-    ("foamcouple.post.study",),
-    ("foamcouple.verbs", "foamcouple.doctor", "foamcouple.status", "foamcouple.clean"),
-    ("foamcouple.case_change",),
-    ("foamcouple.scenes.*",),
-    ("foamcouple.coupling.*", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
-    ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume", "foamcouple.uniform_gas"),
-    ("foamcouple.cloud",),
-    ("foamcouple.backends.*", "foamcouple.foam.*"),
-    ("foamcouple.scene", "foamcouple.gas_field", "foamcouple.gas_step", "foamcouple.psic", "foamcouple.convergence",
-     "foamcouple.batch_means", "foamcouple.snapshots", "foamcouple.progress", "foamcouple.timers",
-     "foamcouple.provenance", "foamcouple.run_lock", "foamcouple.manifest"),
-    ("foamcouple.physics.*", "foamcouple.mesh", "foamcouple.data", "foamcouple.scenes"),
-    ("foamcouple.registry", "foamcouple.extras"),
-    ("foamcouple.errors", "foamcouple.atomic", "foamcouple.user_cache"),
+#: top to bottom: each layer maps its entries to what they hold (the README's table is written from these lines)
+LAYERS: tuple[dict[str, str], ...] = (
+    {"foamcouple": "the package's `__init__`: re-exports `Scene`, `load_scene`, ... for users; imports every "
+                   "scene kind's plug-in"},
+    {"foamcouple.cli": "argument parsing, printing, exit codes"},
+    {"foamcouple.monitor": "the live convergence view (it draws what `status` reads)"},
+    {"foamcouple.post.validation": "`foamcouple validate`: the Tsuji validation, run through the study's loop",
+     "foamcouple.post.sensitivity": "`foamcouple sensitivity`: Sobol' indices, run through the study's loop"},
+    {"foamcouple.post.study": "a study drives the verbs per run (in-process or Dask: `post.executor`)"},
+    {"foamcouple.verbs": "setup / run / post as plain functions",
+     "foamcouple.doctor": "the environment check",
+     "foamcouple.status": "where a run stands",
+     "foamcouple.clean": "removing a run's outputs"},
+    {"foamcouple.case_change": "`run CASE key=value`: a set-up case's scene changed in place"},
+    {"foamcouple.scenes.*": "the scene kinds' plug-ins (riser, vertical_pipe, pipe, box; wedge: what the OpenFOAM "
+                            "ones share): the verbs reach them through `scene_kinds`, not by import"},
+    {"foamcouple.coupling.*": "the coupled riser loop: run, window, checkpoint, files, console, guards",
+     "foamcouple.box": "the periodic DSMC box",
+     "foamcouple.momentum_box": "the coupled momentum box (verification of the coupling path)",
+     "foamcouple.post.*": "report, plots, page, inputs, profiles, section, verdict, tsuji, the pressure budget "
+                          "(handed to the coupled run by the riser's plug-in: coupling does not import post)"},
+    {"foamcouple.tracker": "one particle step (the move kernel's Python side)",
+     "foamcouple.collider": "the DSMC stage (the collide kernel's Python side)",
+     "foamcouple.compute": "the drivers' one other door to the kernels: threads, the box's free flight and moments",
+     "foamcouple.resume": "checkpoint and resume",
+     "foamcouple.uniform_gas": "the analytic gas of the coupled loop's tests and the momentum box"},
+    {"foamcouple.cloud": "parcel state (structure of arrays, sorted by cell)"},
+    {"foamcouple.backends.*": "the Numba kernels, their JIT flags and on-disk cache (the only importers of numba)",
+     "foamcouple.foam.*": "OpenFOAM cases, fields, runs (layered inside: `FOAM_LAYERS`)"},
+    {"foamcouple.scene": "the typed scene",
+     "foamcouple.gas_field": "the gas on the mesh",
+     "foamcouple.gas_step": "the coupled loop's seam to the gas (protocol)",
+     "foamcouple.psic": "PSIC sources",
+     "foamcouple.convergence": "convergence tests",
+     "foamcouple.batch_means": "batch-means standard errors",
+     "foamcouple.snapshots": "the particle VTK series writer",
+     "foamcouple.progress": "progress bar and run report",
+     "foamcouple.timers": "phase timers",
+     "foamcouple.provenance": "the provenance block of summary.json (below foam, so foam.gas may use it)",
+     "foamcouple.run_lock": "the case lock",
+     "foamcouple.manifest": "setup's manifest"},
+    {"foamcouple.physics.*": "pure formulas and the model registries (drag, dispersion, gas interpolation, wall, "
+                             "collision, g0, modulation)",
+     "foamcouple.mesh": "the (r, z) index and the periodic box grid",
+     "foamcouple.data": "package data: built-in scenes, templates",
+     "foamcouple.scene_kinds": "the scene kinds' interface and registry: the scene and `foam` pick a kind by name "
+                               "here"},
+    {"foamcouple.registry": "the registries' machinery (pick by name, one-line errors)",
+     "foamcouple.extras": "the [studies] extra's packages, imported or a one-line error"},
+    {"foamcouple.errors": "the error and warning types",
+     "foamcouple.atomic": "atomic file writes",
+     "foamcouple.user_cache": "the user's cache directory"},
 )
 
-FOAM_LAYERS: tuple[tuple[str, ...], ...] = (
-    ("foamcouple.foam", "foamcouple.foam.gas", "foamcouple.foam.coupled_gas"),
-    ("foamcouple.foam.case", "foamcouple.foam.summary"),
-    ("foamcouple.foam.fields",),
-    ("foamcouple.foam.runner",),
-    ("foamcouple.foam.scan",),
-    ("foamcouple.foam.casedir", "foamcouple.foam.library", "foamcouple.foam.solver_log", "foamcouple.foam.quoting"),
-    ("foamcouple.foam.dictionary",),
+FOAM_LAYERS: tuple[dict[str, str], ...] = (
+    {"foamcouple.foam": "", "foamcouple.foam.gas": "", "foamcouple.foam.coupled_gas": ""},
+    {"foamcouple.foam.case": "", "foamcouple.foam.summary": ""},
+    {"foamcouple.foam.fields": ""},
+    {"foamcouple.foam.runner": ""},
+    {"foamcouple.foam.scan": ""},
+    {"foamcouple.foam.casedir": "", "foamcouple.foam.library": "", "foamcouple.foam.solver_log": "",
+     "foamcouple.foam.quoting": ""},
+    {"foamcouple.foam.dictionary": ""},
+)
+
+#: the drivers (issue 31 item 3): they reach the kernels through the tracker, the collider and `compute` only
+DRIVERS = ("foamcouple.box", "foamcouple.momentum_box", "foamcouple.coupling.*", "foamcouple.verbs",
+           "foamcouple.scenes.*", "foamcouple.studies.*", "foamcouple.post.*")
+#: the run-state code: where a run stands on disk, whatever computed it
+RUN_STATE = ("foamcouple.resume", "foamcouple.status", "foamcouple.monitor", "foamcouple.clean",
+             "foamcouple.run_lock", "foamcouple.manifest", "foamcouple.progress", "foamcouple.case")
+#: (importers, what they never import, why), checked on the graph with the external packages
+NEVERS: tuple[tuple[tuple[str, ...], tuple[str, ...], str], ...] = (
+    (DRIVERS, ("foamcouple.backends.*", "numba.*"),
+     "the drivers reach the kernels through the tracker, the collider and `compute`, never numba or a backend"),
+    (RUN_STATE, ("foamcouple.backends.*",),
+     "run-state code reads and writes a run's files and never imports a backend"),
 )
 
 
@@ -121,7 +135,7 @@ def edges(graph: grimp.ImportGraph) -> list[tuple[str, str]]:
 def layer_violations(graph: grimp.ImportGraph, layers, modules=None) -> list[str]:
     """Unplaced modules, and imports up the layers or across entries of one layer, as readable lines.
     ``modules``: check only the modules (and edges among them) for which it is true."""
-    keep = modules or (lambda m: True)
+    keep = modules or _in_package
     problems = []
     for module in sorted(m for m in graph.modules if keep(m)):
         if _place(module, layers) is None:
@@ -189,8 +203,85 @@ def cycles(graph: grimp.ImportGraph) -> list[list[str]]:
     return sorted(found)
 
 
+def never_violations(graph: grimp.ImportGraph, nevers=NEVERS) -> list[str]:
+    """The direct imports :data:`NEVERS` forbids, as readable lines."""
+    return [f"{importer} imports {imported}: {why}"
+            for importers, forbidden, why in nevers for importer, imported in edges(graph)
+            if any(_matches(entry, importer) for entry in importers)
+            and any(_matches(entry, imported) for entry in forbidden)]
+
+
+def _package_node(module: str) -> str:
+    """The node of ``module`` when each package right under foamcouple is one node (``foamcouple.post.report`` ->
+    ``foamcouple.post``); a module of foamcouple itself is its own."""
+    parts = module.split(".")
+    return ".".join(parts[:2])
+
+
+def upward_package_arrows(graph: grimp.ImportGraph, layers=LAYERS) -> list[str]:
+    """Imports between two packages that point up when each package is one node: the imported package has a module
+    in a layer above the importing module's (a package sitting on two layers makes such arrows, as
+    ``foamcouple.scenes`` did while it held the kinds' registry below its plug-ins)."""
+    layers_of: dict[str, list[int]] = {}
+    for module in graph.modules:
+        place = _place(module, layers) if _in_package(module) else None
+        if place is not None:
+            layers_of.setdefault(_package_node(module), []).append(place[0])
+    problems = set()
+    for importer, imported in edges(graph):
+        source, target = _package_node(importer), _package_node(imported)
+        if source == target or source not in layers_of or target not in layers_of:
+            continue
+        if min(layers_of[target]) < max(layers_of[source]):
+            problems.add(f"{source} (layers {sorted(set(layers_of[source]))}) -> {target} "
+                         f"(layers {sorted(set(layers_of[target]))}) points up")
+    return sorted(problems)
+
+
+def _in_package(module: str) -> bool:
+    return module == PACKAGE or module.startswith(PACKAGE + ".")
+
+
+README_BEGIN = f"<!-- layers: written by `{README_COMMAND}` from tests/unit/test_architecture.py; do not edit -->"
+README_END = "<!-- end of layers -->"
+
+
+def _short(entry: str) -> str:
+    return entry if entry == PACKAGE else entry.removeprefix(PACKAGE + ".")
+
+
+def readme_section() -> str:
+    """The README's layers and nevers, markers included, written from :data:`LAYERS`, :data:`FOAM_LAYERS` and
+    :data:`NEVERS`."""
+    lines = [README_BEGIN, "**Layers**, top to bottom: an import may only go down, entries of one layer are "
+             "independent, a module no entry places fails the test (`tests/unit/test_architecture.py`, grimp, "
+             "function-level imports included, in `make test`).", "", "| layer | module | what it holds |",
+             "|---|---|---|"]
+    for index, layer in enumerate(LAYERS):
+        lines += [f"| {index if position == 0 else ''} | `{_short(entry)}` | {doc} |"
+                  for position, (entry, doc) in enumerate(layer.items())]
+    inside = " → ".join(", ".join(f"`{_short(entry).removeprefix('foam.')}`" for entry in layer)
+                        for layer in FOAM_LAYERS)
+    lines += ["", f"Inside `foam`: {inside}.", "", "**Never**:", ""]
+    for importers, forbidden, why in NEVERS:
+        lines.append(f"- {', '.join(f'`{_short(e)}`' for e in importers)} import "
+                     f"{' or '.join(f'`{_short(e)}`' for e in forbidden)}: {why}.")
+    lines += ["- an arrow points up when each package is one node (a package on two layers makes one).",
+              "- importing `foamcouple.backends.numba` or its kernels writes to disk: the kernels' cache is "
+              "prepared at their first compile (`backends/numba/cache.py`).", README_END]
+    return "\n".join(lines) + "\n"
+
+
+def _readme_parts(text: str) -> tuple[str, str, str]:
+    """(before, the layers section with its markers, after) of the README's text."""
+    begin, end = text.index(README_BEGIN), text.index(README_END) + len(README_END) + 1
+    return text[:begin], text[begin:end], text[end:]
+
+
 def _build() -> grimp.ImportGraph:
-    return grimp.build_graph(PACKAGE, cache_dir=None)  # function-level imports are part of grimp's graph
+    """foamcouple's graph with the external packages it imports (``numba`` one node): function-level imports are
+    part of grimp's graph."""
+    return grimp.build_graph(PACKAGE, include_external_packages=True, cache_dir=None)
 
 
 @pytest.fixture(scope="module")
@@ -263,3 +354,126 @@ def test_a_deliberately_bad_graph_fails_every_check():
     assert "foamcouple.stray is in no layer: place it in tests/unit/test_architecture.py" in problems
     assert any(line.startswith("foamcouple.verbs (layer 5) imports foamcouple.cli (layer 1") for line in problems)
     assert cycles(bad) == [["foamcouple.cli", "foamcouple.verbs"], ["foamcouple.errors"]]
+
+
+def test_the_drivers_and_the_run_state_never_import_what_they_must_not(graph):
+    assert never_violations(graph) == []
+
+
+def test_no_arrow_points_up_between_packages(graph):
+    assert upward_package_arrows(graph) == []
+
+
+@pytest.mark.parametrize("importer, imported", [
+    ("foamcouple.box", "numba"),
+    ("foamcouple.coupling.run", "foamcouple.backends.numba"),
+    ("foamcouple.scenes.riser", "foamcouple.backends.numba.move"),
+    ("foamcouple.post.report", "numba"),
+    ("foamcouple.verbs", "foamcouple.backends.numba.collide"),
+    ("foamcouple.status", "foamcouple.backends.numba"),
+    ("foamcouple.run_lock", "foamcouple.backends.numba.sort"),
+])
+def test_an_injected_forbidden_import_is_reported(importer, imported):
+    bad = _build()
+    bad.add_import(importer=importer, imported=imported)
+    assert any(line.startswith(f"{importer} imports {imported}: ") for line in never_violations(bad))
+
+
+def test_an_injected_package_on_two_layers_is_reported():
+    # Arrange: scene -> a module of scenes, the plug-ins' package (what the scene kinds' registry in
+    # scenes/__init__.py made): no upward module import, but the package sits above the scene and below it
+    bad = _build()
+    bad.add_module("foamcouple.scenes.registry")
+    layers = tuple({**layer, "foamcouple.scenes.registry": ""} if "foamcouple.scene_kinds" in layer else layer
+                   for layer in LAYERS)
+    bad.add_import(importer="foamcouple.scene", imported="foamcouple.scenes.registry")
+
+    # Act, Assert
+    assert layer_violations(bad, layers) == []
+    assert "foamcouple.scene (layers [12]) -> foamcouple.scenes (layers [7, 13]) points up" in (
+        upward_package_arrows(bad, layers))
+
+
+_IMPORT_THE_KERNELS = """
+import importlib, pkgutil, warnings
+warnings.simplefilter("error")
+import foamcouple, foamcouple.backends.numba as backend
+for module in pkgutil.iter_modules(backend.__path__):
+    importlib.import_module(f"foamcouple.backends.numba.{module.name}")
+import foamcouple.tracker, foamcouple.collider, foamcouple.compute
+"""
+
+
+def _tree(root: Path) -> dict[str, tuple]:
+    return {path.relative_to(root).as_posix(): (path.is_dir(), path.stat().st_size, path.stat().st_mtime_ns)
+            for path in root.rglob("*")}
+
+
+def _what_importing_the_kernels_writes(root: Path, unwritable: bool = False) -> list[str]:
+    """The paths under ``root`` (a copy of the package, the home directory of a fresh interpreter) that importing
+    the kernels there adds or changes; the import must neither fail nor warn. ``unwritable``: with every place a
+    cache could go unusable, even to root (each ``__pycache__`` of the copy a file, the home directory a file).
+    Python's own bytecode is left out (PYTHONDONTWRITEBYTECODE)."""
+    home = root / "home"
+    environment = {key: value for key, value in os.environ.items()
+                   if key not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME", "FOAMCOUPLE_CACHE")}
+    environment.update(PYTHONPATH=str(root), HOME=str(home), PYTHONDONTWRITEBYTECODE="1")
+    if unwritable:
+        home.write_text("")
+        for directory in [root / "foamcouple", *(root / "foamcouple").rglob("*")]:
+            if directory.is_dir():
+                (directory / "__pycache__").write_text("")
+    else:
+        home.mkdir()
+    before = _tree(root)
+    done = subprocess.run([sys.executable, "-c", _IMPORT_THE_KERNELS], env=environment, cwd=root,
+                          capture_output=True, text=True)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    after = _tree(root)
+    return sorted(path for path in after if before.get(path) != after[path])
+
+
+def _copy_of_the_package(root: Path) -> Path:
+    import shutil
+
+    import foamcouple
+
+    package = root / "foamcouple"
+    shutil.copytree(Path(foamcouple.__file__).parent, package, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    return package
+
+
+@pytest.mark.parametrize("unwritable", [False, True], ids=["writable", "unwritable"])
+def test_importing_the_kernels_writes_nothing(tmp_path, unwritable):
+    _copy_of_the_package(tmp_path)
+    assert _what_importing_the_kernels_writes(tmp_path, unwritable) == []
+
+
+def test_an_import_that_prepares_the_kernel_cache_is_reported(tmp_path):
+    # Arrange: the copy's backend prepares its cache at import again (what it did before issue 31)
+    package = _copy_of_the_package(tmp_path)
+    with open(package / "backends" / "numba" / "__init__.py", "a") as backend:
+        backend.write("\nfrom foamcouple.backends.numba.cache import kernel_cache_dir\n\nkernel_cache_dir()\n")
+
+    # Act
+    written = _what_importing_the_kernels_writes(tmp_path)
+
+    # Assert: the digest directory in the backend's __pycache__ (and the directories above it)
+    assert "foamcouple/backends/numba/__pycache__" in written, written
+    assert any(path.startswith("foamcouple/backends/numba/__pycache__/kernels-") for path in written), written
+
+
+def test_the_readme_shows_these_layers():
+    _, section, _ = _readme_parts(README.read_text())
+    assert section == readme_section(), f"README.md's layers lag tests/unit/test_architecture.py: run {README_COMMAND}"
+
+
+def _write_readme() -> None:
+    before, _, after = _readme_parts(README.read_text())
+    README.write_text(before + readme_section() + after)
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--readme"]:
+        sys.exit(f"usage: {README_COMMAND}")
+    _write_readme()

@@ -2,7 +2,7 @@
 ``OverflowError`` traceback (``float(int)`` in the scene's coercion), from a ``section.key=value`` override, a
 scene file and ``run --dry-run`` of a case whose ``scene.toml`` holds it. Every float key, either sign, is now
 one line ``foamcouple: <key> = an integer of about 401 digits: beyond the float range ...`` (exit code 2),
-and nothing is written. The fuzz of every numeric key is tests/unit/test_fuzz_scene_numbers.py."""
+and nothing is written. The fuzz of every numeric key is tests/unit/test_scene_fuzz_numbers.py."""
 
 from __future__ import annotations
 

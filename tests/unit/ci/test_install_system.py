@@ -9,7 +9,7 @@ import os
 import subprocess
 from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parents[2] / ".ci" / "install-system.sh"
+SCRIPT = Path(__file__).resolve().parents[3] / ".ci" / "install-system.sh"
 
 
 def _derive(tmp_path: Path, files: dict[str, str], codename: str = "bookworm") -> list[dict[str, str]]:

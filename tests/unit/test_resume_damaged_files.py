@@ -1,4 +1,4 @@
-"""Regression tests for what tests/smoke/test_issue11_fuzz_run_files.py found (issue 11): damaged result files that
+"""Regression tests for what tests/smoke/test_fuzz_run_files.py found (issue 11): damaged result files that
 ended in a traceback or wrote half of post's output. Synthetic files, no OpenFOAM: each is one FoamcoupleError
 naming the file and the way out, and a refused post writes nothing."""
 

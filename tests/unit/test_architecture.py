@@ -219,23 +219,25 @@ def _package_node(module: str) -> str:
 
 
 def upward_package_arrows(graph: grimp.ImportGraph, layers=LAYERS) -> list[str]:
-    """Imports between two packages that point up when each package is one node: the imported package has a module
-    in a layer above the importing module's (a package sitting on two layers makes such arrows, as
-    ``foamcouple.scenes`` did while it held the kinds' registry below its plug-ins)."""
-    layers_of: dict[str, list[int]] = {}
+    """Imports that point up when each package is one node: a module imports a package (not its own) that has a
+    module in a layer above the importer's. A package sitting on two layers makes them (``foamcouple.scenes``
+    while it held the kinds' registry below its plug-ins: the scene imported the registry, which sat below the
+    scene, from a package whose plug-ins sit above it)."""
+    layers_of: dict[str, set[int]] = {}
     for module in graph.modules:
         place = _place(module, layers) if _in_package(module) else None
         if place is not None:
-            layers_of.setdefault(_package_node(module), []).append(place[0])
-    problems = set()
+            layers_of.setdefault(_package_node(module), set()).add(place[0])
+    problems = {}
     for importer, imported in edges(graph):
-        source, target = _package_node(importer), _package_node(imported)
-        if source == target or source not in layers_of or target not in layers_of:
+        source, target = _place(importer, layers) if _in_package(importer) else None, _package_node(imported)
+        if source is None or _package_node(importer) == target or target not in layers_of:
             continue
-        if min(layers_of[target]) < max(layers_of[source]):
-            problems.add(f"{source} (layers {sorted(set(layers_of[source]))}) -> {target} "
-                         f"(layers {sorted(set(layers_of[target]))}) points up")
-    return sorted(problems)
+        if min(layers_of[target]) < source[0]:
+            problems.setdefault((_package_node(importer), target), (
+                f"{_package_node(importer)} -> {target} points up: {importer} (layer {source[0]}) imports "
+                f"{imported} of {target}, which has modules in layers {sorted(layers_of[target])}"))
+    return [problems[pair] for pair in sorted(problems)]
 
 
 def _in_package(module: str) -> bool:
@@ -266,7 +268,8 @@ def readme_section() -> str:
     for importers, forbidden, why in NEVERS:
         lines.append(f"- {', '.join(f'`{_short(e)}`' for e in importers)} import "
                      f"{' or '.join(f'`{_short(e)}`' for e in forbidden)}: {why}.")
-    lines += ["- an arrow points up when each package is one node (a package on two layers makes one).",
+    lines += ["- a module imports a package (not its own) that has a module in a layer above it: with each package "
+              "one node, no arrow points up (a package on two layers makes such arrows).",
               "- importing `foamcouple.backends.numba` or its kernels writes to disk: the kernels' cache is "
               "prepared at their first compile (`backends/numba/cache.py`).", README_END]
     return "\n".join(lines) + "\n"
@@ -390,8 +393,8 @@ def test_an_injected_package_on_two_layers_is_reported():
 
     # Act, Assert
     assert layer_violations(bad, layers) == []
-    assert "foamcouple.scene (layers [12]) -> foamcouple.scenes (layers [7, 13]) points up" in (
-        upward_package_arrows(bad, layers))
+    assert any(line.startswith("foamcouple.scene -> foamcouple.scenes points up: foamcouple.scene (layer 12)")
+               for line in upward_package_arrows(bad, layers))
 
 
 _IMPORT_THE_KERNELS = """

@@ -5,7 +5,7 @@ over the last 20 diameters (:mod:`foamcouple.post.section`). Its OpenFOAM case i
 
 from __future__ import annotations
 
-from foamcouple.scenes import register
+from foamcouple.scene_kinds import register
 from foamcouple.scenes.riser import Riser
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from foamcouple.errors import FoamcoupleError
 from foamcouple.scene import MAX_STEPS
-from foamcouple.scenes import SceneKind
+from foamcouple.scene_kinds import SceneKind
 
 
 class WedgeKind(SceneKind):

@@ -13,7 +13,6 @@ import pytest
 
 from foamcouple.case import Case
 from foamcouple import cli
-from foamcouple.foam.casedir import latest_time_dir
 from foamcouple.foam.fields import read_cell_fields, read_gas_field
 
 pytestmark = pytest.mark.openfoam
@@ -38,7 +37,7 @@ def gas_case(tmp_path_factory) -> Path:
 
 
 def test_the_fields_are_the_written_digits(gas_case):
-    time_dir = latest_time_dir(gas_case)
+    time_dir = Case(gas_case).latest_time
     assert time_dir.name != "0"
     read = read_cell_fields(Case(gas_case), ["U", "k", "epsilon"])
     for name, values in read.items():
@@ -50,7 +49,7 @@ def test_the_fields_are_the_written_digits(gas_case):
 
 def test_the_tracker_gets_them(gas_case):
     gas = read_gas_field(Case(gas_case), Case(gas_case).scene)
-    written = written_values(latest_time_dir(gas_case) / "U")
+    written = written_values(Case(gas_case).latest_time / "U")
     np.testing.assert_allclose(gas.u_z, written[:, 2], rtol=1e-12, atol=0)
     np.testing.assert_allclose(gas.u_r, written[:, 0], rtol=1e-12, atol=0)
-    np.testing.assert_allclose(gas.k, written_values(latest_time_dir(gas_case) / "k"), rtol=1e-12, atol=0)
+    np.testing.assert_allclose(gas.k, written_values(Case(gas_case).latest_time / "k"), rtol=1e-12, atol=0)

@@ -31,6 +31,7 @@ INT_MAX = 2**63 - 1
 
 
 def write_checkpoint(path: Path, meta: dict, arrays: dict[str, np.ndarray]) -> None:
+    """``arrays`` and ``meta`` (as JSON text, the ``meta`` array) in one npz archive, written atomically."""
     buffer = io.BytesIO()
     np.savez(buffer, meta=np.array(json.dumps(meta)), **arrays)
     atomic.write_bytes(path, buffer.getvalue())

@@ -159,7 +159,8 @@ class Case:
         if not self.scene_file.is_file():
             if not self.root.exists():
                 raise FoamcoupleError(f"{self} does not exist: create a case with 'foamcouple setup SCENE -o {self}'")
-            raise FoamcoupleError(f"{self} is not a foamcouple case (no scene.toml): create one with 'foamcouple setup'")
+            raise FoamcoupleError(f"{self} is not a foamcouple case (no scene.toml): create one with "
+                                  "'foamcouple setup'")
         return load_scene(self.scene_file, overrides)
 
     def require_setup_files(self) -> None:

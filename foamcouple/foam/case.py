@@ -293,9 +293,9 @@ def write_zero_alpha(scene: Scene, time_dir: str | Path) -> None:
 
 
 def allclean_commands() -> str:
-    """The shell lines of the case's Allclean that remove what :meth:`foamcouple.case.Case.run_outputs` lists (the time directories
-    after 0 by a numeric-name test, as OpenFOAM's cleanTimeDirectories does), leaving an output alone when its
-    parent directory is a symbolic link (every pattern is at most one directory deep)."""
+    """The shell lines of the case's Allclean that remove what :meth:`foamcouple.case.Case.run_outputs` lists
+    (the time directories after 0 by a numeric-name test, as OpenFOAM's cleanTimeDirectories does), leaving an
+    output alone when its parent directory is a symbolic link (every pattern is at most one directory deep)."""
     globs = " ".join(RUN_OUTPUT_GLOBS)
     return f"""\
 for entry in {globs}; do

@@ -175,7 +175,8 @@ class _FileScan:
         """An include's file name expanded as OpenFOAM does (tags, then ``$VAR``/``${VAR}`` from the dictionary or
         the environment, unknown ones empty); None where a dictionary variable is not a plain string or word."""
         case = self.scan.case
-        for tag, where in (("<case>", case.root), ("<system>", case.path("system")), ("<constant>", case.path("constant")),
+        for tag, where in (("<case>", case.root), ("<system>", case.path("system")),
+                           ("<constant>", case.path("constant")),
                            ("<etc>", self.scan.etc_dir)):
             if name.startswith(tag) and where is not None:
                 name = str(where) + name[len(tag):]

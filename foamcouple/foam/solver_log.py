@@ -197,7 +197,8 @@ def fatal_error(lines: Iterable[str], root: str | Path | None = None) -> str | N
     """The last ``FOAM FATAL ERROR`` / ``FOAM FATAL IO ERROR`` of a log as one line: its message (the lines after
     the banner up to ``From function``, the stack trace or ``FOAM exiting``; an IO error's ``file: ...`` line
     after "; "), then where it was raised, ``in file ... at line N.`` condensed to ``(file.C:N)``; paths inside
-    ``root`` (the case's directory) relative to it; at most :data:`MESSAGE_LIMIT` characters. None when the log holds no such block."""
+    ``root`` (the case's directory) relative to it; at most :data:`MESSAGE_LIMIT` characters. None when the log
+    holds no such block."""
     plain = [" ".join(_RANK.sub("", line).split()) for line in lines]  # tabs and runs of blanks: one space
     starts = [i for i, line in enumerate(plain) if _FATAL.search(line)]
     if not starts:

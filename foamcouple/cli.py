@@ -2,8 +2,8 @@
 command line.
 
 Every error a user can cause ends as one line ``foamcouple: <what and how to fix it>`` with exit code 2.
-This module parses the arguments, calls the verbs (:mod:`foamcouple.verbs`, :mod:`foamcouple.post.study`,
-:mod:`foamcouple.doctor`) and turns their results and errors into lines and exit codes.
+This module parses the arguments, calls the verbs (:mod:`foamcouple.verbs`, :mod:`foamcouple.studies` with the
+request it builds from them, :mod:`foamcouple.doctor`) and turns their results and errors into lines and exit codes.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import json
 import os
 import sys
 import warnings
+from dataclasses import fields
 from pathlib import Path
 
 from foamcouple import verbs
@@ -42,34 +43,36 @@ def _post(args: argparse.Namespace) -> None:
 # study, libdir, bindir and doctor import what they use when called: a command line that does not need PyFoam,
 # foamlib or Numba does not load them (and doctor can report a missing package instead of failing on it)
 def _study(args: argparse.Namespace) -> None:
-    from foamcouple.post.study import run_study
+    from foamcouple.studies import StudyRequest, run_study
 
-    run_study(args)
+    run_study(_request(StudyRequest, args))
 
 
 def _sensitivity(args: argparse.Namespace) -> None:
-    from foamcouple.post.sensitivity import run_sensitivity
+    from foamcouple.studies import SensitivityRequest, run_sensitivity
 
-    run_sensitivity(args)
+    run_sensitivity(_request(SensitivityRequest, args))
 
 
 def _validate(args: argparse.Namespace) -> None:
-    from foamcouple.post.validation import validate
+    from foamcouple.studies import ValidationRequest, run_validation
 
-    validate(args)
+    run_validation(_request(ValidationRequest, args))
 
 
 def _names(text: str) -> list[str]:
     return [item.strip() for item in text.split(",") if item.strip()]
 
 
-def _add_engine(parser: argparse.ArgumentParser) -> None:
-    """--workers / --scheduler: where the runs execute (foamcouple.post.executor)."""
-    parser.add_argument("--workers", type=int, default=0, metavar="N",
-                        help="run the runs on a local Dask cluster of N single-threaded worker processes")
-    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                        help="run the runs on the Dask scheduler at ADDRESS (tcp://HOST:8786), whose workers have "
-                             "foamcouple and OpenFOAM and see the output directory (default: in this process)")
+def _request(kind: type, args: argparse.Namespace):
+    """The ``kind`` of request (:mod:`foamcouple.studies`) of a studies verb's parsed arguments: the options given
+    (lists as tuples), the request's defaults for those left out (the verb's options have no argparse default,
+    :func:`build_parser`), and the engine of --workers / --scheduler, made (and so checked) first."""
+    from foamcouple.studies import Engine
+
+    given = {key: tuple(value) if isinstance(value, list) else value for key, value in vars(args).items()}
+    engine = Engine(**{key: given[key] for key in ("workers", "scheduler") if key in given})
+    return kind(engine=engine, **{field.name: given[field.name] for field in fields(kind) if field.name in given})
 
 
 def _libdir(args: argparse.Namespace) -> None:
@@ -179,11 +182,31 @@ def build_parser() -> argparse.ArgumentParser:
     scene_help = f"a built-in scene ({', '.join(builtin_scenes())}) or a scene TOML file"
     case_help = "case directory written by 'foamcouple setup'"
 
-    def verb(name: str, text: str, *, case: str | None = None) -> argparse.ArgumentParser:
-        """A verb's parser; ``case``: the help of its case-directory positional, when it takes one."""
-        parser = verbs.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
+    def verb(name: str, text: str, *, case: str | None = None, **options) -> argparse.ArgumentParser:
+        """A verb's parser; ``case``: the help of its case-directory positional, when it takes one; ``options``:
+        argparse's, for the parser."""
+        parser = verbs.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".", **options)
         if case is not None:
             parser.add_argument("case", help=case)
+        return parser
+
+    def studies_verb(name: str, text: str, *, output: str, overrides: str, scene: bool = True
+                     ) -> argparse.ArgumentParser:
+        """A verb of :mod:`foamcouple.studies` with the arguments the three share: its scene (when ``scene``),
+        -o (``output``: its help), --workers, --scheduler and the scene keys every run overrides (``overrides``:
+        their help). No option of it has an argparse default: one left out is not in the namespace and the
+        request's default holds (:func:`_request`)."""
+        parser = verb(name, text, argument_default=argparse.SUPPRESS)
+        if scene:
+            parser.add_argument("scene", help=scene_help)
+        parser.add_argument("-o", "--output", help=output)
+        parser.add_argument("--workers", type=int, metavar="N",
+                            help="run the runs on a local Dask cluster of N single-threaded worker processes")
+        parser.add_argument("--scheduler", metavar="ADDRESS",
+                            help="run the runs on the Dask scheduler at ADDRESS (tcp://HOST:8786), whose workers "
+                                 "have foamcouple and OpenFOAM and see the output directory (default: in this "
+                                 "process)")
+        parser.add_argument("overrides", nargs="*", default=[], metavar="section.key=value", help=overrides)
         return parser
 
     setup = verb("setup", "write an OpenFOAM case directory for a scene")
@@ -238,51 +261,42 @@ def build_parser() -> argparse.ArgumentParser:
     keys.add_argument("--markdown", action="store_true", help="print the README's markdown table instead")
     keys.set_defaults(func=_keys)
 
-    study = verb("study", "sweep a scene over parcels, time steps and keys (error against run time)")
-    study.add_argument("scene", help=scene_help)
-    study.add_argument("-o", "--output", default=None, help="study directory (default: study-SCENE)")
-    study.add_argument("--parcels", default=None, help="comma-separated parcel counts")
-    study.add_argument("--dt", default=None, help="comma-separated time steps [s]")
-    study.add_argument("--vary", action="append", default=[], metavar="section.key=v1,v2",
+    study = studies_verb("study", "sweep a scene over parcels, time steps and keys (error against run time)",
+                         output="study directory (default: study-SCENE)",
+                         overrides="scene keys every run of the study overrides")
+    study.add_argument("--parcels", help="comma-separated parcel counts")
+    study.add_argument("--dt", help="comma-separated time steps [s]")
+    study.add_argument("--vary", action="append", metavar="section.key=v1,v2",
                        help="a scene key and its values to sweep (repeatable: the runs are the cartesian product)")
-    _add_engine(study)
-    study.add_argument("overrides", nargs="*", metavar="section.key=value",
-                       help="scene keys every run of the study overrides")
     study.set_defaults(func=_study)
 
-    sensitivity = verb("sensitivity", "Sobol' indices of a scene's results to input ranges, with bootstrap "
-                                      "confidence intervals and the run noise")
-    sensitivity.add_argument("scene", help=scene_help)
-    sensitivity.add_argument("-o", "--output", default=None, help="output directory (default: sensitivity-SCENE)")
-    sensitivity.add_argument("--vary", action="append", default=[], metavar="section.key=LOW:HIGH",
+    sensitivity = studies_verb("sensitivity", "Sobol' indices of a scene's results to input ranges, with bootstrap "
+                                              "confidence intervals and the run noise",
+                               output="output directory (default: sensitivity-SCENE)",
+                               overrides="scene keys of every run (the base the inputs vary from)")
+    sensitivity.add_argument("--vary", action="append", metavar="section.key=LOW:HIGH",
                              help="an uncertain input, uniform on LOW to HIGH (repeat for each input)")
-    sensitivity.add_argument("--outputs", type=_names, default=None, metavar="NAME,NAME",
+    sensitivity.add_argument("--outputs", type=_names, metavar="NAME,NAME",
                              help="comma-separated summary.json figures (default: the study's figures; "
                                   "collision_rate_measured for a box)")
-    sensitivity.add_argument("--samples", type=int, default=64, metavar="N",
+    sensitivity.add_argument("--samples", type=int, metavar="N",
                              help="base sample size N, a power of two: N (inputs + 2) runs (default: 64)")
-    sensitivity.add_argument("--seed", type=int, default=1, help="seed of the sample and the bootstrap (default: 1)")
-    sensitivity.add_argument("--resamples", type=int, default=1000,
+    sensitivity.add_argument("--seed", type=int, help="seed of the sample and the bootstrap (default: 1)")
+    sensitivity.add_argument("--resamples", type=int,
                              help="bootstrap resamples of the confidence intervals (default: 1000)")
-    sensitivity.add_argument("--confidence", type=float, default=0.95,
-                             help="confidence level of the intervals (default: 0.95)")
-    _add_engine(sensitivity)
-    sensitivity.add_argument("overrides", nargs="*", metavar="section.key=value",
-                             help="scene keys of every run (the base the inputs vary from)")
+    sensitivity.add_argument("--confidence", type=float, help="confidence level of the intervals (default: 0.95)")
     sensitivity.set_defaults(func=_sensitivity)
 
-    validate = verb("validate", "run the Tsuji et al. (1984) pipe flows against the paper's data")
-    validate.add_argument("-o", "--output", default="validation", help="validation directory (default: validation)")
-    validate.add_argument("--loadings", type=_names, default=["tsuji-eta1", "tsuji-eta2", "tsuji-eta4"],
+    validate = studies_verb("validate", "run the Tsuji et al. (1984) pipe flows against the paper's data",
+                            output="validation directory (default: validation)",
+                            overrides="scene keys every validation run overrides", scene=False)
+    validate.add_argument("--loadings", type=_names,
                           help="comma-separated scenes (default: tsuji-eta1,tsuji-eta2,tsuji-eta4)")
-    validate.add_argument("--switch-loadings", type=_names, default=None,
+    validate.add_argument("--switch-loadings", type=_names,
                           help="scenes of --loadings that also run every physics switch (default: tsuji-eta4 when "
                                "it is among them)")
-    validate.add_argument("--switches", type=_names, default=None,
+    validate.add_argument("--switches", type=_names,
                           help="comma-separated switches to run (default: all; 'none' for none)")
-    _add_engine(validate)
-    validate.add_argument("overrides", nargs="*", metavar="section.key=value",
-                          help="scene keys every validation run overrides")
     validate.set_defaults(func=_validate)
 
     doctor = verb("doctor", "check that OpenFOAM, the compiled library and solver, ParaView and Python work")

@@ -1,6 +1,6 @@
 """The verbs of foamcouple as plain functions: :func:`setup`, :func:`run`, :func:`post` (and
 :func:`case_scene`, the scene a run uses). The command line (:mod:`foamcouple.cli`) parses arguments, calls
-these and turns their results into exit codes; ``foamcouple study`` (:mod:`foamcouple.post.study`) calls them
+these and turns their results into exit codes; ``foamcouple study`` (:mod:`foamcouple.studies.study`) calls them
 per run.
 
 Every error a user can cause is a :class:`~foamcouple.errors.FoamcoupleError` (a file of the case that cannot

@@ -1,7 +1,8 @@
 """``report.html``: one self-contained page per case (``post``) and per study (``study``) (issue 33, item 7).
 
 A case's page holds the verdict (:mod:`foamcouple.post.verdict`), the headline figures with their batch-means
-standard errors, the budgets, every plot post drew and the provenance block; a study's holds the study table,
+standard errors, the budgets, every plot post drew and the provenance block; a study's (written by
+:mod:`foamcouple.studies.study` with :func:`write_page`, :func:`table` and :func:`image`) holds the study table,
 its plots and the provenance of its base scene. The PNGs are embedded as ``data:`` URIs and the style is inline:
 no script, no external link, so the file opens in any browser, offline, and can be mailed on its own.
 """
@@ -56,10 +57,11 @@ def image(path: Path) -> str:
     return f'<figure><img src="data:image/png;base64,{data}" alt="{name}"><figcaption>{name}</figcaption></figure>'
 
 
-def _flat(block: dict, prefix: str = "") -> list[list]:
+def flat_rows(block: dict, prefix: str = "") -> list[list]:
+    """A nested dict as (dotted key, value) rows (the provenance table)."""
     rows = []
     for key, value in block.items():
-        rows += _flat(value, f"{prefix}{key}.") if isinstance(value, dict) else [[prefix + key, value]]
+        rows += flat_rows(value, f"{prefix}{key}.") if isinstance(value, dict) else [[prefix + key, value]]
     return rows
 
 
@@ -90,23 +92,5 @@ def case_page(out: Path, case_dir: Path, summary: dict, verdict: str, final: boo
     if pngs:
         sections.append(("Plots", "".join(image(p) for p in pngs)))
     sections.append(("Settings", f"<p>{html.escape(settings)}</p>"))
-    sections.append(("Provenance", table(["key", "value"], _flat(summary.get("provenance") or {}))))
+    sections.append(("Provenance", table(["key", "value"], flat_rows(summary.get("provenance") or {}))))
     return write_page(out / REPORT, f"foamcouple: {Path(case_dir).resolve().name}", verdict, final, sections)
-
-
-def study_page(out: Path, rows: list[dict], pngs: list[Path], about: str, provenance: dict) -> Path:
-    """``out``/report.html of a study: whether every run converged, the study table, its plots and the provenance of
-    its base scene."""
-    unconverged = [row["run"] for row in rows if not row.get("converged", True)]
-    verdict = (f"{len(rows)} runs, all converged" if not unconverged else
-               f"{len(unconverged)} of {len(rows)} runs NOT converged ({', '.join(unconverged)}): not final")
-    columns = list(dict.fromkeys(k for row in rows for k in row))
-    runs = table(columns, [[row.get(c) for c in columns] for row in rows])
-    sections = [("Runs", f'<p>{html.escape(about)}</p><div class="wide">{runs}</div>'
-                 + '<p class="note">The columns are study.csv\'s; <code>_se</code>: one batch-means standard '
-                   "error, <code>_error</code>: relative error against the finest run of its group.</p>")]
-    if pngs:
-        sections.append(("Plots", "".join(image(p) for p in pngs)))
-    sections.append(("Provenance", table(["key", "value"], _flat(provenance))))
-    return write_page(out / REPORT, f"foamcouple study: {Path(out).resolve().name}", verdict, not unconverged,
-                      sections)

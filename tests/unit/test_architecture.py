@@ -5,11 +5,12 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
 
     0  foamcouple                    the package's __init__ (re-exports Scene, load_scene, ... for users)
     1  cli                           argument parsing, printing, exit codes
-       monitor                       the live convergence view (it draws what status reads)
-       post.validation | post.sensitivity
+       monitor | studies             the live convergence view (it draws what status reads); the studies
+                                     package's __init__ (its entry points and request types, for the CLI)
+       studies.validate | studies.sensitivity
                                      the Tsuji validation; Sobol' indices (issue 14): both run their cases
-                                     through the study's run loop (its own layer between cli and post.study)
-    2  post.study                    a study drives the verbs per run (on post.executor, layer 5: in-process
+                                     through the study's run loop (its own layer between cli and studies.study)
+    2  studies.study                 a study drives the verbs per run (on studies.executor, layer 5: in-process
                                      or Dask)
     3  verbs | doctor | status | clean
                                      setup / run / post as plain functions; the environment check; where a
@@ -18,12 +19,12 @@ module; a module belongs to its most specific entry, a plain name before a ``.*`
     4  scenes.*                      the scene kinds' plug-ins (riser, pipe, box, the wedge scenes' common
                                      part): their write_case / run / post call the layers below; the verbs
                                      reach them through the registry (scenes, layer 10), not by import
-    5  coupling.* | box | momentum_box | post.*
+    5  coupling.* | box | momentum_box | post.* | studies.executor
                                      the coupled riser loop (run, window, checkpoint, files, console,
                                      guards), the DSMC box, the coupled momentum box;
                                      post: report, inputs, profiles, the pressure budget (post.budget,
                                      handed to the coupled run by the riser's plug-in: coupling does not
-                                     import post)
+                                     import post); where the studies' runs execute (it knows no verb)
     6  tracker | collider | resume | uniform_gas
                                      one particle step; the DSMC stage; checkpoint and resume; the
                                      analytic gas of the coupled loop's tests and the momentum box
@@ -66,13 +67,14 @@ PACKAGE = "foamcouple"
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("foamcouple",),
     ("foamcouple.cli",),
-    ("foamcouple.monitor",),
-    ("foamcouple.post.validation", "foamcouple.post.sensitivity"),
-    ("foamcouple.post.study",),
+    ("foamcouple.monitor", "foamcouple.studies"),
+    ("foamcouple.studies.validate", "foamcouple.studies.sensitivity"),
+    ("foamcouple.studies.study",),
     ("foamcouple.verbs", "foamcouple.doctor", "foamcouple.status", "foamcouple.clean"),
     ("foamcouple.case_change",),
     ("foamcouple.scenes.*",),
-    ("foamcouple.coupling.*", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*"),
+    ("foamcouple.coupling.*", "foamcouple.box", "foamcouple.momentum_box", "foamcouple.post.*",
+     "foamcouple.studies.executor"),
     ("foamcouple.tracker", "foamcouple.collider", "foamcouple.resume", "foamcouple.uniform_gas"),
     ("foamcouple.cloud",),
     ("foamcouple.backends.*", "foamcouple.foam.*"),
@@ -219,13 +221,13 @@ def test_the_graph_holds_function_level_imports(graph):
     kind registry), the CLI the study and doctor, inside their functions: the contract sees those imports."""
     assert graph.direct_import_exists(importer="foamcouple.scenes.box", imported="foamcouple.box")
     assert graph.direct_import_exists(importer="foamcouple.scenes.wedge", imported="foamcouple.coupling")
-    assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.post.study")
+    assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.studies")
     assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.doctor")
 
 
 def test_the_cli_and_the_study_drive_the_verbs_not_each_other(graph):
-    assert not graph.direct_import_exists(importer="foamcouple.post.study", imported="foamcouple.cli")
-    assert graph.direct_import_exists(importer="foamcouple.post.study", imported="foamcouple.verbs")
+    assert not graph.direct_import_exists(importer="foamcouple.studies.study", imported="foamcouple.cli")
+    assert graph.direct_import_exists(importer="foamcouple.studies.study", imported="foamcouple.verbs")
     assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.verbs")
     assert not graph.find_shortest_chain(importer="foamcouple.coupling", imported="foamcouple.post.budget")
 

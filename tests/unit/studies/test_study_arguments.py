@@ -3,7 +3,7 @@ refusal one line ``foamcouple: ...`` with exit code 2, and no run started (the e
 fails the test if it is called): ``--scheduler tls://…`` and ``ucx://…`` were TypeError tracebacks from Dask,
 ``--scheduler ""`` ran in-process, ``validate --loadings ""`` was a traceback after resolving nothing, and
 ``sensitivity --outputs typo`` was refused only after all of its runs. The fuzz of these arguments is
-tests/unit/test_fuzz_study_arguments.py."""
+tests/unit/studies/test_study_arguments_fuzz.py."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import pytest
 
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
-from foamcouple.post.executor import Engine
+from foamcouple.studies.executor import Engine
 
 BOX = ["box.end_time=0.01", "box.cells=2", "particles.parcels=100"]
 VARY = ["--vary", "collisions.restitution=0.8:0.99"]
@@ -29,7 +29,7 @@ def refused(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
 
     def call(*argv: str) -> str:
-        with mock.patch("foamcouple.post.study.execute", _no_run):
+        with mock.patch("foamcouple.studies.study.execute", _no_run):
             code = main(list(argv))
         err = capsys.readouterr().err
         lines = err.strip().splitlines()
@@ -89,7 +89,7 @@ def test_verb_arguments_are_refused_before_any_run(refused, argv, words):
 
 def test_a_file_as_output_is_refused(tmp_path, capsys):
     (tmp_path / "a_file").write_text("mine")
-    with mock.patch("foamcouple.post.study.execute", _no_run):
+    with mock.patch("foamcouple.studies.study.execute", _no_run):
         assert main(["study", "box", "-o", str(tmp_path / "a_file"), *BOX]) == 2
     assert "exists and is not a directory" in capsys.readouterr().err
     assert (tmp_path / "a_file").read_text() == "mine"

@@ -18,8 +18,8 @@ import pytest
 
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError
-from foamcouple.post.executor import WORKER_ENVIRONMENT, Engine
-from foamcouple.post.sensitivity import Input, analyse, noise_share, parse_input, saltelli_sample, sobol_of_function
+from foamcouple.studies.executor import WORKER_ENVIRONMENT, Engine
+from foamcouple.studies.sensitivity import Input, analyse, noise_share, parse_input, saltelli_sample, sobol_of_function
 
 A, B = 7.0, 0.1
 S1 = {"x1": 0.3139, "x2": 0.4424, "x3": 0.0}

@@ -7,7 +7,7 @@ total ST indices by the Jansen / Saltelli et al. (2010) estimators with bootstra
 (``SALib.analyze.sobol``; a fixed ``--seed`` gives the same sample and the same intervals). Each input is a
 scene key with a range, uniform in it (``collisions.restitution=0.8:0.99``; an integer key is rounded).
 
-The runs go through the study's path (:func:`foamcouple.post.study.run_cases`: in-process, ``--workers N`` or
+The runs go through the study's path (:func:`foamcouple.studies.study.run_cases`: in-process, ``--workers N`` or
 ``--scheduler ADDRESS``; a run whose case holds its very scene is reused, a killed one resumed), one case per
 sample in ``<dir>/sample<NNNN>``. Any picklable function of a parameter dict returning a dict of outputs can
 be analysed the same way (:func:`sobol_of_function`; the tests use Ishigami's function).
@@ -27,10 +27,9 @@ Writes ``sensitivity.csv`` (output, input, S1, S1_conf, ST, ST_conf, noise_share
 
 from __future__ import annotations
 
-import argparse
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -38,11 +37,11 @@ import numpy as np
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError, warn
 from foamcouple.extras import require
-from foamcouple.post.executor import Engine, execute
 from foamcouple.post.profiles import WALL_CORE_HEIGHTS
-from foamcouple.post.study import (MAX_RUNS, OUTPUTS, check_runs, engine_of, flat_figures, known_once,
-                                   output_directory, run_cases, write_csv)
 from foamcouple.scene import INT_MAX, load_scene, parse_override
+from foamcouple.studies.executor import Engine, execute
+from foamcouple.studies.study import (MAX_RUNS, OUTPUTS, check_runs, flat_figures, known_once, output_directory,
+                                      run_cases, write_csv)
 
 #: default outputs per scene kind (any other kind: the study's figures)
 DEFAULT_OUTPUTS = {"box": ("collision_rate_measured",)}
@@ -162,11 +161,11 @@ def summary_outputs(summary: dict) -> dict[str, float]:
     return found | {f"{k}_se": errors[k] for k in list(found) if math.isfinite(_number(errors.get(k)))}
 
 
-def _scene_runs(args: argparse.Namespace, inputs: Sequence[Input], rows: np.ndarray) -> list[dict]:
+def _scene_runs(request: SensitivityRequest, inputs: Sequence[Input], rows: np.ndarray) -> list[dict]:
     """One study run per Saltelli row: the base overrides, then the row's values (integer keys rounded);
     every scene resolved, and so checked, before any runs."""
-    base = [str(o) for o in args.overrides]
-    template = load_scene(args.scene, base).to_dict()
+    base = [str(o) for o in request.overrides]
+    template = load_scene(request.scene, base).to_dict()
     runs = []
     for number, row in enumerate(rows):
         values = {}
@@ -177,13 +176,13 @@ def _scene_runs(args: argparse.Namespace, inputs: Sequence[Input], rows: np.ndar
             values[item.key] = round(value) if integer else float(value)
         texts = base + [f"{k}={v!r}" for k, v in values.items()]
         runs.append({"name": f"sample{number:04d}", "overrides": values, "texts": texts,
-                     "scene": load_scene(args.scene, texts)})
+                     "scene": load_scene(request.scene, texts)})
     return runs
 
 
 #: the numbers each kind of summary.json may hold at its top (and the study's flat figures), by what it
 #: describes: README "summary.json" (tests/smoke/test_summary_keys.py holds the table against real summaries,
-#: tests/unit/test_sensitivity_outputs.py these against the table). Some appear only in some runs (a two-way
+#: tests/unit/studies/test_sensitivity_outputs.py these against the table). Some appear only in some runs (a two-way
 #: riser's budget residuals, a pipe's dp_dz, Haff's tau): those are checked again after the runs.
 SUMMARY_NUMBERS = {
     "riser": ("outer_iterations", "outer_iteration", "dp_total_Pa", "dp_gas_only_Pa", "dp_solids_weight_Pa",
@@ -212,7 +211,7 @@ def summary_kind(scene) -> str | None:
     return "riser" if scene.has_particles else "gas"
 
 
-def check_outputs(names: list[str] | None, scene) -> list[str]:
+def check_outputs(names: Sequence[str] | None, scene) -> list[str]:
     """``--outputs`` (None: the kind's defaults) before any run: given, each once, each a number the scene's
     summary.json may hold."""
     if names is None:
@@ -220,12 +219,33 @@ def check_outputs(names: list[str] | None, scene) -> list[str]:
     if not names:
         raise FoamcoupleError("--outputs: give comma-separated summary.json figures (or leave it out: the defaults)")
     kind = summary_kind(scene)
-    return known_once(names, "--outputs", SUMMARY_NUMBERS.get(kind) if kind else None,
-                      f"a {kind} summary.json has no such number")
+    return list(known_once(names, "--outputs", SUMMARY_NUMBERS.get(kind) if kind else None,
+                           f"a {kind} summary.json has no such number"))
 
 
 #: at most this many bootstrap draws in all (--resamples x --samples values per output and index)
 MAX_BOOTSTRAP = 10**8
+
+
+@dataclass(frozen=True)
+class SensitivityRequest:
+    """What ``foamcouple sensitivity`` is asked, field for option with the command line's defaults: the scene,
+    the output directory (None: ``sensitivity-<scene>``), the inputs (``vary=("section.key=LOW:HIGH", ...)``),
+    the outputs (None: the scene kind's defaults), the base sample size N (a power of two), the seed of the
+    sample and the bootstrap, the bootstrap's resamples and confidence level, the scene keys of every run (the
+    base the inputs vary from) and where the runs execute. :func:`plan_sensitivity` checks it whole before any
+    run, with the command line's one-line errors."""
+
+    scene: str
+    output: str | None = None
+    vary: tuple[str, ...] = ()
+    outputs: tuple[str, ...] | None = None
+    samples: int = 64
+    seed: int = 1
+    resamples: int = 1000
+    confidence: float = 0.95
+    overrides: tuple[str, ...] = ()
+    engine: Engine = field(default_factory=Engine)
 
 
 @dataclass(frozen=True)
@@ -239,36 +259,35 @@ class SensitivityPlan:
     engine: Engine
 
 
-def plan_sensitivity(args: argparse.Namespace) -> SensitivityPlan:
-    """The analysis of ``args`` (``foamcouple sensitivity``'s arguments), checked whole, nothing run or written:
-    the engine, the output directory, the bootstrap's settings, the inputs, the sample, every run's scene and
-    the outputs."""
-    engine = engine_of(args)
-    out = output_directory(args.output, f"sensitivity-{Path(args.scene).stem}")
-    if args.resamples < 1 or not 0.0 < args.confidence < 1.0:
-        raise FoamcoupleError(f"--resamples {args.resamples} --confidence {args.confidence}: give resamples >= 1 and "
-                              "a confidence level between 0 and 1 (e.g. 0.95)")
-    inputs = [parse_input(text) for text in args.vary]
+def plan_sensitivity(request: SensitivityRequest) -> SensitivityPlan:
+    """The analysis of ``request``, checked whole, nothing run or written: the output directory, the bootstrap's
+    settings, the inputs, the sample, every run's scene and the outputs (the engine checked itself when it was
+    made)."""
+    out = output_directory(request.output, f"sensitivity-{Path(request.scene).stem}")
+    if request.resamples < 1 or not 0.0 < request.confidence < 1.0:
+        raise FoamcoupleError(f"--resamples {request.resamples} --confidence {request.confidence}: give resamples "
+                              ">= 1 and a confidence level between 0 and 1 (e.g. 0.95)")
+    inputs = [parse_input(text) for text in request.vary]
     if not inputs:
         raise FoamcoupleError("foamcouple sensitivity needs at least one --vary section.key=LOW:HIGH")
     problem_of(inputs)  # each key once
-    sample = saltelli_sample(inputs, args.samples, args.seed)
-    if args.resamples * args.samples > MAX_BOOTSTRAP:
-        raise FoamcoupleError(f"--resamples {args.resamples} x --samples {args.samples}: at most {MAX_BOOTSTRAP:g} "
-                              "bootstrap draws: fewer resamples")
-    runs = _scene_runs(args, inputs, sample)
-    outputs = check_outputs(args.outputs, runs[0]["scene"])
-    check_runs(runs, engine)
-    return SensitivityPlan(inputs, outputs, runs, out, engine)
+    sample = saltelli_sample(inputs, request.samples, request.seed)
+    if request.resamples * request.samples > MAX_BOOTSTRAP:
+        raise FoamcoupleError(f"--resamples {request.resamples} x --samples {request.samples}: at most "
+                              f"{MAX_BOOTSTRAP:g} bootstrap draws: fewer resamples")
+    runs = _scene_runs(request, inputs, sample)
+    outputs = check_outputs(request.outputs, runs[0]["scene"])
+    check_runs(runs, request.engine)
+    return SensitivityPlan(inputs, outputs, runs, out, request.engine)
 
 
-def run_sensitivity(args: argparse.Namespace) -> list[dict]:
-    """``foamcouple sensitivity``: the runs of the Saltelli sample of the scene, then the indices, the table,
-    the plot and the CSV files."""
-    plan = plan_sensitivity(args)
+def run_sensitivity(request: SensitivityRequest) -> list[dict]:
+    """``foamcouple sensitivity``: :func:`plan_sensitivity`, the runs of the Saltelli sample of the scene, then
+    the indices, the table, the plot and the CSV files; the table's rows."""
+    plan = plan_sensitivity(request)
     inputs, outputs, runs, out = plan.inputs, plan.outputs, plan.runs, plan.out
     print(f"foamcouple: sensitivity of {', '.join(outputs)} to {', '.join(i.key for i in inputs)}: "
-          f"{len(runs)} runs (N = {args.samples}, {len(inputs)} inputs) in {out}")
+          f"{len(runs)} runs (N = {request.samples}, {len(inputs)} inputs) in {out}")
     run_cases(runs, out, plan.engine, what="sensitivity")
     results = [summary_outputs(run["summary"]) for run in runs]
     missing = [o for o in outputs if o not in results[0]]
@@ -278,16 +297,18 @@ def run_sensitivity(args: argparse.Namespace) -> list[dict]:
     write_csv(out / "samples.csv", [{"run": run["name"], **run["overrides"],
                                      **{k: r.get(k) for o in outputs for k in (o, f"{o}_se")}}
                                     for run, r in zip(runs, results)])
-    table = analyse(inputs, outputs, results, resamples=args.resamples, confidence=args.confidence, seed=args.seed)
+    table = analyse(inputs, outputs, results, resamples=request.resamples, confidence=request.confidence,
+                    seed=request.seed)
     write_csv(out / "sensitivity.csv", table)
-    atomic.write_text(out / "sensitivity.md", markdown_table(table, args.confidence))
-    plot(out / "sensitivity.png", table, args.confidence)
-    atomic.write_json(out / "sensitivity.json", {"samples": args.samples, "seed": args.seed, "runs": len(runs),
-                                                 "resamples": args.resamples, "confidence": args.confidence,
-                                                 "scene": args.scene, "overrides": [str(o) for o in args.overrides],
+    atomic.write_text(out / "sensitivity.md", markdown_table(table, request.confidence))
+    plot(out / "sensitivity.png", table, request.confidence)
+    atomic.write_json(out / "sensitivity.json", {"samples": request.samples, "seed": request.seed, "runs": len(runs),
+                                                 "resamples": request.resamples, "confidence": request.confidence,
+                                                 "scene": request.scene,
+                                                 "overrides": [str(o) for o in request.overrides],
                                                  "inputs": [vars(i) for i in inputs], "indices": table})
     print(f"foamcouple: sensitivity in {out}: sensitivity.csv, sensitivity.md, sensitivity.png, samples.csv")
-    print(markdown_table(table, args.confidence), end="")
+    print(markdown_table(table, request.confidence), end="")
     return table
 
 

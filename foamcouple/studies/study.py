@@ -9,14 +9,15 @@ and the base scene's settings. Runs whose ``summary.json`` exists and whose case
 fully resolved scene are not run again, so an interrupted study resumes, and a study rerun with other base
 overrides reruns every run whose scene changed; a run interrupted mid-way (a killed worker) resumes from its
 checkpoint. The runs execute in this process, on a local Dask cluster (``--workers N``) or on a Dask scheduler
-(``--scheduler ADDRESS``): :mod:`foamcouple.post.executor`; a failed run is reported (with its log on Dask)
-and does not stop the others.
+(``--scheduler ADDRESS``): :mod:`foamcouple.studies.executor`; a failed run is reported (with its log on Dask)
+and does not stop the others. :func:`run_study` takes a :class:`StudyRequest`, which the command line builds
+from its arguments and a Python caller makes itself.
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
+import html
 import io
 import itertools
 import json
@@ -25,9 +26,9 @@ import os
 import sys
 import tempfile
 import warnings
-from contextlib import redirect_stderr, redirect_stdout
-from dataclasses import dataclass
 from collections.abc import Sequence
+from contextlib import redirect_stderr, redirect_stdout
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from foamcouple import atomic, verbs
@@ -35,9 +36,9 @@ from foamcouple.errors import FoamcoupleError, format_warning, one_line
 from foamcouple.foam.casedir import output_dir
 from foamcouple.foam.library import openfoam_version
 from foamcouple.post import page, plots
-from foamcouple.post.executor import Engine, execute
 from foamcouple.provenance import provenance
 from foamcouple.scene import Scene, load_scene, parse_override, read_case_scene
+from foamcouple.studies.executor import Engine, execute
 
 NUMERICAL_KEYS = ("particles.parcels", "particles.dt")
 LOG_LINES = 10  # the last lines of a failed run's log that the study prints
@@ -57,7 +58,24 @@ def _values(text: str, key: str, flag: str) -> list:
     return [parse_override(f"{key}={item}")[1] for item in text.split(",")]
 
 
-def study_grid(args: argparse.Namespace) -> list[dict]:
+@dataclass(frozen=True)
+class StudyRequest:
+    """What ``foamcouple study`` is asked, field for option with the command line's defaults: the scene (a
+    built-in name or a TOML file), the study directory (None: ``study-<scene>``), the swept values as the
+    options give them (``parcels="100,200"``, ``dt="1e-4,5e-5"``, ``vary=("section.key=v1,v2", ...)``), the
+    scene keys every run overrides and where the runs execute. :func:`plan_study` checks it whole before any
+    run, with the command line's one-line errors."""
+
+    scene: str
+    output: str | None = None
+    parcels: str | None = None
+    dt: str | None = None
+    vary: tuple[str, ...] = ()
+    overrides: tuple[str, ...] = ()
+    engine: Engine = field(default_factory=Engine)
+
+
+def study_grid(request: StudyRequest) -> list[dict]:
     """The list of override dicts, one per run: the cartesian product of every swept key (each key swept once,
     at most MAX_RUNS runs, counted before the product is built)."""
     axes: dict[str, list] = {}
@@ -69,11 +87,11 @@ def study_grid(args: argparse.Namespace) -> list[dict]:
                                   "each key at most once")
         axes[key] = _values(text, key, flag)
 
-    if args.parcels is not None:
-        sweep("particles.parcels", args.parcels, "--parcels")
-    if args.dt is not None:
-        sweep("particles.dt", args.dt, "--dt")
-    for item in args.vary:
+    if request.parcels is not None:
+        sweep("particles.parcels", request.parcels, "--parcels")
+    if request.dt is not None:
+        sweep("particles.dt", request.dt, "--dt")
+    for item in request.vary:
         if "=" not in item:
             raise FoamcoupleError(f"--vary '{item}' must be section.key=v1,v2")
         key, values = item.split("=", 1)
@@ -109,42 +127,37 @@ class StudyPlan:
     base: Scene
 
 
-def plan_study(args: argparse.Namespace) -> StudyPlan:
-    """The study of ``args`` (``foamcouple study``'s arguments), checked whole and nothing run or written: the
-    engine, the study directory, the grid, every run's scene and directory name."""
-    engine = engine_of(args)
-    out = output_directory(args.output, f"study-{Path(args.scene).stem}")
-    base = [str(o) for o in args.overrides]
+def plan_study(request: StudyRequest) -> StudyPlan:
+    """The study of ``request``, checked whole and nothing run or written: the study directory, the grid,
+    every run's scene and directory name (the engine checked itself when it was made)."""
+    out = output_directory(request.output, f"study-{Path(request.scene).stem}")
+    base = [str(o) for o in request.overrides]
     runs = []
-    for index, overrides in enumerate(study_grid(args)):
+    for index, overrides in enumerate(study_grid(request)):
         texts = base + [f"{k}={json.dumps(v) if isinstance(v, str) else v}" for k, v in overrides.items()]
         runs.append({"name": _run_name(index, overrides), "overrides": overrides, "texts": texts,
-                     "scene": load_scene(args.scene, texts)})
-    check_runs(runs, engine)
+                     "scene": load_scene(request.scene, texts)})
+    check_runs(runs, request.engine)
     try:
-        titled = load_scene(args.scene, base)
+        titled = load_scene(request.scene, base)
     except FoamcoupleError:  # the base alone may be invalid where each run's swept key makes it valid
         titled = runs[0]["scene"]
-    return StudyPlan(runs, out, engine, titled)
+    return StudyPlan(runs, out, request.engine, titled)
 
 
-def run_study(args: argparse.Namespace) -> list[dict]:
-    plan = plan_study(args)
+def run_study(request: StudyRequest) -> list[dict]:
+    """``foamcouple study``: :func:`plan_study`, every run (or its reused summary), then ``study.csv``, the
+    plots and ``report.html``; the study table's rows."""
+    plan = plan_study(request)
     run_cases(plan.runs, plan.out, plan.engine, what="study")
     rows = _table(plan.runs)
     write_csv(plan.out / "study.csv", rows)
     about = _about(plan.runs, plan.base)
     pngs = _plots(plan.out, plan.runs, rows, about)
-    page.study_page(plan.out, rows, pngs, about,
-                    provenance(plan.base, openfoam_version() if plan.base.has_gas else None))
+    _page(plan.out, rows, pngs, about, provenance(plan.base, openfoam_version() if plan.base.has_gas else None))
     print(f"foamcouple: study of {len(plan.runs)} runs in {plan.out}: " + ", ".join(
         p.name for p in sorted(plan.out.glob("*.csv")) + sorted(plan.out.glob("*.png"))) + ", report.html")
     return rows
-
-
-def engine_of(args: argparse.Namespace) -> Engine:
-    """The executor of ``--workers`` / ``--scheduler`` (neither: this process), checked (:class:`Engine`)."""
-    return Engine(workers=getattr(args, "workers", None) or 0, scheduler=getattr(args, "scheduler", None))
 
 
 def output_directory(given: str | None, default: str) -> Path:
@@ -168,7 +181,7 @@ def output_directory(given: str | None, default: str) -> Path:
     return out
 
 
-def known_once(names: list[str], flag: str, valid: Sequence[str] | None, what: str = "") -> list[str]:
+def known_once(names: Sequence[str], flag: str, valid: Sequence[str] | None, what: str = "") -> Sequence[str]:
     """The items of a comma-separated option ``flag``: each named once and, unless ``valid`` is None, one of
     ``valid`` (``what``: what an unknown one is not, for its one-line error)."""
     for name in names:
@@ -343,6 +356,24 @@ def _about(runs: list[dict], base) -> str:
     """What the study is, for its titles and its page; ``base``: the scene without the swept keys."""
     every = list(dict.fromkeys(k for r in runs for k in r["overrides"]))
     return f"{len(runs)} runs, swept {', '.join(every) or 'nothing'}; base {plots.settings(base)}"
+
+
+def _page(out: Path, rows: list[dict], pngs: list[Path], about: str, provenance: dict) -> Path:
+    """``out``/report.html of a study (:mod:`foamcouple.post.page`): whether every run converged, the study table,
+    its plots and the provenance of its base scene."""
+    unconverged = [row["run"] for row in rows if not row.get("converged", True)]
+    verdict = (f"{len(rows)} runs, all converged" if not unconverged else
+               f"{len(unconverged)} of {len(rows)} runs NOT converged ({', '.join(unconverged)}): not final")
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    runs = page.table(columns, [[row.get(c) for c in columns] for row in rows])
+    sections = [("Runs", f'<p>{html.escape(about)}</p><div class="wide">{runs}</div>'
+                 + '<p class="note">The columns are study.csv\'s; <code>_se</code>: one batch-means standard '
+                   "error, <code>_error</code>: relative error against the finest run of its group.</p>")]
+    if pngs:
+        sections.append(("Plots", "".join(page.image(p) for p in pngs)))
+    sections.append(("Provenance", page.table(["key", "value"], page.flat_rows(provenance))))
+    return page.write_page(out / page.REPORT, f"foamcouple study: {Path(out).resolve().name}", verdict,
+                           not unconverged, sections)
 
 
 def _plots(out: Path, runs: list[dict], rows: list[dict], about: str) -> list[Path]:

@@ -23,7 +23,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from foamcouple.cli import main
-from foamcouple.post.validation import SWITCHES
+from foamcouple.studies.validate import SWITCHES
 
 EXAMPLES = int(os.environ.get("FOAMCOUPLE_FUZZ_EXAMPLES", "500"))
 OUTCOMES: dict[str, int] = {}  # "refused" / "started" / verb -> examples
@@ -117,7 +117,7 @@ def test_the_arguments_are_refused_in_one_line_or_all_checked_before_any_run(ver
         argv = [*verb, *engine, *([] if output is None else ["-o", _output(box, output)]), *overrides]
         before = _files(box)
         stderr = io.StringIO()
-        with mock.patch("foamcouple.post.study.execute", _stop), contextlib.redirect_stderr(stderr), \
+        with mock.patch("foamcouple.studies.study.execute", _stop), contextlib.redirect_stderr(stderr), \
                 contextlib.redirect_stdout(io.StringIO()):
             try:
                 code = main(argv)  # any other exception is a traceback for the user: the test fails with it

@@ -5,33 +5,34 @@ Runs the built-in scenes ``tsuji-eta1``, ``tsuji-eta2`` and ``tsuji-eta4`` (200 
 the gas alone (``single-phase``), and, at the loadings asked for (default: the highest, where the profile
 flattens most), one run per physics switch: each switch changes one key of the baseline
 (:data:`SWITCHES`). A run is set up, run and post-processed like a ``foamcouple study`` run
-(:func:`foamcouple.post.study.run_cases`; a run whose summary exists and whose case holds the same resolved
+(:func:`foamcouple.studies.study.run_cases`; a run whose summary exists and whose case holds the same resolved
 scene is not run again; ``--workers`` / ``--scheduler`` run them on Dask). Writes ``validation.csv`` (every
 run's section figures, their Monte Carlo standard errors, the data and the differences), ``validation.md``
 (the README's table) and ``validation_profiles.png`` (the baseline's profiles and the data points).
 
 The reference figures are digitised from the paper's Figs. 7 and 9 (gas and particle axial velocity at
 the centre and near the wall; U_c/U_b); the published k-ε + stochastic-collision Euler–Lagrange code's
-U_c/U_b are given beside them (:data:`foamcouple.post.tsuji.REFERENCE`).
+U_c/U_b are given beside them (:data:`foamcouple.post.tsuji.REFERENCE`). :func:`run_validation` takes a
+:class:`ValidationRequest`, which the command line builds from its arguments and a Python caller makes itself.
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from foamcouple import atomic
 from foamcouple.errors import FoamcoupleError
 from foamcouple.foam.casedir import output_dir
 from foamcouple.post import plots
-from foamcouple.post.executor import Engine
-from foamcouple.post.study import check_runs, engine_of, known_once, output_directory, run_cases, write_csv
 from foamcouple.post.tsuji import REFERENCE
 from foamcouple.scene import load_scene
+from foamcouple.studies.executor import Engine
+from foamcouple.studies.study import check_runs, known_once, output_directory, run_cases, write_csv
 
 FIGURES = ("gas_centre_over_bulk", "gas_centre_velocity", "gas_velocity_0.95R", "particle_centre_velocity",
            "particle_velocity_0.93R")
@@ -54,7 +55,7 @@ def _text(key: str, value) -> str:
     return f"{key}={json.dumps(value) if isinstance(value, str) else value}"
 
 
-def validation_runs(loadings: list[str], switch_loadings: list[str], switches: list[str],
+def validation_runs(loadings: Sequence[str], switch_loadings: Sequence[str], switches: Sequence[str],
                     overrides: list[str]) -> list[dict]:
     """Every run of the validation, each scene resolved (and so checked) before any runs; a switch that
     changes nothing in a scene (its key already has that value) is left out."""
@@ -95,13 +96,31 @@ def _row(run: dict, summary: dict) -> dict:
 SWITCH_LOADINGS = ("tsuji-eta4",)
 
 
-def _switches(names: list[str] | None) -> list[str]:
+def _switches(names: Sequence[str] | None) -> Sequence[str]:
     """``--switches``: None is all of them, ``none`` none; else known switches, each once."""
     if names is None:
         return list(SWITCHES)
     if not names:
         raise FoamcoupleError(f"--switches: give comma-separated switches ({', '.join(SWITCHES)}) or 'none'")
-    return [] if names == ["none"] else known_once(names, "--switches", list(SWITCHES), "not a switch ('none' alone)")
+    if list(names) == ["none"]:
+        return []
+    return known_once(names, "--switches", list(SWITCHES), "not a switch ('none' alone)")
+
+
+@dataclass(frozen=True)
+class ValidationRequest:
+    """What ``foamcouple validate`` is asked, field for option with the command line's defaults: the output
+    directory (None: ``validation``), the loadings (validation scenes), those of them that run every physics
+    switch (None: :data:`SWITCH_LOADINGS` among them), the switches (None: all; ``("none",)``: none), the scene
+    keys every run overrides and where the runs execute. :func:`plan_validation` checks it whole before any
+    run, with the command line's one-line errors."""
+
+    output: str | None = None
+    loadings: tuple[str, ...] = tuple(REFERENCE)
+    switch_loadings: tuple[str, ...] | None = None
+    switches: tuple[str, ...] | None = None
+    overrides: tuple[str, ...] = ()
+    engine: Engine = field(default_factory=Engine)
 
 
 @dataclass(frozen=True)
@@ -113,32 +132,33 @@ class ValidationPlan:
     engine: Engine
 
 
-def plan_validation(args: argparse.Namespace) -> ValidationPlan:
-    """The validation of ``args`` (``foamcouple validate``'s arguments), checked whole, nothing run or written:
-    the engine, the output directory, the loadings (at least one), the switch loadings (among them), the
-    switches and every run's scene."""
-    engine = engine_of(args)
-    out = output_directory(args.output, "validation")
-    if not args.loadings:
+def plan_validation(request: ValidationRequest) -> ValidationPlan:
+    """The validation of ``request``, checked whole, nothing run or written: the output directory, the loadings
+    (at least one), the switch loadings (among them), the switches and every run's scene (the engine checked
+    itself when it was made)."""
+    out = output_directory(request.output, "validation")
+    if not request.loadings:
         raise FoamcoupleError(f"--loadings: give comma-separated validation scenes ({', '.join(REFERENCE)})")
-    loadings = known_once(args.loadings, "--loadings", list(REFERENCE), "not a validation scene")
-    if args.switch_loadings is None:
+    loadings = known_once(request.loadings, "--loadings", list(REFERENCE), "not a validation scene")
+    if request.switch_loadings is None:
         switch_loadings = [name for name in SWITCH_LOADINGS if name in loadings]
     else:
-        switch_loadings = known_once(args.switch_loadings, "--switch-loadings", list(REFERENCE),
+        switch_loadings = known_once(request.switch_loadings, "--switch-loadings", list(REFERENCE),
                                      "not a validation scene")
         outside = [name for name in switch_loadings if name not in loadings]
         if outside:
             raise FoamcoupleError(f"--switch-loadings {outside[0]}: not among --loadings ({', '.join(loadings)}): "
                                   "add it there")
-    runs = validation_runs(loadings, switch_loadings, _switches(args.switches), [str(o) for o in args.overrides])
-    check_runs(runs, engine)
-    return ValidationPlan(runs, out, engine)
+    runs = validation_runs(loadings, switch_loadings, _switches(request.switches),
+                           [str(o) for o in request.overrides])
+    check_runs(runs, request.engine)
+    return ValidationPlan(runs, out, request.engine)
 
 
-def validate(args: argparse.Namespace) -> list[dict]:
-    """Run (or reuse) every validation run, then write validation.csv, validation.md and the profile plot."""
-    plan = plan_validation(args)
+def run_validation(request: ValidationRequest) -> list[dict]:
+    """``foamcouple validate``: :func:`plan_validation`, every validation run (or its reused summary), then
+    validation.csv, validation.md and the profile plot; the table's rows."""
+    plan = plan_validation(request)
     run_cases(plan.runs, plan.out, plan.engine, what="validation")
     rows = [_row(run, run["summary"]) for run in plan.runs]
     write_csv(plan.out / "validation.csv", rows)

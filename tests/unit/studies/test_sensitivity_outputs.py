@@ -1,6 +1,6 @@
 """``sensitivity --outputs`` is checked before the first run (issue 32: a typo was found only after all the
 runs, 66 of 192 had run after a minute): each name must be a number the scene's kind of summary.json may hold,
-:data:`foamcouple.post.sensitivity.SUMMARY_NUMBERS`. That table is held here against the README's summary.json
+:data:`foamcouple.studies.sensitivity.SUMMARY_NUMBERS`. That table is held here against the README's summary.json
 table (which tests/smoke/test_summary_keys.py holds against real runs' summaries)."""
 
 from __future__ import annotations
@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 
 from foamcouple.post.profiles import WALL_CORE_HEIGHTS
-from foamcouple.post.sensitivity import SUMMARY_NUMBERS, check_outputs, summary_kind
+from foamcouple.studies.sensitivity import SUMMARY_NUMBERS, check_outputs, summary_kind
 from foamcouple.errors import FoamcoupleError
 from foamcouple.scene import load_scene
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+README = Path(__file__).resolve().parents[3] / "README.md"
 #: README rows that are lists of numbers, not a number (their unit column does not say so)
 LISTS = {"alpha_mean_axial", "alpha_mean_axial_se"}
 

@@ -14,7 +14,7 @@ Every worker is single-threaded: one Dask thread per worker process (a run owns 
 threads = 1 in the environment the nanny starts a LocalCluster's workers with (``pre-spawn-environ``;
 ``dask worker`` gives OMP, MKL and OpenBLAS the same by default). Dask reschedules the call of a worker that
 dies on another worker; what the call then does with the dead one's leftovers is the function's business (a
-foamcouple run resumes from its checkpoint, :func:`foamcouple.post.study.run_case`).
+foamcouple run resumes from its checkpoint, :func:`foamcouple.studies.study.run_case`).
 """
 
 from __future__ import annotations

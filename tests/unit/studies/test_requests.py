@@ -1,0 +1,87 @@
+"""``foamcouple.studies`` from Python (issue 31, item 2): a study runs from a :class:`StudyRequest` made in Python,
+with no argparse anywhere in the package, and gives what the command line gives (the CLI's study of the same
+arguments reuses every run); a bad request field is the very one-line error the command line prints for the
+option, raised before any run.
+
+Sizes: two box runs (no OpenFOAM, ~1 s each once the kernels are compiled)."""
+
+from __future__ import annotations
+
+import ast
+import json
+from pathlib import Path
+from unittest import mock
+
+import pytest
+
+from foamcouple import studies
+from foamcouple.cli import main
+from foamcouple.errors import FoamcoupleError, one_line
+from foamcouple.foam.casedir import output_dir
+from foamcouple.studies import (Engine, SensitivityRequest, StudyRequest, ValidationRequest, run_sensitivity,
+                                run_study, run_validation)
+
+BOX = ("box.end_time=0.01", "box.cells=2", "particles.parcels=300")
+VARY = ("collisions.restitution=0.8:0.99",)
+
+
+def _no_run(*args, **kwargs):
+    raise AssertionError("a run started")
+
+
+def test_no_module_of_the_package_imports_argparse_or_the_cli():
+    for path in sorted(Path(studies.__file__).parent.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
+        imported |= {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.module}
+        assert not {"argparse", "foamcouple.cli"} & imported, path.name
+
+
+def test_a_study_runs_from_python_and_the_cli_reuses_its_runs(tmp_path, capsys):
+    # Arrange
+    out = tmp_path / "study"
+    request = StudyRequest("box", output=str(out), vary=("run.seed=1,2",), overrides=BOX)
+    # Act
+    rows = run_study(request)
+    # Assert: one row per seed, each run set up, run and posted with the request's scene
+    assert [(row["run"], row["run.seed"], row["parcels"]) for row in rows] == [
+        ("run000_seed=1", 1, 300), ("run001_seed=2", 2, 300)]
+    summaries = [(output_dir(out / row["run"]) / "summary.json") for row in rows]
+    assert all(path.is_file() for path in summaries)
+    rates = [json.loads(path.read_text())["collision_rate_measured"] for path in summaries]
+    assert all(rate > 0 for rate in rates) and rates[0] != rates[1]  # two seeds, two real runs
+    assert {p.name for p in out.iterdir()} >= {"study.csv", "report.html", "run000_seed=1", "run001_seed=2"}
+    table = (out / "study.csv").read_text()
+    capsys.readouterr()
+    # Act: the command line's study of the same arguments
+    assert main(["study", "box", "-o", str(out), "--vary", "run.seed=1,2", *BOX]) == 0
+    # Assert: the same scenes (every run reused), the same table
+    assert "study: 2 of 2 runs reused" in capsys.readouterr().out
+    assert (out / "study.csv").read_text() == table
+
+
+@pytest.mark.parametrize("call, argv", [
+    (lambda: run_study(StudyRequest("box", parcels="", overrides=BOX)), ["study", "box", "--parcels", "", *BOX]),
+    (lambda: run_study(StudyRequest("box", vary=("run.seed",), overrides=BOX)),
+     ["study", "box", "--vary", "run.seed", *BOX]),
+    (lambda: run_study(StudyRequest("box", overrides=BOX, engine=Engine(workers=100000))),
+     ["study", "box", "--workers", "100000", *BOX]),
+    (lambda: run_validation(ValidationRequest(loadings=())), ["validate", "--loadings", ""]),
+    (lambda: run_validation(ValidationRequest(switches=("none", "one-way"))),
+     ["validate", "--switches", "none,one-way"]),
+    (lambda: run_validation(ValidationRequest(output="")), ["validate", "-o", ""]),
+    (lambda: run_sensitivity(SensitivityRequest("box", vary=VARY, samples=12, overrides=BOX)),
+     ["sensitivity", "box", "--vary", *VARY, "--samples", "12", *BOX]),
+    (lambda: run_sensitivity(SensitivityRequest("box", vary=VARY, outputs=("typo",), overrides=BOX)),
+     ["sensitivity", "box", "--vary", *VARY, "--outputs", "typo", *BOX]),
+    (lambda: run_sensitivity(SensitivityRequest("box", overrides=BOX)), ["sensitivity", "box", *BOX]),
+], ids=["parcels-empty", "vary-form", "workers", "loadings-empty", "switches-none-and", "validate-o-empty",
+        "samples", "outputs-typo", "no-vary"])
+def test_a_bad_request_field_is_the_cli_s_one_line_error(tmp_path, monkeypatch, capsys, call, argv):
+    monkeypatch.chdir(tmp_path)  # the default output directories would land here
+    with mock.patch("foamcouple.studies.study.execute", _no_run):
+        with pytest.raises(FoamcoupleError) as refused:
+            call()
+        code = main(argv)
+    assert code == 2 and capsys.readouterr().err == f"foamcouple: {one_line(str(refused.value))}\n"
+    assert list(tmp_path.iterdir()) == []  # refused before any run: nothing written

@@ -22,7 +22,8 @@ interval reaches down to it (ST − CI ≤ s: noise alone gives that much) are m
 
 Writes ``sensitivity.csv`` (output, input, S1, S1_conf, ST, ST_conf, noise_share, below-noise flags),
 ``samples.csv`` (each run's inputs, outputs and SEs), ``sensitivity.md`` (the table) and ``sensitivity.png``
-(bars with the intervals and the noise share).
+(bars with the intervals and the noise share). :func:`run_sensitivity` takes a :class:`SensitivityRequest`, which
+the command line builds from its arguments and a Python caller makes itself.
 """
 
 from __future__ import annotations

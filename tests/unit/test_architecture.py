@@ -34,10 +34,12 @@ LAYERS: tuple[dict[str, str], ...] = (
     {"foamcouple": "the package's `__init__`: re-exports `Scene`, `load_scene`, ... for users; imports every "
                    "scene kind's plug-in"},
     {"foamcouple.cli": "argument parsing, printing, exit codes"},
-    {"foamcouple.monitor": "the live convergence view (it draws what `status` reads)"},
-    {"foamcouple.post.validation": "`foamcouple validate`: the Tsuji validation, run through the study's loop",
-     "foamcouple.post.sensitivity": "`foamcouple sensitivity`: Sobol' indices, run through the study's loop"},
-    {"foamcouple.post.study": "a study drives the verbs per run (in-process or Dask: `post.executor`)"},
+    {"foamcouple.monitor": "the live convergence view (it draws what `status` reads)",
+     "foamcouple.studies": "the studies package's `__init__`: its entry points and request types, for the CLI and "
+                           "Python callers"},
+    {"foamcouple.studies.validate": "`foamcouple validate`: the Tsuji validation, run through the study's loop",
+     "foamcouple.studies.sensitivity": "`foamcouple sensitivity`: Sobol' indices, run through the study's loop"},
+    {"foamcouple.studies.study": "a study drives the verbs per run (in-process or Dask: `studies.executor`)"},
     {"foamcouple.verbs": "setup / run / post as plain functions",
      "foamcouple.doctor": "the environment check",
      "foamcouple.status": "where a run stands",
@@ -49,7 +51,9 @@ LAYERS: tuple[dict[str, str], ...] = (
      "foamcouple.box": "the periodic DSMC box",
      "foamcouple.momentum_box": "the coupled momentum box (verification of the coupling path)",
      "foamcouple.post.*": "report, plots, page, inputs, profiles, section, verdict, tsuji, the pressure budget "
-                          "(handed to the coupled run by the riser's plug-in: coupling does not import post)"},
+                          "(handed to the coupled run by the riser's plug-in: coupling does not import post)",
+     "foamcouple.studies.executor": "where the studies' runs execute: in this process or on Dask (it knows no "
+                                    "verb)"},
     {"foamcouple.tracker": "one particle step (the move kernel's Python side)",
      "foamcouple.collider": "the DSMC stage (the collide kernel's Python side)",
      "foamcouple.compute": "the drivers' one other door to the kernels: threads, the box's free flight and moments",
@@ -93,8 +97,7 @@ FOAM_LAYERS: tuple[dict[str, str], ...] = (
     {"foamcouple.foam.fields": ""},
     {"foamcouple.foam.runner": ""},
     {"foamcouple.foam.scan": ""},
-    {"foamcouple.foam.casedir": "", "foamcouple.foam.library": "", "foamcouple.foam.solver_log": "",
-     "foamcouple.foam.quoting": ""},
+    {"foamcouple.foam.library": "", "foamcouple.foam.solver_log": "", "foamcouple.foam.quoting": ""},
     {"foamcouple.foam.dictionary": ""},
 )
 
@@ -317,13 +320,13 @@ def test_the_graph_holds_function_level_imports(graph):
     kind registry), the CLI the study and doctor, inside their functions: the contract sees those imports."""
     assert graph.direct_import_exists(importer="foamcouple.scenes.box", imported="foamcouple.box")
     assert graph.direct_import_exists(importer="foamcouple.scenes.wedge", imported="foamcouple.coupling")
-    assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.post.study")
+    assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.studies")
     assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.doctor")
 
 
 def test_the_cli_and_the_study_drive_the_verbs_not_each_other(graph):
-    assert not graph.direct_import_exists(importer="foamcouple.post.study", imported="foamcouple.cli")
-    assert graph.direct_import_exists(importer="foamcouple.post.study", imported="foamcouple.verbs")
+    assert not graph.direct_import_exists(importer="foamcouple.studies.study", imported="foamcouple.cli")
+    assert graph.direct_import_exists(importer="foamcouple.studies.study", imported="foamcouple.verbs")
     assert graph.direct_import_exists(importer="foamcouple.cli", imported="foamcouple.verbs")
     assert not graph.find_shortest_chain(importer="foamcouple.coupling", imported="foamcouple.post.budget")
 

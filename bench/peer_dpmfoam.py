@@ -5,7 +5,7 @@ particles (0.406 mm, 1038 kg/m^3) placed uniformly at random, ``sphereDrag`` + `
 two-way coupled (as our PSIC step); then the same with its DEM soft-sphere pairs (``pairCollision``,
 ``pairSpringSliderDashpot``, the Goldschmidt tutorial's coefficients). The case is generated from
 ``bench/templates/dpmfoam/`` (``$name`` placeholders, :class:`string.Template`) into a temp dir and run with
-:func:`foamcouple.foam.runner.run_app`.
+:func:`foamcouple.foam.runner.run_app` (as a :class:`foamcouple.case.Case`).
 
 Timing: DPMFoam prints ``ExecutionTime = t s`` after every step: the process's CPU time (OpenFOAM's
 ``elapsedCpuTime``; ``ClockTime`` is the wall), so the ratios set our CPU time against it. The particle part
@@ -40,6 +40,7 @@ from string import Template
 
 import numpy as np
 
+from foamcouple.case import Case
 from foamcouple.foam.runner import run_app
 
 TEMPLATE_DIR = Path(__file__).resolve().parent / "templates" / "dpmfoam"
@@ -136,9 +137,9 @@ def run_case(problem: PeerProblem, work: Path, *, active: bool, warmup: int = 2)
     case_dir = work / ("parcels" if active else "empty") / ("dem" if problem.collisions else "drag")
     case_dir.mkdir(parents=True, exist_ok=True)
     write_case(problem, case_dir, active=active)
-    run_app(case_dir, "blockMesh")
+    run_app(Case(case_dir), "blockMesh")
     began = time.perf_counter()
-    lines = run_app(case_dir, "DPMFoam")
+    lines = run_app(Case(case_dir), "DPMFoam")
     wall = time.perf_counter() - began
     times = step_times(lines)
     if len(times) < problem.steps:

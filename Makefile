@@ -9,7 +9,7 @@ PYTEST_ARGS ?= --durations=20  # the slowest tests in every CI log (CI must stay
 # pytest workers (pytest-xdist): one per core; a test file stays on one worker (its module fixtures run once)
 TEST_JOBS ?= auto
 
-.PHONY: all system venv library test demo bench doctor clean
+.PHONY: all system venv library test demo bench bench-peers doctor clean
 
 all: test
 
@@ -40,8 +40,14 @@ demo: system venv library
 	$(PY) -m foamcouple.cli run $(DEMO_DIR) || test $$? -eq 3
 	$(PY) -m foamcouple.cli post $(DEMO_DIR)
 
+# the peers (bench/peers.py) are measured in the same window as ours: SPARTA's in.collide when its source is at hand
+# (SPARTA_SRC=/path/to/sparta: a checkout, an extracted tree or a git dir; built once into .cache/peers/), DPMFoam
 bench: system venv library
 	$(PY) bench/run.py
+
+# the peers section alone, into bench/peers.json
+bench-peers: system venv library
+	$(PY) bench/run.py --peers-only
 
 doctor: venv
 	@$(PY) -m foamcouple.cli doctor

@@ -23,9 +23,9 @@ times its phases move, sort, collide and statistics with :class:`foamcouple.time
 - an untimed warm-up (a WARMUP_CELLS box, the same scheme and threads: compiles, or loads from Numba's
   cache, every kernel the timed run calls).
 
-Figures: per phase, nanoseconds per parcel-step in CPU time (every thread of the process, SPARTA's basis)
-and wall time, and parcel-steps per second of the four phases together. SPARTA's figures (SPARTA_REFERENCE)
-were measured on the 2-core machine of issue 13, side by side with foamcouple, each code in CPU time.
+Figures: per phase, nanoseconds per parcel-step in CPU time (every thread of the process, the basis of the
+ratios to SPARTA) and wall time, and parcel-steps per second of the four phases together. SPARTA itself is
+measured in the same window, interleaved with this box (``bench/peers.py``, ``bench/peer_sparta.py``).
 """
 
 from __future__ import annotations
@@ -49,12 +49,6 @@ QUICK_CELLS = {"1e5": 6, "1e6": 8}  # --quick: 2 160 and 5 120 parcels ...
 QUICK_STEPS = 10  # ... for one output interval (~1 500 and ~3 600 collisions: the rate checked within 11 % and 7 %)
 WARMUP_CELLS, WARMUP_STEPS = 2, 2
 PHASES = ("move", "sort", "collide", "statistics")
-#: SPARTA in.collide on issue 13's machine, 1 thread: ns per particle-step by phase (its own timers, CPU
-#: time) and particle-steps/s; at 1e6 also with ``reorder 10`` (particles kept in cell order)
-SPARTA_REFERENCE = {
-    "1e5": {"move": 19.1, "sort": 4.2, "collide": 20.6, "statistics": 0.4, "rate": 2.26e7},
-    "1e6": {"move": 40.7, "sort": 14.9, "collide": 59.7, "statistics": 1.0, "rate": 8.6e6, "rate_reorder": 1.10e7},
-}
 
 
 def box_scene(cells: int, scheme: str, threads: int = 1, steps: int | None = None) -> Scene:

@@ -1,5 +1,5 @@
-"""``make bench``: our kernels per phase, the 2-thread speed-up, the box against SPARTA, the O(N) check, memory,
-the peer (DPMFoam) and the bandwidth limit.
+"""``make bench``: our kernels per phase, the 2-thread speed-up, the box matched to SPARTA, the O(N) check,
+memory, the bandwidth limit and the peers (SPARTA, DPMFoam) in one window.
 
 A benchmark, not a test (STYLE point 10): it prints a table and writes ``bench/results.json``; nothing here
 asserts on speed. Sections (each skipped with its reason when a piece is missing):
@@ -22,27 +22,31 @@ asserts on speed. Sections (each skipped with its reason when a piece is missing
    parcels per cell, ν·Δt = 0.14, elastic hard spheres, statistics every 10th step, sorted in memory every 10th
    step and indexed by cell between: SPARTA's ``reorder 10``) at 1e5 and 1e6 parcels,
    every scheme and thread count; ns per parcel-step by phase (CPU and wall), parcel-steps/s, collisions per
-   parcel-step; ``box_1e5_1thread``, ``box_1e6_1thread`` (the default scheme) and their ratios to SPARTA's
-   figures of issue 13 (``box_ratio_vs_sparta_1e5``, ``_1e6``: at 1e6 its ``reorder 10`` figure).
+   parcel-step; ``box_1e5_1thread``, ``box_1e6_1thread`` (the default scheme).
 4. **O(N)** — cost per parcel-step of the full step at 1e7 parcels over that at 1e5 (1 thread).
 5. **memory** — ``Cloud.BYTES_PER_PARCEL`` and the peak RSS of the kernel sections (getrusage).
-6. **peer** — ``bench/peer_dpmfoam.py``: DPMFoam's particle part without and with DEM pair collisions; our
-   figures at the same parcel and cell counts (1 thread, as DPMFoam runs serially) give the ratios.
-7. **limit** — ``bench/stream.py`` bandwidth (numba triad, STREAM convention) and the move kernel's bytes
+6. **limit** — ``bench/stream.py`` bandwidth (numba triad, STREAM convention) and the move kernel's bytes
    per parcel-step (every state array read, the updated ones written: :func:`move_bytes_per_parcel_step`);
    ``move_bandwidth_fraction`` = move_drag rate × bytes ÷ bandwidth (1 thread, 1e6 or the largest size).
+7. **peers** — ``bench/peers.py`` (``make bench-peers`` runs it alone): SPARTA's ``in.collide``, built from its
+   source when at hand (``SPARTA_SRC`` or ``--sparta-src``), interleaved with the matched box
+   (``box_ratio_vs_sparta_1e5``, ``_1e6``), and DPMFoam interleaved with our drag + PSIC and full steps
+   (``ratio_vs_dpmfoam``, ``ratio_full_step_vs_dpmfoam``; ``ratio_vs_dpmfoam_collisions`` with its DEM): every
+   ratio a median of pairs measured back to back, CPU time both sides.
 
 The targets printed at the end are issue 13's acceptance and the issue-6 ones still meaningful (TARGETS).
 
 Options: ``--sizes 1e4,1e5``, ``--threads 1,2``, ``--quick`` (1e4 and 3e4, few steps, QUICK_PAIRS pairs, the
-box at 6^3 and 8^3 cells for QUICK_STEPS steps, small STREAM arrays, small peer), ``--no-peer``, ``--no-stream``,
-``--output PATH``.
+box at 6^3 and 8^3 cells for QUICK_STEPS steps, small STREAM arrays, small peers), ``--peers-only`` (the peers
+section alone, into ``bench/peers.json`` unless ``--output``), ``--sparta-src PATH``, ``--no-peer`` (neither
+peer), ``--no-dpmfoam``, ``--no-stream``, ``--output PATH``.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime
+import functools
 import json
 import math
 import os
@@ -184,23 +188,17 @@ def box_section(threads_list, quick: bool) -> dict:
                     print(f"  box {size} ({figures['parcels']} parcels, {figures['steps']} steps) {scheme} x{threads}: "
                           f"{figures['rate']:.3g} parcel-steps/s ({figures['time_basis']}), "
                           f"{figures['collisions_per_parcel_step']:.4f} collisions per parcel-step", flush=True)
-    return {"table": table, "skipped": skipped, "scheme": FULL_STEP_SCHEME, "reference": box_problem.SPARTA_REFERENCE,
+    return {"table": table, "skipped": skipped, "scheme": FULL_STEP_SCHEME, "sizes": list(box_problem.CELLS),
             "phases": box_problem.PHASES}
 
 
-def _box_headlines(results: dict, scheme: str, reference: dict) -> None:
-    """``box_<size>_1thread`` (the default scheme's parcel-steps/s, 1 thread, CPU time where the box gives it)
-    and ``box_ratio_vs_sparta_<size>`` (that over SPARTA's; at 1e6 over its faster ``reorder 10`` figure, and
-    ``box_ratio_vs_sparta_1e6_no_reorder`` over its plain one)."""
-    results["sparta_reference"] = reference
-    for size, sparta in reference.items():
+def _box_headlines(results: dict, scheme: str, sizes) -> None:
+    """``box_<size>_1thread``: the default scheme's parcel-steps/s, 1 thread, CPU time where the box gives it
+    (the ratios to SPARTA are the peers section's)."""
+    for size in sizes:
         figures = results["box"].get(size, {}).get(scheme, {}).get("1")
-        rate = figures["rate"] if figures else None
-        results[f"box_{size}_1thread"] = rate
+        results[f"box_{size}_1thread"] = figures["rate"] if figures else None
         results[f"box_{size}_1thread_time_basis"] = figures["time_basis"] if figures else None
-        results[f"box_ratio_vs_sparta_{size}"] = rate / sparta.get("rate_reorder", sparta["rate"]) if rate else None
-        if "rate_reorder" in sparta:
-            results[f"box_ratio_vs_sparta_{size}_no_reorder"] = rate / sparta["rate"] if rate else None
         if figures and figures["time_basis"] != "cpu":
             results["skipped"][f"box_{size}_cpu_time"] = ("foamcouple.box.simulate_box gives no "
                                                           "summary['cpu_time_phases']: wall time used")
@@ -270,15 +268,12 @@ def _rate(table: dict, parcels: int | None, threads: int, key: str) -> float | N
 
 
 # --- the harness -------------------------------------------------------------------------------------
-def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, stream: bool = True) -> dict:
+def run(sizes, threads_list=(1, 2), *, quick: bool = False, sparta: bool = True, dpmfoam: bool = True,
+        sparta_src: str | None = None, stream: bool = True) -> dict:
     """Run every section and return the results dict (what ``bench/results.json`` holds)."""
     began = time.perf_counter()
     sizes = sorted(int(s) for s in sizes)
-    results: dict = {
-        "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
-        "nproc": os.cpu_count(), "cpu_model": _cpu_model(), "python": platform.python_version(),
-        "sizes": sizes, "threads": list(threads_list), "quick": quick, "skipped": {},
-    }
+    results = _header(sizes, threads_list, quick)
     skipped = results["skipped"]
     try:
         Cloud = _require("foamcouple.cloud", "Cloud")
@@ -311,8 +306,8 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, s
     box = box_section(threads_list, quick)
     results["box"], results["box_phases"] = box["table"], box.get("phases")
     skipped.update(box["skipped"])
-    if "reference" in box:
-        _box_headlines(results, box["scheme"], box["reference"])
+    if "sizes" in box:
+        _box_headlines(results, box["scheme"], box["sizes"])
 
     # O(N): cost per parcel-step at 1e7 over 1e5 (1 thread)
     big, small = _rate(table, 10_000_000, 1, "full_step"), _rate(table, 100_000, 1, "full_step")
@@ -350,13 +345,42 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, s
     else:
         skipped["stream"] = "--no-stream"
 
-    # the peer in the same run
-    results["ratio_vs_dpmfoam"] = None
-    results["ratio_vs_dpmfoam_collisions"] = None
-    if peer:
-        _peer_section(results, quick)
-    else:
-        skipped["peer"] = "--no-peer"
+    _peers(results, quick=quick, sparta=sparta, dpmfoam=dpmfoam, sparta_src=sparta_src)
+    return _close(results, began)
+
+
+def run_peers(*, quick: bool = False, sparta: bool = True, dpmfoam: bool = True,
+              sparta_src: str | None = None) -> dict:
+    """The peers section alone (``make bench-peers``); every other required key None, with ``--peers-only``."""
+    began = time.perf_counter()
+    results = _header([], [1], quick)
+    _peers(results, quick=quick, sparta=sparta, dpmfoam=dpmfoam, sparta_src=sparta_src)
+    for key in REQUIRED_KEYS:
+        if results.get(key) is None and key not in results["skipped"]:
+            results[key] = None
+            results["skipped"][key] = "--peers-only"
+    return _close(results, began)
+
+
+def _header(sizes, threads_list, quick: bool) -> dict:
+    """The results dict's run description: date, machine, sizes and threads."""
+    return {"date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+            "nproc": os.cpu_count(), "cpu_model": _cpu_model(), "python": platform.python_version(),
+            "load_average": list(os.getloadavg()), "sizes": sizes, "threads": list(threads_list), "quick": quick,
+            "skipped": {}}
+
+
+def _peers(results: dict, *, quick: bool, sparta: bool, dpmfoam: bool, sparta_src: str | None) -> None:
+    """The peers section (``bench/peers.py``), or its keys None with the option that left it out."""
+    from peers import peers_section
+
+    began_load = os.getloadavg()
+    peers_section(results, quick=quick, sparta=sparta, sparta_src=sparta_src, dpmfoam=dpmfoam)
+    results["peers_load_average"] = {"before": list(began_load), "after": list(os.getloadavg())}
+
+
+def _close(results: dict, began: float) -> dict:
+    """Reasons for the missing keys, peak memory and the run's wall time."""
     _explain_missing(results)
     results["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     results["wall_s"] = time.perf_counter() - began
@@ -364,17 +388,16 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, peer: bool = True, s
     return results
 
 
-#: The keys scripts read (issues 6 and 13); each is a finite number or has its reason in ``results['skipped']``.
+#: The keys scripts read (issues 6, 13 and 30); each is a finite number or has its reason in
+#: ``results['skipped']`` (the peers' ratios always give their own).
 REQUIRED_KEYS = ("full_step_1thread", "full_step_1thread_cpu", "full_step_2threads", "speedup_2threads",
-                 "ratio_vs_dpmfoam",
-                 "ratio_vs_dpmfoam_collisions", "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5", "bytes_per_parcel",
+                 "ratio_vs_dpmfoam", "ratio_full_step_vs_dpmfoam", "ratio_vs_dpmfoam_collisions",
+                 "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5", "bytes_per_parcel",
                  "box_1e5_1thread", "box_1e6_1thread", "box_ratio_vs_sparta_1e5", "box_ratio_vs_sparta_1e6",
                  "nproc", "cpu_model", "date")
 _SECTION_OF = {"full_step_1thread": "full_step", "full_step_1thread_cpu": "full_step",
                "full_step_2threads": "full_step", "speedup_2threads": "full_step",
-               "ratio_vs_dpmfoam": "peer", "ratio_vs_dpmfoam_collisions": "peer",
-               "move_bandwidth_fraction": "move_drag", "box_1e5_1thread": "box", "box_1e6_1thread": "box",
-               "box_ratio_vs_sparta_1e5": "box", "box_ratio_vs_sparta_1e6": "box"}
+               "move_bandwidth_fraction": "move_drag", "box_1e5_1thread": "box", "box_1e6_1thread": "box"}
 
 
 def _explain_missing(results: dict) -> None:
@@ -388,53 +411,6 @@ def _explain_missing(results: dict) -> None:
         reasons = sorted((f"{name}: {why}" for name, why in skipped.items() if name.startswith(section)),
                          key=lambda text: headline not in text)
         skipped[key] = reasons[0] if reasons else "not measured"
-
-
-def _peer_section(results: dict, quick: bool) -> None:
-    """DPMFoam without and with DEM collisions, then ours at the same parcel counts (1 thread) → ratios."""
-    skipped = results["skipped"]
-    try:
-        from peer_dpmfoam import measure_peer
-
-        if quick:
-            peer = measure_peer(5_000, 12, collision_parcels=500, collision_steps=4)
-        else:
-            peer = measure_peer()
-    except Exception as error:  # no OpenFOAM, or DPMFoam failed: say so, keep the rest
-        skipped["peer"] = f"{type(error).__name__}: {error}"
-        return
-    results["dpmfoam"] = peer
-    drag, dem = peer["drag"], peer.get("collisions")
-    ours: dict = {}
-    try:
-        from measure import measure_move
-
-        # drag + gravity + walls + two-way sources (DPMFoam's coupled cloud), no dispersion, 1 thread; the
-        # whole step (move + PSIC + the sort foamcouple run does every step), and its move phase alone; in CPU
-        # time, as DPMFoam's ExecutionTime (wall beside)
-        drag_step = measure_move(drag["parcels"], 1, dispersion="off", psic=True)
-        ours["step_drag_psic"], ours["move_drag_psic"] = drag_step["step_cpu"], drag_step["move_cpu"]
-        ours["step_drag_psic_wall"], ours["move_drag_psic_wall"] = drag_step["step"], drag_step["move"]
-        results["ratio_vs_dpmfoam"] = ours["step_drag_psic"] / drag["parcel_steps_per_s"]
-        results["ratio_vs_dpmfoam_move_only"] = ours["move_drag_psic"] / drag["parcel_steps_per_s"]
-    except Exception as error:
-        skipped["ratio_vs_dpmfoam"] = f"{type(error).__name__}: {error}"
-    if dem is not None:
-        try:
-            from measure import measure_full_step
-            from problem import DT
-
-            full_step = measure_full_step(dem["parcels"], 1)
-            ours["full_step"], ours["full_step_wall"] = full_step["step_cpu"], full_step["full_step"]
-            # per parcel-step, each at its own step (ours 2 ms, DEM's 2e-5 s): the conservative ratio (the key)
-            results["ratio_vs_dpmfoam_collisions"] = ours["full_step"] / dem["parcel_steps_per_s"]
-            # per simulated parcel-second (the same physical time) and per DEM move-collide sub-step
-            results["ratio_vs_dpmfoam_collisions_simulated_time"] = (
-                ours["full_step"] * DT / dem["parcel_seconds_per_s"])
-            results["ratio_vs_dpmfoam_collisions_per_dem_substep"] = ours["full_step"] / dem["parcel_substeps_per_s"]
-        except Exception as error:
-            skipped["ratio_vs_dpmfoam_collisions"] = f"{type(error).__name__}: {error}"
-    results["ours_at_peer_sizes"] = ours
 
 
 # --- the table --------------------------------------------------------------------------------------
@@ -476,13 +452,7 @@ def print_table(results: dict) -> None:
           " without collisions or statistics")
     print()
     print_box_table(results)
-
-    def show(label: str, key: str, fmt: str = ".3g", unit: str = "") -> None:
-        value = results.get(key)
-        text = format(value, fmt) + unit if isinstance(value, (int, float)) else "— (" + str(
-            results["skipped"].get(key, "not run")) + ")"
-        print(f"  {label:<56}{text}")
-
+    show = functools.partial(_show, results)
     print(f"headline size {results['headline_parcels']:.0e} parcels")
     show("full step, 1 thread [parcel-steps/s]", "full_step_1thread", ".3e")
     show("full step, 2 threads [parcel-steps/s]", "full_step_2threads", ".3e")
@@ -494,9 +464,6 @@ def print_table(results: dict) -> None:
               f" ({results['thread_pairs']['pairs']} pairs)")
     show("box 1e5, default scheme, 1 thread [parcel-steps/s]", "box_1e5_1thread", ".3e")
     show("box 1e6, default scheme, 1 thread [parcel-steps/s]", "box_1e6_1thread", ".3e")
-    show("box 1e5 over SPARTA", "box_ratio_vs_sparta_1e5", ".2f", "×")
-    show("box 1e6 over SPARTA (its reorder 10 figure)", "box_ratio_vs_sparta_1e6", ".2f", "×")
-    show("box 1e6 over SPARTA (without reorder)", "box_ratio_vs_sparta_1e6_no_reorder", ".2f", "×")
     show("O(N): cost per parcel-step 1e7 / 1e5 (1 thread)", "cost_ratio_1e7_vs_1e5", ".2f")
     show("cost per parcel-step largest / smallest size", "cost_ratio_largest_vs_smallest", ".2f")
     show("bytes of state per parcel", "bytes_per_parcel", "d", " B")
@@ -510,28 +477,67 @@ def print_table(results: dict) -> None:
     show("move kernel bytes per parcel-step", "move_bytes_per_parcel_step", "d", " B")
     show("move bandwidth bound, 1 thread [parcel-steps/s]", "move_bandwidth_bound_1thread", ".3e")
     show("move_drag fraction of the bound, 1 thread", "move_bandwidth_fraction", ".1%")
-    peer = results.get("dpmfoam")
-    if peer:
-        for label in ("drag", "collisions"):
-            if label in peer:
-                r = peer[label]
-                print(f"  DPMFoam {label:<11} {r['parcels']:>7} parcels {r['cells']:>6} cells dt {r['dt']:.0e} s: "
-                      f"{r['parcel_steps_per_s']:.3e} parcel-steps/s"
-                      + (f" ({r['dem_subcycles_per_step']:.0f} DEM sub-steps/step)" if r["dem_subcycles_per_step"] else ""))
-    ours = results.get("ours_at_peer_sizes") or {}
-    for key, label in (("step_drag_psic", "ours, drag+PSIC step, 1 thread, CPU"),
-                       ("full_step", "ours, full step, 1 thread, CPU")):
-        if key in ours:
-            print(f"  {label:<56}{ours[key]:.3e} parcel-steps/s")
-    show("ratio vs DPMFoam, drag (our whole step, 1 thread, CPU)", "ratio_vs_dpmfoam", ".1f", "×")
-    show("  (our move phase alone)", "ratio_vs_dpmfoam_move_only", ".1f", "×")
-    show("ratio vs DPMFoam DEM, per parcel-step (the key)", "ratio_vs_dpmfoam_collisions", ".1f", "×")
-    show("ratio vs DPMFoam DEM, per simulated parcel-second", "ratio_vs_dpmfoam_collisions_simulated_time", ".0f", "×")
-    show("ratio vs DPMFoam DEM, per DEM move-collide sub-step", "ratio_vs_dpmfoam_collisions_per_dem_substep",
-         ".1f", "×")
+    print_peers(results)
+    print_targets(results)
+    print_skipped(results)
+
+
+def _show(results: dict, label: str, key: str, fmt: str = ".3g", unit: str = "") -> None:
+    """One headline figure, or — with its reason."""
+    value = results.get(key)
+    text = format(value, fmt) + unit if isinstance(value, (int, float)) else "— (" + str(
+        results["skipped"].get(key, "not run")) + ")"
+    print(f"  {label:<56}{text}")
+
+
+def _show_ratio(results: dict, label: str, key: str) -> None:
+    """A peer ratio with the [min, max] of its pairs."""
+    spread = results.get(f"{key}_spread")
+    _show(results, label, key, ".2f", "×" + (f" (pairs {spread[0]:.2f}–{spread[1]:.2f}×)" if spread else ""))
+
+
+def print_peers(results: dict) -> None:
+    """The peers section: every pair (peer, ours) as measured, then each ratio, the median of its pairs."""
+    load = results.get("peers_load_average", {})
+    print("peers in one window (bench/peers.py: each pair back to back, CPU time both sides; load average "
+          + " -> ".join(f"{values[0]:.2f}" for values in load.values()) + ")")
+    sparta = results.get("sparta") or {}
+    if "sizes" in sparta:
+        print(f"  SPARTA {sparta['key']} (commit {sparta['commit'] or 'unknown'}, from {sparta['source']}), serial:")
+    for size, pairs in sparta.get("sizes", {}).items():
+        first = pairs["sparta"][0]
+        print(f"  {size}: SPARTA in.collide {first['particles']} particles {first['steps']} steps"
+              f"{' reorder ' + str(first['reorder']) if first['reorder'] else ''}, ours "
+              f"{pairs['ours'][0]['parcels']} parcels {pairs['ours'][0]['steps']} steps [particle-steps/s, CPU]:")
+        for theirs, ours, ratio in zip(pairs["sparta"], pairs["ours"], pairs["ratios"]):
+            print(f"    SPARTA {theirs['rate_cpu']:.3e} (wall {theirs['rate_wall']:.3e}), ours {ours['rate']:.3e}:"
+                  f" {ratio:.2f}×")
+    _show_ratio(results, "box 1e5 over SPARTA 1e5", "box_ratio_vs_sparta_1e5")
+    _show_ratio(results, "box 1e6 over SPARTA 1e6 reorder 10", "box_ratio_vs_sparta_1e6")
+    dpmfoam = results.get("dpmfoam") or {}
+    for r in dpmfoam.get("rounds", []):
+        peer = r["dpmfoam"]
+        print(f"  DPMFoam drag {peer['parcels']} parcels {peer['cells']} cells dt {peer['dt']:.0e} s: "
+              f"{peer['parcel_steps_per_s']:.3e}; ours drag + PSIC {r['step_drag_psic']:.3e}, full step "
+              f"{r['full_step']:.3e} [parcel-steps/s, CPU]")
+    _show_ratio(results, "drag + PSIC step over DPMFoam drag", "ratio_vs_dpmfoam")
+    _show_ratio(results, "  (our move phase alone)", "ratio_vs_dpmfoam_move_only")
+    _show_ratio(results, "full default step over DPMFoam drag", "ratio_full_step_vs_dpmfoam")
+    dem = dpmfoam.get("collisions")
+    if dem:
+        print(f"  DPMFoam DEM {dem['parcels']} parcels {dem['cells']} cells dt {dem['dt']:.0e} s: "
+              f"{dem['parcel_steps_per_s']:.3e} ({dem['dem_subcycles_per_step']:.0f} DEM sub-steps/step); ours full"
+              f" step {dem['ours_full_step']:.3e} [parcel-steps/s, CPU]")
+    _show(results, "ratio vs DPMFoam DEM, per parcel-step (the key)", "ratio_vs_dpmfoam_collisions", ".1f", "×")
+    _show(results, "ratio vs DPMFoam DEM, per simulated parcel-second", "ratio_vs_dpmfoam_collisions_simulated_time",
+          ".0f", "×")
+    _show(results, "ratio vs DPMFoam DEM, per DEM move-collide sub-step",
+          "ratio_vs_dpmfoam_collisions_per_dem_substep", ".1f", "×")
     print("  (DPMFoam's DEM must resolve each contact: 2e-5 s steps, each sub-cycled; our DSMC step is 2 ms, so one of"
           " our parcel-steps covers 100 of its steps of simulated time)")
-    print_targets(results)
+
+
+def print_skipped(results: dict) -> None:
     if results["skipped"]:
         print("skipped:")
         for name, why in results["skipped"].items():
@@ -539,11 +545,12 @@ def print_table(results: dict) -> None:
 
 
 def print_box_table(results: dict) -> None:
-    """The box against SPARTA's ``in.collide``: per size, SPARTA's row, then each scheme and thread count: ns
-    per parcel-step by phase in CPU time (wall time in brackets; wall only where the box gives no CPU time),
-    parcel-steps/s, that over SPARTA's (at 1e6 its ``reorder 10`` figure) and collisions per parcel-step."""
-    reference, phases = results.get("sparta_reference"), results.get("box_phases")
-    if not reference or not results.get("box"):
+    """The box matched to SPARTA's ``in.collide``: per size, SPARTA's row when measured in this run (the median
+    of its pairs; its own breakdown, wall, and its particle-steps/s in CPU time), then each scheme and thread
+    count: ns per parcel-step by phase in CPU time (wall time in brackets; wall only where the box gives no CPU
+    time), parcel-steps/s, that over SPARTA's and collisions per parcel-step."""
+    phases = results.get("box_phases")
+    if not results.get("box"):
         return
     print("box matched to SPARTA's in.collide (bench/box_problem.py: 10 parcels per cell, nu dt = 0.14, elastic hard"
           " spheres, statistics every 10th step, sorted in memory every 10th step and indexed by cell between)")
@@ -551,18 +558,24 @@ def print_box_table(results: dict) -> None:
               + f"{'parcel-steps/s':>16}{'/SPARTA':>9}{'coll/p-step':>13}")
     print(header)
     print("-" * len(header))
-    for size, sparta in reference.items():
-        best = sparta.get("rate_reorder", sparta["rate"])
-        print(f"{size + ' SPARTA in.collide':<34}" + "".join(f"{sparta[phase]:>14.1f}" for phase in phases)
-              + f"{sparta['rate']:>16.3e}" + (f"   ({best:.3e} with reorder 10)" if best != sparta["rate"] else ""))
-        for scheme, by_threads in results["box"].get(size, {}).items():
+    measured = (results.get("sparta") or {}).get("sizes", {})
+    for size, by_scheme in results["box"].items():
+        sparta = measured.get(size)
+        if sparta:
+            walls = [f"({sparta['ns_wall_box_phases'][phase]:.1f})" for phase in phases]
+            print(f"{size + ' SPARTA in.collide':<34}" + "".join(f"{wall:>14}" for wall in walls)
+                  + f"{sparta['sparta_rate_cpu']:>16.3e}")
+        else:
+            print(f"{size + ' SPARTA in.collide':<34}not measured in this run: "
+                  + str(results["skipped"].get(f"box_ratio_vs_sparta_{size}", "not run"))[:120])
+        for scheme, by_threads in by_scheme.items():
             for threads, r in by_threads.items():
                 cells = "".join(f"{_cpu_and_wall(r, phase):>14}" for phase in phases)
                 label = f"{size} {scheme} x{threads} ({r['parcels']})"
-                print(f"{label:<34}{cells}{r['rate']:>16.3e}{r['rate'] / best:>8.2f}x"
-                      f"{r['collisions_per_parcel_step']:>13.4f}")
+                over = f"{r['rate'] / sparta['sparta_rate_cpu']:>8.2f}x" if sparta else f"{'—':>9}"
+                print(f"{label:<34}{cells}{r['rate']:>16.3e}{over}{r['collisions_per_parcel_step']:>13.4f}")
     print("  (each row's parcels in brackets, its steps in results.json; collisions per parcel-step: nu dt / 2 = 0.070"
-          " expected)")
+          " expected; SPARTA's row: its sections Move, Sort, Coll, Output, wall, at 1e6 with reorder 10)")
     print()
 
 
@@ -618,20 +631,37 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--sizes", help="comma-separated parcel counts (default 1e4,1e5,1e6,1e7)")
     parser.add_argument("--threads", default="1,2", help="comma-separated thread counts")
     parser.add_argument("--quick", action="store_true", help="small sizes and few steps: a smoke run")
-    parser.add_argument("--no-peer", action="store_true", help="skip DPMFoam")
+    parser.add_argument("--peers-only", action="store_true",
+                        help="the peers section alone (make bench-peers), into bench/peers.json unless --output")
+    parser.add_argument("--sparta-src", help="SPARTA's source: a checkout, an extracted tree or a git dir "
+                                             "(default $SPARTA_SRC; without one the SPARTA ratios are null)")
+    parser.add_argument("--no-peer", action="store_true", help="skip both peers (SPARTA and DPMFoam)")
+    parser.add_argument("--no-dpmfoam", action="store_true", help="skip DPMFoam")
     parser.add_argument("--no-stream", action="store_true", help="skip the bandwidth measurement")
-    parser.add_argument("--output", type=Path, default=BENCH_DIR / "results.json")
+    parser.add_argument("--output", type=Path)
     args = parser.parse_args(argv)
     sizes = ([int(float(s)) for s in args.sizes.split(",")] if args.sizes
              else list(QUICK_SIZES if args.quick else DEFAULT_SIZES))
     threads_list = tuple(int(t) for t in args.threads.split(","))
-    results = _json_safe(run(sizes, threads_list, quick=args.quick, peer=not args.no_peer, stream=not args.no_stream))
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.output.with_suffix(".json.tmp")
+    peers = {"quick": args.quick, "sparta": not args.no_peer, "dpmfoam": not (args.no_peer or args.no_dpmfoam),
+             "sparta_src": args.sparta_src}
+    if args.peers_only:
+        results = _json_safe(run_peers(**peers))
+    else:
+        results = _json_safe(run(sizes, threads_list, stream=not args.no_stream, **peers))
+    output = args.output or BENCH_DIR / ("peers.json" if args.peers_only else "results.json")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = output.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(results, indent=1) + "\n")
-    tmp.replace(args.output)
-    print_table(results)
-    print(f"\nwrote {args.output}")
+    tmp.replace(output)
+    if args.peers_only:
+        print(f"\nfoamcouple bench, peers only — {results['date']} — {results['cpu_model']}, "
+              f"nproc {results['nproc']}")
+        print_peers(results)
+        print_skipped(results)
+    else:
+        print_table(results)
+    print(f"\nwrote {output}")
     return results
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import json
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -17,9 +18,10 @@ from tests.conftest import hang_guard
 
 BENCH = Path(__file__).resolve().parents[2] / "bench"
 REQUIRED_KEYS = ("full_step_1thread", "full_step_1thread_cpu", "full_step_2threads", "speedup_2threads",
-                 "ratio_vs_dpmfoam", "ratio_vs_dpmfoam_collisions", "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5",
-                 "bytes_per_parcel", "box_1e5_1thread", "box_1e6_1thread", "box_ratio_vs_sparta_1e5",
-                 "box_ratio_vs_sparta_1e6", "nproc", "cpu_model", "date")
+                 "ratio_vs_dpmfoam", "ratio_full_step_vs_dpmfoam", "ratio_vs_dpmfoam_collisions",
+                 "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5", "bytes_per_parcel", "box_1e5_1thread",
+                 "box_1e6_1thread", "box_ratio_vs_sparta_1e5", "box_ratio_vs_sparta_1e6", "nproc", "cpu_model",
+                 "date")
 NU_DT = 0.14  # the box's collisions per parcel per step, as SPARTA's in.collide
 #: schemes that conserve momentum and energy in every collision, so the elastic box keeps its temperature and its
 #: rate stays nu dt / 2 (nanbu_babovsky conserves them on average only: at 640 parcels its box cools, -20 % in 100
@@ -29,10 +31,12 @@ CONSERVING_SCHEMES = ("babovsky_pairs", "ntc")
 
 @pytest.fixture(scope="module")
 def quick_bench(tmp_path_factory) -> tuple[subprocess.CompletedProcess, dict]:
-    """``bench/run.py --quick --no-peer`` once for the module: (its process, its results.json)."""
+    """``bench/run.py --quick --no-dpmfoam`` once for the module, without SPARTA's source (CI has none): (its
+    process, its results.json)."""
     output = tmp_path_factory.mktemp("bench") / "results.json"
-    proc = subprocess.run([sys.executable, str(BENCH / "run.py"), "--quick", "--no-peer", "--output", str(output)],
-                          capture_output=True, text=True, check=False,
+    env = {name: value for name, value in os.environ.items() if name != "SPARTA_SRC"}
+    proc = subprocess.run([sys.executable, str(BENCH / "run.py"), "--quick", "--no-dpmfoam", "--output", str(output)],
+                          capture_output=True, text=True, check=False, env=env,
                           timeout=hang_guard(48))  # hang guard: quiet 13-48 s measured (2 cores, kernels cached)
     assert proc.returncode == 0, proc.stderr[-2000:]
     return proc, json.loads(output.read_text())
@@ -51,7 +55,7 @@ def test_quick_bench_writes_every_key_finite_or_explained(quick_bench):
             assert isinstance(value, str) and value, key
         else:
             assert value is None and key in results["skipped"], (key, value)
-    assert results["skipped"]["ratio_vs_dpmfoam"]  # --no-peer says so
+    assert results["skipped"]["ratio_vs_dpmfoam"] and results["skipped"]["ratio_full_step_vs_dpmfoam"]
     assert results["bytes_per_parcel"] == 148
     assert results["full_step_1thread"] is not None, results["skipped"].get("full_step_1thread")
     assert all(v > 0 for v in results["bandwidth_GBps"].values())
@@ -74,6 +78,65 @@ def test_quick_box_measures_every_scheme_and_phase(quick_bench):
                 assert figures["steps"] % 10 == 0 and figures["threads"] == int(threads)
                 assert all(math.isfinite(ns) and ns > 0 for ns in figures["ns_wall"].values()), figures
                 assert figures["rate"] > 0 and figures["time_basis"] in ("cpu", "wall")
+
+
+def test_quick_bench_without_sparta_gives_null_box_ratios_saying_how_to_provide_it(quick_bench):
+    # Act
+    proc, results = quick_bench
+    # Assert: no stale figure stands in for a same-window SPARTA run
+    for size in ("1e5", "1e6"):
+        assert results[f"box_ratio_vs_sparta_{size}"] is None
+        why = results["skipped"][f"box_ratio_vs_sparta_{size}"]
+        assert "git clone https://github.com/sparta/sparta" in why and "SPARTA_SRC=" in why, why
+    assert "not measured in this run" in proc.stdout
+
+
+def test_sparta_source_is_a_tree_keyed_by_its_content_or_an_explained_absence(tmp_path):
+    # Arrange
+    peer_sparta = _bench_module("peer_sparta")
+    (tmp_path / "src" / "STUBS").mkdir(parents=True)
+    (tmp_path / "bench").mkdir()
+    for name in ("src/sparta.cpp", "src/STUBS/mpi.c", "bench/in.collide", "bench/ar.species", "bench/ar.vss"):
+        (tmp_path / name).write_text(name)
+    # Act
+    source = peer_sparta.resolve_source(tmp_path)
+    (tmp_path / "src" / "Obj_serial").mkdir()  # build products do not change the key
+    (tmp_path / "src" / "Obj_serial" / "sparta.o").write_text("object")
+    same = peer_sparta.resolve_source(tmp_path)
+    (tmp_path / "src" / "sparta.cpp").write_text("edited")
+    edited = peer_sparta.resolve_source(tmp_path)
+    # Assert
+    assert source.kind == "tree" and source.key == same.key != edited.key
+    with pytest.raises(peer_sparta.SpartaUnavailable, match="git clone https://github.com/sparta/sparta"):
+        peer_sparta.resolve_source(tmp_path / "bench")
+
+
+def test_collide_input_sets_the_timed_run_and_reorders_before_the_first_run():
+    # Arrange
+    peer_sparta = _bench_module("peer_sparta")
+    text = "create_particles air n $n\ntimestep 7.00E-8\nrun                 30\ntimestep 7.00E-9\nrun \t\t    100\n"
+    # Act
+    plain, reordered = peer_sparta.collide_input(text, 50), peer_sparta.collide_input(text, 50, reorder=10)
+    # Assert
+    assert plain.splitlines()[2:] == ["run                 30", "timestep 7.00E-9", "run 50"]
+    assert reordered.splitlines()[2] == "global particle/reorder 10" and reordered.endswith("run 50\n")
+
+
+def test_sparta_in_collide_gives_its_cpu_time_and_breakdown_when_built(tmp_path):
+    # Arrange: only where SPARTA_SRC names a source already built by make bench-peers (CI has none)
+    peer_sparta = _bench_module("peer_sparta")
+    if not os.environ.get("SPARTA_SRC"):
+        pytest.skip("SPARTA_SRC not set (git clone https://github.com/sparta/sparta; SPARTA_SRC=... make bench-peers)")
+    binary = peer_sparta.built(peer_sparta.resolve_source())
+    if binary is None:
+        pytest.skip("SPARTA not built for SPARTA_SRC (make bench-peers builds it)")
+    # Act
+    figures = peer_sparta.run_collide(binary, (4, 4, 4), 200, reorder=10, work=tmp_path)
+    # Assert
+    assert figures["particles"] == 640 and figures["steps"] == 200 and figures["cpu_s"] > 0
+    assert set(figures["ns_wall"]) == set(peer_sparta.SECTIONS) and figures["rate_cpu"] > 0
+    # in.collide's nu dt / 2 = 0.070 collisions per particle-step (~9 000 collisions: 4 SD ~ 4 %; loose: a parse check)
+    assert abs(figures["collisions_per_particle_step"] / 0.070 - 1.0) < 0.15
 
 
 @pytest.mark.parametrize("scheme", CONSERVING_SCHEMES)

@@ -18,11 +18,12 @@ serial`` in ``src/`` (``MAKE/Makefile.serial``: g++ ``-O3``, the STUBS MPI libra
 reorders its particles in memory by cell every ``reorder`` steps). Its variables ``x``, ``y``, ``z`` are the
 grid (10 particles per cell); the input first runs 30 steps at 10 Δt to disorder the particles, then the timed
 run. Timing, CPU time of the SPARTA process during the timed run: its user + system time read from
-``/proc/<pid>/stat`` when it prints the timed run's ``Step`` header (its output line-buffered by ``stdbuf
--oL``), subtracted from its whole CPU time, the ``resource.getrusage(RUSAGE_CHILDREN)`` difference around its
-``wait()``. SPARTA's own ``Loop time`` and its per-section breakdown (Move, Coll, Sort, Comm, Modify, Output,
-Other: the average column) are wall time (``MPI_Wtime``, ``gettimeofday`` in STUBS) and are kept beside it, in
-ns per particle-step.
+``/proc/<pid>/stat`` (10 ms ticks) when it prints the timed run's ``Step`` header (its output line-buffered by
+``stdbuf -oL``), subtracted from its whole CPU time, the ``resource.getrusage(RUSAGE_CHILDREN)`` difference
+around its ``wait()`` (what follows the loop, its summary and exit, is inside: milliseconds). SPARTA's own
+``Loop time`` and its per-section breakdown (Move, Coll, Sort, Comm, Modify, Output, Other: the average
+column) are wall time (``MPI_Wtime``, ``gettimeofday`` in STUBS) and are kept beside it, in ns per
+particle-step.
 """
 
 from __future__ import annotations

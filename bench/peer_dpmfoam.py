@@ -40,6 +40,7 @@ from string import Template
 
 import numpy as np
 
+from foamcouple.case import Case
 from foamcouple.foam.runner import run_app
 
 TEMPLATE_DIR = Path(__file__).resolve().parent / "templates" / "dpmfoam"
@@ -136,9 +137,10 @@ def run_case(problem: PeerProblem, work: Path, *, active: bool, warmup: int = 2)
     case_dir = work / ("parcels" if active else "empty") / ("dem" if problem.collisions else "drag")
     case_dir.mkdir(parents=True, exist_ok=True)
     write_case(problem, case_dir, active=active)
-    run_app(case_dir, "blockMesh")
+    case = Case(case_dir)
+    run_app(case, "blockMesh")
     began = time.perf_counter()
-    lines = run_app(case_dir, "DPMFoam")
+    lines = run_app(case, "DPMFoam")
     wall = time.perf_counter() - began
     times = step_times(lines)
     if len(times) < problem.steps:

@@ -45,13 +45,13 @@ def test_uniform_alpha_without_slip_is_simplefoam_scaled(tmp_path):
     results = {}
     for solver in ("simpleFoam", "particleSimpleFoam"):
         scene = load_scene("pipe", [*overrides, f"gas.solver={solver}"])
-        case = tmp_path / solver
-        write_foam_case(scene, Case(case))
+        case = Case(tmp_path / solver)
+        write_foam_case(scene, case)
         if solver == "particleSimpleFoam":
-            write_cell_field(case / "0", "alpha.particles", np.full(AxisymmetricMesh.from_geometry(scene.geometry).n_cells,
-                                                                   alpha_p), PATCHES["pipe"])
-        run_gas_case(scene, Case(case))
-        fields = read_cell_fields(Case(case), ["U", "k", "epsilon"])
+            write_cell_field(case.path("0"), "alpha.particles",
+                             np.full(AxisymmetricMesh.from_geometry(scene.geometry).n_cells, alpha_p), PATCHES["pipe"])
+        run_gas_case(scene, case)
+        fields = read_cell_fields(case, ["U", "k", "epsilon"])
         results[solver] = ({"U_z": fields["U"][:, 2], "k": fields["k"], "epsilon": fields["epsilon"]},
                            pipe_pressure_gradient(case, solver))
     (plain, gradient), (weighted, weighted_gradient) = results["simpleFoam"], results["particleSimpleFoam"]
@@ -84,17 +84,17 @@ def test_suspension_at_rest_carries_the_mixture_weight(tmp_path):
     tau = response_time(law, u_t, p.diameter, p.density, g_.density, g_.viscosity)
     drag = alpha_p * p.density * u_t / tau  # D = n m_p u_t / tau_p per unit volume [N/m^3]
     scene = base.replace(**{"gas.velocity": u_t})
-    case = tmp_path / "column"
-    write_foam_case(scene, Case(case))
-    u_file = case / "0" / "U"
+    case = Case(tmp_path / "column")
+    write_foam_case(scene, case)
+    u_file = case.path("0/U")
     u_file.write_text(u_file.read_text().replace("noSlip;", "slip;"))
     n = AxisymmetricMesh.from_geometry(scene.geometry).n_cells
-    write_cell_field(case / "0", "alpha.particles", np.full(n, alpha_p), PATCHES["riser"])
-    write_cell_field(case / "0", "particleForce", np.tile([0.0, 0.0, -drag / g_.density], (n, 1)), PATCHES["riser"])
-    mesh_case(Case(case))
-    run_gas_solver(Case(case), scene, progress=False)  # plug flow: U's residuals are round-off, the p balance is reached
+    write_cell_field(case.path("0"), "alpha.particles", np.full(n, alpha_p), PATCHES["riser"])
+    write_cell_field(case.path("0"), "particleForce", np.tile([0.0, 0.0, -drag / g_.density], (n, 1)), PATCHES["riser"])
+    mesh_case(case)
+    run_gas_solver(case, scene, progress=False)  # plug flow: U's residuals are round-off, the p balance is reached
     rho_g, g = g_.density, STANDARD_GRAVITY
-    measured = rho_g * kinematic_pressure_drop(Case(case)) / scene.geometry.length + rho_g * g
+    measured = rho_g * kinematic_pressure_drop(case) / scene.geometry.length + rho_g * g
     expected = (alpha_p * p.density + alpha_c * rho_g) * g
     print(f"suspension: u_t = {u_t:.4f} m/s, D = {drag:.2f} N/m^3, -dP/dz = {measured:.4f} Pa/m, "
           f"mixture weight {expected:.4f} Pa/m, relative error {measured / expected - 1:.2e}")
@@ -110,16 +110,16 @@ def test_serial_and_two_ranks_agree(tmp_path):
         scene = load_scene("riser", ["coupling.mode=two-way", SOLVER, "geometry.length=0.6", "geometry.cells_radial=6",
                                      "geometry.cells_axial=24", "gas.tolerance=1e-7", "gas.alpha_smoothing=0.02",
                                      f"run.np={ranks}"])
-        case = tmp_path / f"np{ranks}"
-        write_foam_case(scene, Case(case))
+        case = Case(tmp_path / f"np{ranks}")
+        write_foam_case(scene, case)
         mesh = AxisymmetricMesh.from_geometry(scene.geometry)
         r, z = _cell_centres(mesh)
         alpha_p = 0.05 + 0.25 * (r / mesh.radius) ** 2 * (z / mesh.length)
-        write_cell_field(case / "0", "alpha.particles", alpha_p, PATCHES["riser"])
-        write_cell_field(case / "0", "particleForce", np.tile([0.0, 0.0, -5.0], (mesh.n_cells, 1)), PATCHES["riser"])
-        assert run_gas_case(scene, Case(case))["converged"]
-        fields = read_cell_fields(Case(case), ["U", "k"])
-        results[ranks] = (kinematic_pressure_drop(Case(case)), fields["U"][:, 2], fields["k"])
+        write_cell_field(case.path("0"), "alpha.particles", alpha_p, PATCHES["riser"])
+        write_cell_field(case.path("0"), "particleForce", np.tile([0.0, 0.0, -5.0], (mesh.n_cells, 1)), PATCHES["riser"])
+        assert run_gas_case(scene, case)["converged"]
+        fields = read_cell_fields(case, ["U", "k"])
+        results[ranks] = (kinematic_pressure_drop(case), fields["U"][:, 2], fields["k"])
     (dp1, u1, k1), (dp2, u2, k2) = results[1], results[2]
     errors = {"dp": abs(dp2 / dp1 - 1), "U_z": float(np.max(np.abs(u2 - u1)) / np.max(np.abs(u1))),
               "k": float(np.max(np.abs(k2 - k1)) / np.max(np.abs(k1)))}

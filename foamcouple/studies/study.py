@@ -52,24 +52,28 @@ MAX_RUNS = 100_000
 MAX_NAME_BYTES = 251
 
 
-def _values(text: str, key: str, flag: str) -> list:
-    if not text:
+def _values(values: str | Sequence, key: str, flag: str) -> list:
+    """The swept values of ``key``: the option's comma-separated text or a Python caller's sequence, each parsed
+    and checked as the scene key's override would be."""
+    items = values.split(",") if isinstance(values, str) else [str(value) for value in values]
+    if not values:
         raise FoamcoupleError(f"{flag}: give at least one value of {key} (comma-separated)")
-    return [parse_override(f"{key}={item}")[1] for item in text.split(",")]
+    return [parse_override(f"{key}={item}")[1] for item in items]
 
 
 @dataclass(frozen=True)
 class StudyRequest:
     """What ``foamcouple study`` is asked, field for option with the command line's defaults: the scene (a
     built-in name or a TOML file), the study directory (None: ``study-<scene>``), the swept values as the
-    options give them (``parcels="100,200"``, ``dt="1e-4,5e-5"``, ``vary=("section.key=v1,v2", ...)``), the
+    options give them (``parcels="100,200"``, ``dt="1e-4,5e-5"``, ``vary=("section.key=v1,v2", ...)``; ``parcels``
+    and ``dt`` may also be sequences of numbers, ``parcels=(100, 200)``), the
     scene keys every run overrides and where the runs execute. :func:`plan_study` checks it whole before any
     run, with the command line's one-line errors."""
 
     scene: str
     output: str | None = None
-    parcels: str | None = None
-    dt: str | None = None
+    parcels: str | Sequence[int] | None = None
+    dt: str | Sequence[float] | None = None
     vary: tuple[str, ...] = ()
     overrides: tuple[str, ...] = ()
     engine: Engine = field(default_factory=Engine)

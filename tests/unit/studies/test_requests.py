@@ -18,8 +18,9 @@ from foamcouple import studies
 from foamcouple.case import Case
 from foamcouple.cli import main
 from foamcouple.errors import FoamcoupleError, one_line
-from foamcouple.studies import (Engine, SensitivityRequest, StudyRequest, ValidationRequest, run_sensitivity,
-                                run_study, run_validation)
+from foamcouple.studies import (Engine, SensitivityRequest, StudyRequest, ValidationRequest, plan_study,
+                                run_sensitivity, run_study, run_validation)
+from foamcouple.studies.study import study_grid
 
 BOX = ("box.end_time=0.01", "box.cells=2", "particles.parcels=300")
 VARY = ("collisions.restitution=0.8:0.99",)
@@ -85,3 +86,20 @@ def test_a_bad_request_field_is_the_cli_s_one_line_error(tmp_path, monkeypatch, 
         code = main(argv)
     assert code == 2 and capsys.readouterr().err == f"foamcouple: {one_line(str(refused.value))}\n"
     assert list(tmp_path.iterdir()) == []  # refused before any run: nothing written
+
+
+def test_swept_values_as_numbers_plan_the_runs_the_option_text_plans(tmp_path):
+    """``parcels=(100, 200)`` and ``dt=[...]`` from Python sweep what ``--parcels 100,200 --dt ...`` sweeps; an
+    empty sequence is the option's empty-list error, a bad number the scene key's."""
+    as_text = StudyRequest("box", output=str(tmp_path / "a"), parcels="100,200", dt="1e-4,5e-5")
+    as_numbers = StudyRequest("box", output=str(tmp_path / "b"), parcels=(100, 200), dt=[1e-4, 5e-5])
+    assert study_grid(as_numbers) == study_grid(as_text)
+    assert len(study_grid(as_numbers)) == 4
+    with pytest.raises(FoamcoupleError, match="--parcels: give at least one value of particles.parcels"):
+        study_grid(StudyRequest("box", parcels=()))
+    errors = []
+    for parcels in ((-5,), "-5"):
+        with pytest.raises(FoamcoupleError) as error:
+            plan_study(StudyRequest("box", output=str(tmp_path / "c"), parcels=parcels))
+        errors.append(str(error.value))
+    assert errors[0] == errors[1] and "particles.parcels" in errors[0]

@@ -262,7 +262,7 @@ def run_box(scene: Scene, case: Case) -> BoxResult:
         with report.task("box", box_steps(scene)) as task:
             result = simulate_box(scene, progress=lambda step, steps: task.update(step))
         report.phase("write")
-        write_csv(case.result("box.csv"), result.rows)
+        write_csv(case.box_file, result.rows)
         atomic.write_json(case.summary_file, _json_safe(result.summary | {"provenance": provenance(scene, None)}))
         s = result.summary
         line = f"foamcouple: box {s['scheme']}: {s['parcels']} parcels, {s['steps']} steps, " + _rate_text(s)

@@ -20,7 +20,7 @@ from foamcouple import verbs
 from foamcouple.case import Case
 from foamcouple.errors import FoamcoupleError, format_warning, one_line
 from foamcouple.scene import builtin_scenes, load_scene
-from foamcouple.verbs import ASIDE_PREFIX, INTERRUPTED, NOT_CONVERGED, STAGING_PREFIX  # noqa: F401 (the CLI's names)
+from foamcouple.verbs import INTERRUPTED, NOT_CONVERGED
 
 
 def _setup(args: argparse.Namespace) -> None:

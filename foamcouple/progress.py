@@ -206,8 +206,8 @@ class RunReport:
 
     @classmethod
     def for_scene(cls, scene, case: Case, *, max_iterations: int = 1) -> "RunReport":
-        """The report of a run of ``scene`` (a :class:`foamcouple.scene.Scene`) in ``case``, its status in
-        ``out_dir``, ``max_iterations`` outer iterations at most (1: a gas-only or box run)."""
+        """The report of a run of ``scene`` (a :class:`foamcouple.scene.Scene`) in ``case``, its status in the
+        case's ``status.json``, ``max_iterations`` outer iterations at most (1: a gas-only or box run)."""
         report = cls(case)
         report.status.update(max_iterations=int(max_iterations), gas_max_iterations=int(scene.gas.max_iterations),
                              gas_tolerance=float(scene.gas.tolerance),

@@ -38,7 +38,7 @@ def case_status(case: Case, history: list[dict[str, float]] | None = None) -> di
     the caller has read them already (the monitor, once per refresh)."""
     scene = case.scene
     live = _json(case.status_file) or {}
-    final = _json(case.result("coupling.json")) or _json(case.summary_file)
+    final = _json(case.coupling_file) or _json(case.summary_file)
     history = case.history(strict=False) if history is None else history
     holder = case.running_pid
     if holder is not None:

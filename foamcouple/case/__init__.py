@@ -2,7 +2,9 @@
 directory and owns its layout — foamcouple's output directory and the files in it, the time directories as a
 sorted sequence, the logs, the scene it was set up with, the case lock, the journal of the outer iteration in
 progress, the checkpoint and the history (:mod:`foamcouple.case.history`, strict or lenient). No module outside
-this package joins the path of a case's file: they ask the case.
+this package builds a path from the case's directory: foamcouple's own files are the case's properties
+(``case.summary_file``, ``case.statistics_file``, ...; a plot ``case.result(name)``), OpenFOAM's are
+``case.path("system/controlDict")``.
 
 It sits below the OpenFOAM layer and the kernels (``tests/unit/test_architecture.py``) and above the typed scene
 and the lock, so the runner, the field reader, the coupled run, post, status and the verbs all take a case; it
@@ -53,6 +55,10 @@ class Case:
     def __str__(self) -> str:
         return str(self.root)
 
+    def __fspath__(self) -> str:
+        """A case is path-like (as foamlib's cases are): ``open``, ``Path(case)`` and ``Case(case)`` take it."""
+        return str(self.root)
+
     def __repr__(self) -> str:
         return f"Case({str(self.root)!r})"
 
@@ -90,6 +96,32 @@ class Case:
     @property
     def history_file(self) -> Path:
         return self.result("history.csv")
+
+    @property
+    def statistics_file(self) -> Path:
+        """``statistics.npz``: the coupled run's window statistics per cell (written by the run, read by post)."""
+        return self.result("statistics.npz")
+
+    @property
+    def coupling_file(self) -> Path:
+        """``coupling.json``: the coupled run's final state (written by the run, read by post and status)."""
+        return self.result("coupling.json")
+
+    @property
+    def box_file(self) -> Path:
+        """``box.csv``: the DSMC box's moments over time (written by the box, read by post)."""
+        return self.result("box.csv")
+
+    @property
+    def section_profiles_file(self) -> Path:
+        """``section_profiles.csv``: a pipe's profiles at its measuring section (written by post, read by
+        ``foamcouple validate``)."""
+        return self.result("section_profiles.csv")
+
+    @property
+    def particles_dir(self) -> Path:
+        """``particles/``: the parcels' VTK series (:mod:`foamcouple.snapshots`)."""
+        return self.result("particles")
 
     @property
     def checkpoint_file(self) -> Path:

@@ -1,10 +1,10 @@
 """``history.csv``, one row per outer iteration (written by :class:`foamcouple.coupling.files.RunFiles`), read by
 one parser in two modes:
 
-* **strict** (``post``, and the monitor's plot): the file must be a CSV table with ``iteration`` (an integer)
+* **strict** (``post``): the file must be a CSV table with ``iteration`` (an integer)
   and the plotted changes (:data:`HISTORY_PLOTTED`: numbers, '' or 'nan'), else a one-line error naming the
   file, the line and the way out;
-* **lenient** (``status`` and ``monitor``, which read a file a running run is rewriting): what can be read, a
+* **lenient** (``status`` and ``monitor``, its table and its plot, which read a file a running run is rewriting): what can be read, a
   cell that is no number as nan, no rows for a file missing or damaged.
 
 Both give the rows as ``{column: float}``, ``converged`` and ``gas_converged`` as 1.0/0.0.

@@ -48,7 +48,7 @@ class RunFiles:
                  collision_rate=window.collision_rate, beta=window.beta, gas_force=window.gas_force,
                  gas_velocity=window.gas_velocity,
                  source_batches=window.source_batches, axial_velocity_batches=window.axial_velocity_batches)
-        atomic.write_bytes(self.case.result("statistics.npz"), buffer.getvalue())
+        atomic.write_bytes(self.case.statistics_file, buffer.getvalue())
 
     def snapshot(self, tracker: Tracker, index: int, gas_time: str) -> None:
         """The parcels at the end of outer iteration ``index``, stamped with ``gas_time``: the gas time directory
@@ -58,7 +58,7 @@ class RunFiles:
         time [s] and the outer iteration are the snapshot's field data ``particle_time`` and ``outer_iteration``."""
         cloud = tracker.cloud
         velocity = cloud.live("velocity")
-        write_snapshot(self.case.result("particles"), index, float(gas_time), cloud.live("position"), {
+        write_snapshot(self.case.particles_dir, index, float(gas_time), cloud.live("position"), {
             "velocity": velocity, "speed": np.linalg.norm(velocity, axis=1),
             "diameter": cloud.live("diameter"), "ident": cloud.live("ident").astype(np.float64),
         }, {"particle_time": tracker.time, "outer_iteration": index})
@@ -71,4 +71,4 @@ class RunFiles:
         atomic.write_text(self.case.history_file, buffer.getvalue())
 
     def summary(self, summary: dict) -> None:
-        atomic.write_json(self.case.result("coupling.json"), summary)
+        atomic.write_json(self.case.coupling_file, summary)

@@ -23,9 +23,9 @@ import numpy as np
 from foamcouple.case import Case
 from foamcouple.case.history import REWRITTEN_BY_RUN
 from foamcouple.case.reading import Damaged, csv_rows, failure, json_object, number, read_npz
+from foamcouple.snapshots import SERIES
 
 BOX_PLOTTED = ("t", "T", "Txx", "Tyy", "Tzz", "Trot")
-SERIES = Path("particles") / "particles.vtp.series"
 
 
 def _fix_statistics(case: Case) -> str:
@@ -59,7 +59,7 @@ def _array(arrays: dict, name: str, shape: tuple, low: float, high: float) -> np
 def read_statistics(case: Case, n_cells: int, with_velocity: bool = False) -> dict[str, np.ndarray]:
     """``alpha`` (n_cells,) and ``alpha_batches`` (B >= 1, n_cells) of the last averaging window; with
     ``with_velocity`` also the mean particle ``velocity`` (n_cells, 3) and ``axial_velocity_batches`` (B, n_cells)."""
-    path = case.result("statistics.npz")
+    path = case.statistics_file
     try:
         if not path.exists():
             raise Damaged("missing")
@@ -83,7 +83,7 @@ def read_statistics(case: Case, n_cells: int, with_velocity: bool = False) -> di
 
 def read_coupling(case: Case) -> dict:
     """The run's counters and verdict (``coupling.json``): a JSON object; ``standard_errors`` a table."""
-    path = case.result("coupling.json")
+    path = case.coupling_file
     try:
         run = json_object(path)
         if not isinstance(run.get("standard_errors", {}), dict):
@@ -96,7 +96,7 @@ def read_coupling(case: Case) -> dict:
 def read_snapshot(case: Case) -> tuple[np.ndarray, np.ndarray] | None:
     """(points (n, 3), speed (n,)) of the last particle snapshot the series names, None without a series.
     The series may name only a ``.vtp`` file of its own directory (no path: it is the case's file)."""
-    series = case.result(SERIES)
+    series = case.particles_dir / SERIES
     if not series.exists() and not series.is_symlink():
         return None
     try:
@@ -127,7 +127,7 @@ def read_snapshot(case: Case) -> tuple[np.ndarray, np.ndarray] | None:
 
 def read_box(case: Case) -> tuple[dict[str, np.ndarray], dict]:
     """The columns of ``box.csv`` that post plots (finite numbers) and the box's ``summary.json`` (an object)."""
-    path = case.result("box.csv")
+    path = case.box_file
     try:
         rows = csv_rows(path, BOX_PLOTTED)
         columns = {key: np.array([number(row[key], f"line {n}: {key}") for n, row in enumerate(rows, start=2)])

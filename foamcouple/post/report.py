@@ -4,7 +4,8 @@ For a coupled riser it reads what ``foamcouple run`` left in ``postProcessing/fo
 (``statistics.npz``: the last window's per-cell statistics with batch means; ``coupling.json``: the run's
 counters; ``history.csv``: the outer iterations; the particle series) and writes ``summary.json`` and the
 PNG plots beside them (:mod:`foamcouple.post.plots`). A box plots its ``box.csv``; a gas-only case already
-has its summary. Every file is read and checked before anything is written (:mod:`foamcouple.post.inputs`).
+has its summary. Every file is read and checked before anything is written (:mod:`foamcouple.post.inputs`; ``history.csv`` by the
+case's strict reader, :mod:`foamcouple.case.history`).
 Every summary.json post writes carries a ``provenance`` block (:mod:`foamcouple.provenance`; README,
 "summary.json") and ``run_state`` (whether the run that wrote its inputs finished); a riser's also the outer
 iteration it describes. Every plot's title carries the verdict (:mod:`foamcouple.post.verdict`), post writes the
@@ -166,6 +167,6 @@ def _write_section_table(case: Case, table: dict[str, np.ndarray]) -> Path:
     columns = list(table)
     lines = [",".join(columns)] + [",".join(f"{table[c][i]:.8g}" for c in columns)
                                    for i in range(len(table["r_over_R"]))]
-    path = case.result("section_profiles.csv")
+    path = case.section_profiles_file
     atomic.write_text(path, "\n".join(lines) + "\n")
     return path

@@ -42,7 +42,7 @@ from foamcouple.post.profiles import WALL_CORE_HEIGHTS
 from foamcouple.scene import INT_MAX, load_scene, parse_override
 from foamcouple.studies.executor import Engine, execute
 from foamcouple.studies.study import (MAX_RUNS, OUTPUTS, check_runs, flat_figures, known_once, output_directory,
-                                      run_cases, write_csv)
+                                      run_cases, sequence_fields, write_csv)
 
 #: default outputs per scene kind (any other kind: the study's figures)
 DEFAULT_OUTPUTS = {"box": ("collision_rate_measured",)}
@@ -247,6 +247,9 @@ class SensitivityRequest:
     confidence: float = 0.95
     overrides: tuple[str, ...] = ()
     engine: Engine = field(default_factory=Engine)
+
+    def __post_init__(self) -> None:
+        sequence_fields(self, "vary", "outputs", "overrides")
 
 
 @dataclass(frozen=True)

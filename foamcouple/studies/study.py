@@ -61,6 +61,15 @@ def _values(values: str | Sequence, key: str, flag: str) -> list:
     return [parse_override(f"{key}={item}")[1] for item in items]
 
 
+def sequence_fields(request, *names: str) -> None:
+    """In a request's ``__post_init__``: a lone text (or number) given for a sequence field ``vary="k=1,2"``
+    becomes the one-item tuple the option would give, a list a tuple (the request stays frozen and hashable)."""
+    for name in names:
+        value = getattr(request, name)
+        if value is not None and not isinstance(value, tuple):
+            object.__setattr__(request, name, (value,) if isinstance(value, (str, int, float)) else tuple(value))
+
+
 @dataclass(frozen=True)
 class StudyRequest:
     """What ``foamcouple study`` is asked, field for option with the command line's defaults: the scene (a
@@ -77,6 +86,12 @@ class StudyRequest:
     vary: tuple[str, ...] = ()
     overrides: tuple[str, ...] = ()
     engine: Engine = field(default_factory=Engine)
+
+    def __post_init__(self) -> None:
+        sequence_fields(self, "vary", "overrides")
+        for name in ("parcels", "dt"):  # a lone number is a one-value sweep
+            if isinstance(getattr(self, name), (int, float)):
+                object.__setattr__(self, name, (getattr(self, name),))
 
 
 def study_grid(request: StudyRequest) -> list[dict]:

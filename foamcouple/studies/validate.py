@@ -32,7 +32,8 @@ from foamcouple.post import plots
 from foamcouple.post.tsuji import REFERENCE
 from foamcouple.scene import load_scene
 from foamcouple.studies.executor import Engine
-from foamcouple.studies.study import check_runs, known_once, output_directory, run_cases, write_csv
+from foamcouple.studies.study import (check_runs, known_once, output_directory, run_cases, sequence_fields,
+                                      write_csv)
 
 FIGURES = ("gas_centre_over_bulk", "gas_centre_velocity", "gas_velocity_0.95R", "particle_centre_velocity",
            "particle_velocity_0.93R")
@@ -121,6 +122,9 @@ class ValidationRequest:
     switches: tuple[str, ...] | None = None
     overrides: tuple[str, ...] = ()
     engine: Engine = field(default_factory=Engine)
+
+    def __post_init__(self) -> None:
+        sequence_fields(self, "loadings", "switch_loadings", "switches", "overrides")
 
 
 @dataclass(frozen=True)
@@ -217,7 +221,7 @@ def _plot_profiles(out: Path, runs: list[dict]) -> None:
         ref = REFERENCE[name]
         band = None
         for run in (r for r in runs if r["scene_name"] == name and r["variant"] in ("baseline", "single-phase")):
-            table = _read_profiles(Case(out / run["name"]).result("section_profiles.csv"))
+            table = _read_profiles(Case(out / run["name"]).section_profiles_file)
             r = table["r_over_R"]
             if run["variant"] == "single-phase":
                 ax.plot(r, table["gas_axial_velocity"], ":", color="0.5", label="gas, single phase")

@@ -16,7 +16,6 @@
 import math
 
 import numpy as np
-import pytest
 
 from foamcouple.backends.numba.move import rough_rebound, wall_rebound
 from foamcouple.backends.numba.streams import stream

@@ -53,7 +53,6 @@ import pytest
 from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 
-from foamcouple import resume
 from foamcouple.cli import main
 from tests.conftest import foamcouple_cli
 

@@ -32,7 +32,8 @@ import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from foamcouple.cli import ASIDE_PREFIX, STAGING_PREFIX, main
+from foamcouple.cli import main
+from foamcouple.verbs import ASIDE_PREFIX, STAGING_PREFIX
 from foamcouple.scene import SECTIONS
 from tests.conftest import tree_state
 

@@ -19,7 +19,8 @@ from pathlib import Path
 import pytest
 
 from foamcouple import verbs
-from foamcouple.cli import ASIDE_PREFIX, STAGING_PREFIX, main
+from foamcouple.cli import main
+from foamcouple.verbs import ASIDE_PREFIX, STAGING_PREFIX
 from foamcouple.errors import FoamcoupleError
 from foamcouple.manifest import MANIFEST
 

@@ -3,6 +3,9 @@ sequence, logs, scene, lock, journal and what a run wrote."""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import pytest
 
 from foamcouple.case import OUTPUT_DIR, Case
@@ -84,3 +87,9 @@ def test_the_setup_files_a_run_needs_are_named(tmp_path):
     with pytest.raises(FoamcoupleError, match=r"the case has no 0/ \(the initial fields\): set it up again with "
                                               rf"'foamcouple setup {tmp_path}/scene.toml -o {tmp_path} --force'"):
         case.require_setup_files()
+
+
+def test_a_case_is_path_like(tmp_path):
+    """``os.fspath``, ``Path`` and ``Case`` take a case: the verbs accept one as they accept its directory."""
+    case = Case(tmp_path / "c")
+    assert os.fspath(case) == str(tmp_path / "c") and Path(case) == case.root and Case(case).root == case.root

@@ -1,7 +1,7 @@
 """Issue 33, items 1, 7 and 10: the verdict of a summary in words, the headline figures with their SEs, the state of
 the last run from its status.json, every plot's title carrying the verdict, the section plot's height and Tsuji
 points, the snapshot in r/R, and report.html self-contained (synthetic inputs; the real runs and the browser are
-tests/smoke/test_issue33_final.py)."""
+tests/smoke/test_final_outputs.py)."""
 
 from __future__ import annotations
 

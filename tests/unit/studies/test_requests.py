@@ -103,3 +103,16 @@ def test_swept_values_as_numbers_plan_the_runs_the_option_text_plans(tmp_path):
             plan_study(StudyRequest("box", output=str(tmp_path / "c"), parcels=parcels))
         errors.append(str(error.value))
     assert errors[0] == errors[1] and "particles.parcels" in errors[0]
+
+
+def test_a_lone_text_or_number_for_a_sequence_field_is_one_item(tmp_path):
+    """``vary="k=1,2"``, ``overrides="k=v"``, ``loadings="tsuji-..."`` and ``parcels=100`` from Python mean what
+    the one option would: a one-item tuple, never the text's characters one by one."""
+    request = StudyRequest("box", output=str(tmp_path / "s"), parcels=100, vary="collisions.restitution=0.8,0.9",
+                           overrides=["box.cells=2"])
+    assert request.vary == ("collisions.restitution=0.8,0.9",) and request.overrides == ("box.cells=2",)
+    assert [run["overrides"] for run in plan_study(request).runs] == [
+        {"particles.parcels": 100, "collisions.restitution": 0.8}, {"particles.parcels": 100, "collisions.restitution": 0.9}]
+    loading = ValidationRequest().loadings[0]
+    assert ValidationRequest(loadings=loading).loadings == (loading,)
+    assert SensitivityRequest("box", vary="collisions.restitution=0.8:0.99").vary == ("collisions.restitution=0.8:0.99",)

@@ -8,13 +8,13 @@ whatever it points to), so nothing outside the case is ever listed, kept or remo
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 from pathlib import Path
 
 from foamcouple import atomic
 from foamcouple.case import Case
+from foamcouple.case.reading import json_or_none
 
 MANIFEST = ".foamcouple-manifest.json"
 
@@ -51,10 +51,7 @@ def write_manifest(case: Case, files: set[str] | None = None) -> None:
 
 def read_manifest(case: Case) -> set[str] | None:
     """The files the manifest of ``case`` lists; None when there is none or it cannot be read as one."""
-    try:
-        files = json.loads(case.path(MANIFEST).read_text(encoding="utf-8")).get("files")
-    except (OSError, ValueError, AttributeError):
-        return None
+    files = (json_or_none(case.path(MANIFEST)) or {}).get("files")
     if not isinstance(files, list) or not all(isinstance(name, str) for name in files):
         return None
     return set(files)

@@ -33,7 +33,6 @@ reports through it (tests/unit/test_architecture.py); a run hands it the scene's
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import shlex
@@ -53,6 +52,7 @@ from rich.text import Text
 
 from foamcouple import atomic
 from foamcouple.case import Case
+from foamcouple.case.reading import json_or_none
 from foamcouple.errors import FoamcoupleError, format_warning, one_line
 
 STATES = ("running", "finished", "failed", "interrupted")
@@ -123,10 +123,7 @@ def last_run_state(case: Case) -> str:
     stopped before its end (killed: its status still says running; Ctrl-C; an error). "finished" where there is
     no status file (a box, a case run before status files). What ``post`` stamps on a summary (``run_state``): it
     holds the case lock, so no run is going while it reads."""
-    try:
-        state = json.loads(case.status_file.read_text()).get("state")
-    except (OSError, ValueError, AttributeError):
-        return "finished"
+    state = (json_or_none(case.status_file) or {}).get("state")
     return "finished" if state in (None, "finished") else "interrupted"
 
 

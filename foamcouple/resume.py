@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import re
 import shutil
 import time
 from pathlib import Path
@@ -28,8 +27,6 @@ from foamcouple.run_lock import LOCK_NAME
 
 RESUME_FREE_KEYS = {("run", "np"), ("run", "threads"), ("coupling", "max_iterations")}
 COUPLED_FIELDS = ("alpha.particles", "particleForce")
-#: The gas solver's log of one outer iteration (``log.simpleFoam.3``): a restart moves them aside.
-ITERATION_LOG = re.compile(r"log\.\w+\.\d+")
 
 
 def scene_fingerprint(scene) -> str:
@@ -69,7 +66,7 @@ def restart(case: Case, say=print) -> Path | None:
     foamcouple's state aside, and ``say`` so; returns the folder (None when there was nothing to move)."""
     out = case.output
     movable = [d for d in case.times if float(d.name) > 0] + case.processors
-    movable += [log for log in case.logs if ITERATION_LOG.fullmatch(log.name)]
+    movable += case.iteration_logs  # the outer iterations' gas logs
     post = out.parent  # postProcessing/: the function objects' rows (pressure) and foamcouple's state
     if post.is_dir():
         movable += sorted(p for p in post.iterdir() if p != out)

@@ -11,11 +11,10 @@ of a gas-only or box run) and the case lock (:attr:`foamcouple.case.Case.running
 
 from __future__ import annotations
 
-import json
 import math
-from pathlib import Path
 
 from foamcouple.case import Case
+from foamcouple.case.reading import json_or_none
 from foamcouple.errors import one_line
 from foamcouple.foam.solver_log import controlled_fields
 
@@ -24,21 +23,12 @@ from foamcouple.foam.solver_log import controlled_fields
 CHANGES = (("dU", ""), ("dalpha", "dalpha_noise"), ("dsource", "dsource_noise"))
 
 
-def _json(path: Path) -> dict | None:
-    """A JSON object file, or None when it is absent or damaged (status never fails on a file being written)."""
-    try:
-        value = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-    return value if isinstance(value, dict) else None
-
-
 def case_status(case: Case, history: list[dict[str, float]] | None = None) -> dict:
     """The status of ``case`` as a dict (what ``foamcouple status --json`` prints); ``history``: its rows when
     the caller has read them already (the monitor, once per refresh)."""
     scene = case.scene
-    live = _json(case.status_file) or {}
-    final = _json(case.coupling_file) or _json(case.summary_file)
+    live = json_or_none(case.status_file) or {}
+    final = json_or_none(case.coupling_file) or json_or_none(case.summary_file)
     history = case.history(strict=False) if history is None else history
     holder = case.running_pid
     if holder is not None:

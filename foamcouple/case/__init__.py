@@ -13,7 +13,6 @@ imports no kernel, so ``status`` and a checkpoint check load no Numba.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from pathlib import Path
@@ -21,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from foamcouple import atomic
-from foamcouple.case import checkpoint, history
+from foamcouple.case import checkpoint, history, reading
 from foamcouple.errors import FoamcoupleError
 from foamcouple.run_lock import CaseLock, Holder, lock_holder
 from foamcouple.scene import Scene, load_scene
@@ -41,6 +40,8 @@ SETUP_FILES = ("0", "system/controlDict", "system/blockMeshDict")
 #: Allclean, scene.toml, case.foam) stays.
 RUN_OUTPUT_GLOBS = ("processor*", "postProcessing", "dynamicCode", "VTK", "log.*", "constant/polyMesh",
                     "foamcouple-aside-*")
+#: the gas solver's log of one outer iteration, ``log.<solver>.<n>`` (:meth:`Case.solver_log`)
+ITERATION_LOG = re.compile(r"log\.(\w+)\.(\d+)")
 #: the way out of a run state that cannot be resumed from
 RESTART = "run 'foamcouple run --restart {case}' to start the coupled run over (its results are moved aside)"
 
@@ -146,10 +147,19 @@ class Case:
         """Every ``log.*`` of the case, sorted."""
         return sorted(self.root.glob("log.*"))
 
+    def solver_log(self, solver: str, iteration: int | None = None) -> Path:
+        """``log.<solver>``, or the log of outer iteration ``iteration``: ``log.<solver>.<iteration>``."""
+        return self.log(solver if iteration is None else f"{solver}.{iteration}")
+
+    @property
+    def iteration_logs(self) -> list[Path]:
+        """The gas solver's logs of the outer iterations (``log.simpleFoam.3``), sorted by name."""
+        return [log for log in self.logs if ITERATION_LOG.fullmatch(log.name)]
+
     def solver_logs(self, solver: str) -> list[Path]:
         """The gas solver's logs in outer-iteration order: ``log.<solver>.<n>`` by n, else ``log.<solver>``."""
-        numbered = sorted((int(suffix), path) for path in self.root.glob(f"log.{solver}.*")
-                          if re.fullmatch(r"\d+", suffix := path.name[len(f"log.{solver}."):]))
+        numbered = sorted((int(match[2]), log) for log in self.iteration_logs
+                          if (match := ITERATION_LOG.fullmatch(log.name))[1] == solver)
         if numbered:
             return [path for _, path in numbered]
         single = self.log(solver)
@@ -263,12 +273,7 @@ class Case:
 
     def journal_start(self) -> str | None:
         """The time the journal's outer iteration started from; None without a readable journal."""
-        if not self.journal_file.is_file():
-            return None
-        try:
-            started = json.loads(self.journal_file.read_text()).get("started_after")
-        except (OSError, ValueError, AttributeError):
-            return None
+        started = (reading.json_or_none(self.journal_file) or {}).get("started_after")
         return None if started is None else str(started)
 
     def write_checkpoint(self, meta: dict, arrays: dict[str, np.ndarray]) -> None:

@@ -48,6 +48,15 @@ def json_object(path: Path) -> dict:
     return value
 
 
+def json_or_none(path: Path) -> dict | None:
+    """The JSON object in ``path``, or None when it is absent or damaged: for the files read while a run may be
+    rewriting them, or that may predate them (status, the journal, the manifest), which never fail on one."""
+    try:
+        return json_object(path)
+    except Damaged:
+        return None
+
+
 def number(cell, where: str) -> float:
     """A CSV cell as a float; '' and 'nan' are nan (a row without that figure)."""
     if cell is None:

@@ -145,15 +145,15 @@ def run_app(
     app: str,
     args: Sequence[str] = (),
     *,
-    log_name: str | None = None,
-    alias: str | None = None,
+    log: Path | None = None,
+    alias: Path | None = None,
     label: str | None = None,
     progress: Callable[[SolverLogAnalyzer], None] | None = None,
     np_ranks: int = 1,
     analyzer: SolverLogAnalyzer | None = None,
 ) -> list[str]:
     """Run ``app`` in ``case`` (``mpirun -np N app -parallel`` when ``np_ranks`` > 1), log to the case's
-    ``<log_name>`` (default ``log.<app>``; a new file, even where an old one was linked elsewhere) and,
+    ``log`` (default ``log.<app>``; a new file, even where an old one was linked elsewhere) and,
     with ``alias``, under that name too (linked while it runs, a copy after); returns the log lines. With an
     ``analyzer`` (a solver), every line goes through it as it comes: ``progress`` (a callable) gets it after
     each new iteration, a diverged solve stops the solver. Raises FoamcoupleError on failure or divergence,
@@ -165,7 +165,7 @@ def run_app(
         if mpirun is None:
             raise FoamcoupleError("mpirun not found (openmpi-bin): run 'make system'")
         command = [mpirun, "--oversubscribe", "-np", str(np_ranks), app, *args, "-parallel"]
-    log = case.path(log_name or f"log.{app}")
+    log = log or case.log(app)
     lines: list[str] = []
     tail: deque[str] = deque(maxlen=_TAIL)
     log.unlink(missing_ok=True)
@@ -194,7 +194,7 @@ def run_app(
         finally:
             handle.flush()
             if alias is not None:
-                atomic.write_bytes(case.path(alias), log.read_bytes())
+                atomic.write_bytes(alias, log.read_bytes())
     label = label or app
     if reason:
         if analyzer is not None:
@@ -240,7 +240,7 @@ def decompose(case: Case, scene: Scene, *, fields_only: bool, report: RunReport)
     began = time.perf_counter()
     args = ["-fields"] if fields_only else ["-force"]
     run_app(case, "decomposePar", [*args, "-latestTime", "-decomposeParDict", RUN_DECOMPOSE_DICT],
-            log_name="log.decomposePar.fields" if fields_only else None)
+            log=case.log("decomposePar.fields") if fields_only else None)
     what = "the latest fields" if fields_only else "the mesh and the latest fields"
     report.note(f"decomposePar{' -fields' if fields_only else ''}: {what} to {scene.run.np} ranks, "
                 f"{time.perf_counter() - began:.2f} s")
@@ -298,9 +298,9 @@ def run_gas_solver(case: Case, scene: Scene, *, progress: bool = True, report: R
     if np_ranks > 1:
         decompose(case, scene, fields_only=decomposed, report=report)
     log = SolverLogAnalyzer()
-    log_name = f"log.{solver}" if log_index is None else f"log.{solver}.{log_index}"
+    log_file = case.solver_log(solver, log_index)
     report.note(f"{solver} started from time {start:g} (at most {gas.max_iterations} iterations to residuals "
-                f"{gas.tolerance:g}; log {case.path(log_name)})")
+                f"{gas.tolerance:g}; log {log_file})")
     report.update(gas_iterations=0, residuals={})
 
     def advanced(analyzer: SolverLogAnalyzer) -> None:
@@ -312,7 +312,7 @@ def run_gas_solver(case: Case, scene: Scene, *, progress: bool = True, report: R
     try:
         with report.task(f"{solver} [{case.name}]", 1.0, counted=False) as task:
             run_app(case, solver, ["-decomposeParDict", RUN_DECOMPOSE_DICT] if np_ranks > 1 else [],
-                    log_name=log_name, alias=None if log_index is None else f"log.{solver}",
+                    log=log_file, alias=None if log_index is None else case.solver_log(solver),
                     label=f"gas solver {solver}", progress=advanced, np_ranks=np_ranks, analyzer=log)
             advanced(log)  # the bar, which stays, ends where the solve did: its last iteration's residuals
     finally:

@@ -59,7 +59,7 @@ def test_block_mesh_cells_are_the_structured_index(small_riser):
     scene, case = small_riser
     mesh = AxisymmetricMesh.from_geometry(scene.geometry)
     for func in ("writeCellCentres", "writeCellVolumes"):
-        run_app(Case(case), "postProcess", ["-func", func, "-time", "0"], log_name=f"log.{func}")
+        run_app(Case(case), "postProcess", ["-func", func, "-time", "0"], log=Case(case).log(func))
     values = read_cell_fields(Case(case), ["C", "V"])
     centres = values["C"].astype(float)
     radius = np.hypot(centres[:, 0], centres[:, 1])

@@ -241,7 +241,7 @@ def run_cases(runs: list[dict], out: Path, engine: Engine, *, what: str) -> None
     for run in runs:
         run["case"] = str(out / run["name"])
         run["log"] = str(out / "logs" / f"{run['name']}.log") if engine.distributed else None
-        run["summary"] = reused_summary(run, Path(run["case"]))
+        run["summary"] = reused_summary(run, Case(run["case"]))
     todo = [run for run in runs if run["summary"] is None]
     if len(todo) < len(runs):
         print(f"foamcouple: {what}: {len(runs) - len(todo)} of {len(runs)} runs reused (their cases hold their scenes)")
@@ -264,7 +264,7 @@ def run_case(run: dict) -> dict:
     """One run wherever it executes (the executor's per-run function: picklable, a plain dict in and out):
     :func:`run_or_reuse` of ``run["case"]``, with everything it prints (Python's and the C libraries' file
     descriptors 1 and 2 alike: VTK writes there) appended to ``run["log"]`` when given (a Dask worker's)."""
-    case = Path(run["case"])
+    case = Case(run["case"])
     if not run.get("log"):
         return run_or_reuse(run, case)
     log = Path(run["log"])
@@ -290,28 +290,28 @@ def run_case(run: dict) -> dict:
         warnings.formatwarning = formatting
 
 
-def reused_summary(run: dict, case: Path) -> dict | None:
+def reused_summary(run: dict, case: Case) -> dict | None:
     """The summary.json in ``case`` when the case was set up from the run's very scene (else None)."""
-    summary = Case(case).summary_file
+    summary = case.summary_file
     return json.loads(summary.read_text()) if summary.is_file() and same_scene(case, run["scene"]) else None
 
 
-def run_or_reuse(run: dict, case: Path) -> dict:
+def run_or_reuse(run: dict, case: Case) -> dict:
     """The run's summary.json: :func:`reused_summary`, else the one :func:`run_one` writes (so an interrupted
     study or validation resumes)."""
     found = reused_summary(run, case)
     if found is None:
         run_one(run, case)
-        found = json.loads(Case(case).summary_file.read_text())
+        found = json.loads(case.summary_file.read_text())
     return found
 
 
-def run_one(run: dict, case: Path) -> None:
+def run_one(run: dict, case: Case) -> None:
     """setup (from the run's validated scene), run, post: a step's error is printed, then the run fails
     naming the step, the case and the cause; a run that did not converge is said and kept (its row says
     converged = 0). A case set up from the run's very scene that holds a checkpoint (a run killed with its
     worker) is not set up again: ``run`` resumes it from the checkpoint."""
-    resumable = Case(case).checkpoint_file.is_file() and same_scene(case, run["scene"])
+    resumable = case.checkpoint_file.is_file() and same_scene(case, run["scene"])
     steps = (("setup", lambda: verbs.setup(run["scene"], case, force=True)), ("run", lambda: verbs.run(case)),
              ("post", lambda: verbs.post(case)))
     for step, call in steps[1:] if resumable else steps:
@@ -324,11 +324,11 @@ def run_one(run: dict, case: Path) -> None:
             print(f"foamcouple: study run {run['name']} did NOT converge; its row says so (converged = 0)")
 
 
-def same_scene(case: Path, scene) -> bool:
+def same_scene(case: Case, scene) -> bool:
     """Whether ``case`` was set up from exactly ``scene`` (every resolved key, not just the run's label):
     a study rerun with other base overrides, another scene file or changed defaults reruns the run."""
     try:
-        return Case(case).scene.to_dict() == scene.to_dict()
+        return case.scene.to_dict() == scene.to_dict()
     except FoamcoupleError:
         return False
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from foamcouple import atomic
 from foamcouple.batch_means import batch_standard_error
+from foamcouple.case import Case
 from foamcouple.mesh import AxisymmetricMesh
 from foamcouple.post import profiles
 
@@ -70,8 +71,8 @@ def settings(scene) -> str:
     return ", ".join(parts)
 
 
-def title(ax, what: str, case: str | Path, text: str, verdict: str = "") -> None:
-    """``what`` (and the run's ``verdict``) over ``case`` (a directory: its name) and ``text`` (e.g.
+def title(ax, what: str, case: Case | str | Path, text: str, verdict: str = "") -> None:
+    """``what`` (and the run's ``verdict``) over ``case`` (a :class:`~foamcouple.case.Case` or its directory: the directory's name) and ``text`` (e.g.
     :func:`settings`), wrapped to the axes."""
     width = max(30, int(ax.get_position().width * ax.figure.get_figwidth() * 16))
     head = textwrap.fill(f"{what}: {verdict}" if verdict else what, width)
@@ -104,7 +105,7 @@ def band_label(ax, full_widths: np.ndarray, axis: str, mark_points: float, what:
     return what
 
 
-def plot_axial(path: Path, summary: dict, case: Path, scene, verdict: str) -> Path:
+def plot_axial(path: Path, summary: dict, case: Case | Path, scene, verdict: str) -> Path:
     """alpha_axial.png: the cross-section mean alpha against z with its ±2 SE band."""
     plt = pyplot()
     z, alpha = np.array(summary["alpha_mean_axial"], dtype=float).reshape(-1, 2).T
@@ -123,7 +124,7 @@ def plot_axial(path: Path, summary: dict, case: Path, scene, verdict: str) -> Pa
     return save(plt, fig, path)
 
 
-def plot_radial(path: Path, mesh: AxisymmetricMesh, alpha: np.ndarray, alpha_batches: np.ndarray, case: Path,
+def plot_radial(path: Path, mesh: AxisymmetricMesh, alpha: np.ndarray, alpha_batches: np.ndarray, case: Case | Path,
                 scene, verdict: str) -> Path:
     """alpha_radial.png: alpha across the riser at :data:`RADIAL_HEIGHTS` (±HEIGHT_BAND rows each) with ±2 SE
     error bars from the window's batches (statistics.npz ``alpha_batches``)."""
@@ -179,7 +180,7 @@ def draw_convergence(ax, history: tuple[list[int], dict[str, list[float]]], tole
     ax.legend(fontsize=7, loc="best")
 
 
-def plot_history(path: Path, history: tuple[list[int], dict[str, list[float]]], tolerance: float, case: Path,
+def plot_history(path: Path, history: tuple[list[int], dict[str, list[float]]], tolerance: float, case: Case | Path,
                  scene, verdict: str) -> Path:
     """convergence.png: :func:`draw_convergence`, titled with the case, its settings and the verdict."""
     plt = pyplot()
@@ -190,7 +191,7 @@ def plot_history(path: Path, history: tuple[list[int], dict[str, list[float]]], 
     return save(plt, fig, path)
 
 
-def plot_snapshot(path: Path, snapshot: tuple[np.ndarray, np.ndarray], mesh: AxisymmetricMesh, case: Path,
+def plot_snapshot(path: Path, snapshot: tuple[np.ndarray, np.ndarray], mesh: AxisymmetricMesh, case: Case | Path,
                   scene, verdict: str) -> Path:
     """particles_snapshot.png: every parcel of the last snapshot at (r/R, z), coloured by speed, the riser cut
     into height panels side by side (bottom at the left) so that its 1:36 shape fills the figure; r is
@@ -244,7 +245,7 @@ def draw_reference(ax, reference: dict, particles: bool = True) -> None:
                 color="C1", mfc="none", label="particles, Tsuji et al. 1984", clip_on=False)
 
 
-def plot_section(path: Path, table: dict[str, np.ndarray], height: float, case: Path, scene, verdict: str,
+def plot_section(path: Path, table: dict[str, np.ndarray], height: float, case: Case | Path, scene, verdict: str,
                  reference: dict | None = None) -> Path:
     """section_profiles.png: the gas and particle axial velocity across the measuring section at ``height`` [m]
     (±2 SE band), with the measured points of ``reference`` (:func:`draw_reference`) when given."""
@@ -273,7 +274,7 @@ def plot_section(path: Path, table: dict[str, np.ndarray], height: float, case: 
     return save(plt, fig, path)
 
 
-def plot_box(path: Path, columns: dict[str, np.ndarray], case: Path, scene, verdict: str) -> Path:
+def plot_box(path: Path, columns: dict[str, np.ndarray], case: Case | Path, scene, verdict: str) -> Path:
     """box_temperature.png: the box's temperatures against time."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.8))

@@ -75,7 +75,7 @@ def post_gas_section(scene: Scene, case: Case) -> dict:
     summary["measuring_section"] = figures
     summary = stamped(scene, case, summary)
     atomic.write_json(case.summary_file, summary)
-    png = plots.plot_section(case.result("section_profiles.png"), table, figures["section_height_m"], case.root,
+    png = plots.plot_section(case.result("section_profiles.png"), table, figures["section_height_m"], case,
                              scene, verdict_of(summary, scene), reference_of(scene))
     paths = [_write_section_table(case, table), png]
     print(f"foamcouple: gas-only case; summary in {case.summary_file}; {', '.join(str(p) for p in paths)}")
@@ -88,7 +88,7 @@ def post_box(scene: Scene, case: Case) -> dict:
     columns, summary = inputs.read_box(case)
     summary = stamped(scene, case, summary)
     atomic.write_json(case.summary_file, summary)
-    path = plots.plot_box(case.result("box_temperature.png"), columns, case.root, scene, verdict_of(summary, scene))
+    path = plots.plot_box(case.result("box_temperature.png"), columns, case, scene, verdict_of(summary, scene))
     print(f"foamcouple: {path}; summary {case.summary_file}")
     return finish(scene, case, summary, [path])
 
@@ -148,14 +148,14 @@ def post_riser(scene: Scene, case: Case, with_section: bool = False) -> dict:
     if table is not None:
         written += [_write_section_table(case, table),
                     plots.plot_section(case.result("section_profiles.png"), table, figures["section_height_m"],
-                                       case.root, scene, said, reference_of(scene))]
-    written += [plots.plot_axial(case.result("alpha_axial.png"), summary, case.root, scene, said),
+                                       case, scene, said, reference_of(scene))]
+    written += [plots.plot_axial(case.result("alpha_axial.png"), summary, case, scene, said),
                 plots.plot_radial(case.result("alpha_radial.png"), mesh, stats["alpha"], stats["alpha_batches"],
-                                  case.root, scene, said),
-                plots.plot_history(case.result("convergence.png"), history, scene.coupling.tolerance, case.root,
+                                  case, scene, said),
+                plots.plot_history(case.result("convergence.png"), history, scene.coupling.tolerance, case,
                                    scene, said)]
     if points is not None:
-        written.append(plots.plot_snapshot(case.result("particles_snapshot.png"), points, mesh, case.root, scene,
+        written.append(plots.plot_snapshot(case.result("particles_snapshot.png"), points, mesh, case, scene,
                                            said))
     print(f"foamcouple: summary {case.summary_file}")
     print(f"foamcouple: plots {', '.join(str(p) for p in written)}")

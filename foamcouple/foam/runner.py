@@ -171,7 +171,7 @@ def run_app(
     log.unlink(missing_ok=True)
     with open(log, "w") as handle:
         if alias is not None:
-            _link_atomically(log, case.path(alias))
+            _link_atomically(log, alias)
         try:
             proc = subprocess.Popen(command, cwd=case.root, env=env, stdout=subprocess.PIPE,
                                     stderr=subprocess.STDOUT, text=True)

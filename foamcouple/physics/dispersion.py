@@ -32,13 +32,20 @@ fluctuation, one Ornstein–Uhlenbeck process per Cartesian component:
   holds the parcel's random lag behind the fluid it sees (variance 3 sigma^2 tau_p/(T + tau_p)), which is
   no drift across eddies and shortened T_L by 25 % for 10 um parcels in the wall cell. The long-time
   diffusivity of a parcel is that of the fluid it sees: ``D_perp = sigma^2 T_perp`` across a drift s.
-* The kernel integrates w exactly over pieces of length h <= min(0.02 (T_L + tau_p), 0.5 T_perp) with the
-  drag seeing w frozen over the piece (the drift from the piece's start). Pieces of 0.1 T_L left tracers
-  9 % too rich in the wall ring of the seed riser (the position step's sigma(x_start) w h against the
-  drift, an O(h/T) error in the stationary state); 0.02 T_L holds it to the noise; a parcel's error falls
-  with a, hence T_L + tau_p. This piecewise-constant velocity has the diffusivity
-  ``sigma^2 (h/2) (1 + a)/(1 - a)``, a = e^{-h/T} (:func:`langevin_discrete_diffusivity`; +2.1 % at
-  h = T/2, -> sigma^2 T as h -> 0).
+* **Joint exact integration** (Minier, Peirano & Chibbaro 2003, Monte Carlo Methods Appl. 9; Peirano,
+  Chibbaro, Pozorski & Minier 2006, Prog. Energy Combust. Sci. 32, §5). Over a piece h with frozen
+  coefficients each component of (w, v, x) is a linear system driven by one Wiener process,
+  ``dw = (-w/T + G) dt + sqrt(2/T) dW``, ``dv = (U + sigma w - v)/tau dt + A dt``, ``dx = v dt``, whose
+  transition is Gaussian: :func:`seen_transition` gives its mean coefficients and covariance in closed form
+  (the (w, v) block by the stationary identity P(h) = P_inf - M P_inf M^T, the position through
+  ``integral v dt = integral sigma w dt - tau (v(h) - v(0))``, no series, no cancellation of an O(1)
+  result). It is exact in distribution for any h/T and h/tau: in homogeneous turbulence no piece is cut in units
+  of T (pieces of 5 T_L give Taylor's dispersion, tests/physics/test_langevin_diffusivity.py). sigma(x) along the
+  path is taken at the piece's mid-point from the predicted displacement (same random numbers). T is frozen at the
+  piece's start, which biases the drift's balance where T varies (tracers ~10-20 % too rich in the wall ring of the
+  seed riser's k-epsilon field at pieces of ~T: the diffusive limit's drift sigma^2 grad T is missed), so where
+  sigma or T_L vary the pieces stay <= 0.02 (T_L + tau_p), as before; the kernel's rule is in
+  :mod:`foamcouple.backends.numba.move`.
 
 **Eddy interaction** (Gosman–Ioannides). A parcel meets one eddy at a time. At the eddy's birth (Gosman & Ioannides 1983, AIAA J. 21;
 Shuen, Chen & Faeth 1983, AIChE J. 29, eqs. 9–11):
@@ -71,6 +78,9 @@ with ``t_e = C_mu^{3/4} k / (epsilon sqrt(2/3))``: D = 0.0673 k^2/epsilon (fixed
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
+
+import numpy as np
 
 from foamcouple.registry import Registry
 
@@ -146,8 +156,48 @@ def langevin_diffusivity(k: float, epsilon: float, c_mu: float = C_MU, sc_t: flo
     return eddy_velocity_variance(k) * lagrangian_time(k, epsilon, c_mu, sc_t)
 
 
-def langevin_discrete_diffusivity(variance: float, t: float, h: float) -> float:
-    """Diffusivity of a velocity held constant over pieces h and following the exact OU update between them:
-    sigma^2 (h/2)(1 + a)/(1 - a), a = e^{-h/T} (-> sigma^2 T for h -> 0)."""
-    a = math.exp(-h / t)
-    return variance * 0.5 * h * (1.0 + a) / (1.0 - a)
+def ou_mean_square_displacement(variance: float, t: float, duration: float) -> float:
+    """<x^2> per direction after ``duration`` of a particle moving with a stationary OU velocity (variance, time
+    scale T): 2 sigma^2 T^2 (t/T - 1 + e^{-t/T}) (Taylor 1921), -> 2 sigma^2 T t."""
+    return 2.0 * variance * t * t * (duration / t + math.expm1(-duration / t))
+
+
+class SeenTransition(NamedTuple):
+    """The exact transition over h of one component of (w, v, x) (:func:`seen_transition`), with sigma = 1:
+    w(h) = G T + (w0 - G T) a + n_w;  v(h) = V + (v0 - V) b + G T (1 - b) + (w0 - G T) c_v + n_v;
+    x(h) = x0 + V h + (v0 - V) tau (1 - b) + G T (h - tau (1 - b)) + (w0 - G T) c_x + n_x,  V = U + A tau;
+    (n_w, n_v, n_x) ~ N(0, covariance). With sigma != 1, sigma multiplies every G, c and n term of v and x."""
+
+    a: float
+    b: float
+    c_v: float
+    c_x: float
+    covariance: np.ndarray
+
+
+def seen_transition(h: float, t: float, tau: float) -> SeenTransition:
+    """Mean coefficients and covariance of the joint (w, v, x) transition over h for the fluid seen's time scale
+    T = t and the particle's response time tau (module docstring).
+
+    With alpha = 1/T, beta = 1/tau, a = e^{-alpha h}, b = e^{-beta h}: c_v = beta (a - b)/(beta - alpha) (the
+    particle's response to w0), c_x = T (1 - a) - tau c_v; the stationary covariance of (w, v - V - G T) is
+    [[1, s], [s, s]], s = T/(T + tau), so the (w, v) block is P_inf - M P_inf M^T with M = [[a, 0], [c_v, b]];
+    the noise of integral (w - G T) dt has variance 2 T^2 (alpha h + m - m^2/2) (m = a - 1), covariance T m^2 with n_w and 2 c_x - T P_wv with n_v; x's noise is that minus tau n_v."""
+    m_a, m_b = math.expm1(-h / t), math.expm1(-h / tau)
+    a, b = 1.0 + m_a, 1.0 + m_b
+    beta, delta = 1.0 / tau, 1.0 / tau - 1.0 / t
+    x = delta * h
+    c_v = beta * (a - b) / delta if abs(x) > 1e-3 else beta * h * a * (1.0 - x * (0.5 - x / 6.0))
+    c_x = -t * m_a - tau * c_v
+    s = t / (t + tau)
+    p_ww = -m_a * (2.0 + m_a)
+    p_wv = s * (1.0 - a * b) - a * c_v
+    p_vv = s * (1.0 - b * b) - c_v * (c_v + 2.0 * b * s)
+    integral_var = 2.0 * t * t * (h / t + m_a - 0.5 * m_a * m_a)
+    integral_w = t * m_a * m_a
+    integral_v = 2.0 * c_x - t * p_wv
+    p_wx = integral_w - tau * p_wv
+    p_vx = integral_v - tau * p_vv
+    p_xx = integral_var - 2.0 * tau * integral_v + tau * tau * p_vv
+    covariance = np.array([[p_ww, p_wv, p_wx], [p_wv, p_vv, p_vx], [p_wx, p_vx, p_xx]])
+    return SeenTransition(a, b, c_v, c_x, covariance)

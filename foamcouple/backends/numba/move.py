@@ -5,11 +5,16 @@ One call advances every live parcel (``cell >= 0``) by ``dt`` on the axisymmetri
 moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4). A parcel injected during the step
 (slot ``i >= first_new``) waits ``entry_delay[i - first_new]`` of the step at the inlet before it moves.
 
-* **Pieces.** A step is cut into pieces, each inside one cell with frozen coefficients: at every
-  expiry of an eddy (``eddy``), every ``TRACER_FRACTION`` (T_L + tau_p) or ``CROSSING_FRACTION`` T_perp of
-  the fluid seen (``langevin``), every cell face the straight chord of the piece crosses (time cut at the chord
-  fraction; up to ``MAX_FACE_CUTS`` per step, after which a piece stays in its cell), every wall contact
-  and the inlet/outlet. The gas, the drag and the deposits of a piece belong to the cell it is in.
+* **Pieces.** A step is cut into pieces with frozen coefficients. ``off`` and ``eddy`` (the exponential path): at
+  every expiry of an eddy, every cell face the straight chord of the piece crosses (time cut at the chord fraction;
+  up to ``MAX_FACE_CUTS`` per step, after which a piece stays in its cell), every wall contact and the inlet/outlet;
+  the gas, the drag and the deposits of a piece belong to the cell it is in. ``langevin``: its transition is exact
+  in distribution for any length, so a piece ends only where the estimated change of sigma or T_L across it exceeds
+  ``COEFFICIENT_CHANGE``, where the turbulence is inhomogeneous (sigma or T_L changing by more than ``INHOMOGENEOUS``
+  over a Lagrangian length sigma T_L) after ``TRACER_FRACTION`` (T_L + tau_p), and at the inlet/outlet; a wall
+  contact takes the end state's image and a face splits the deposits along the chord (:func:`_deposit_along_chord`),
+  neither cuts the transition (a cut that redrew the deviates after a face selected them: tracers 0.93 of uniform in
+  the wall ring at 2 ms).
 * **Gas at the parcel** (:func:`gas_at`): ``conservative`` — the mean velocity is the divergence-free field
   of the finite-volume cells (Pollock 1988's face-flux interpolation in cylindrical form): in ring cell
   (ir, iz) u_z is linear in z between its axial-face velocities w (the mean of the two cells, rescaled so
@@ -18,7 +23,7 @@ moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4). A parcel injecte
   everywhere; sigma = sqrt(2k/3) and T_L are bilinear between cell centres, constant beyond the first and last
   centres (the axis, the wall functions' log layer where k is constant, the ends). ``cell`` — the values of
   the parcel's cell. Velocity (u_r x/r, u_r y/r, u_z).
-* **Exponential integrator** (DESIGN §4), coefficients frozen over a piece of length h:
+* **Exponential integrator** (DESIGN §4; ``off``, ``eddy``), coefficients frozen over a piece of length h:
   ``v_inf = u_s + a tau``, ``v <- v_inf + (v - v_inf) e^{-h/tau}``,
   ``x <- x + v_inf h + (v - v_inf) tau (1 - e^{-h/tau})`` with u_s the fluid velocity seen,
   ``a = g (1 - rho_g/rho_p)`` and tau from the drag law at the slip of the piece's start (and at the gas
@@ -35,13 +40,19 @@ moving in 3-D Cartesian (x, y, z), z the axis (DESIGN §3–4). A parcel injecte
   u' redrawn when it expires (fixed or exponential lifetimes, crossing time).
 * **Langevin** (:mod:`foamcouple.physics.dispersion`): u_s = u + sigma(x) w with w the normalised
   fluctuation of the fluid seen, dw_i = (-w_i/T_i + d(sigma a_i)/d x_i) dt + sqrt(2/T_i) dW_i,
-  a_i = T_i/(T_i + tau), integrated exactly over each piece with the drift and time scales of its start
-  (Thomson 1987's well-mixed solution for tracers, a = 1; the inertial drift keeps the mean fluid seen
-  unbiased). sigma and T_L bilinear (:func:`gas_at`); T_i: T_L shortened along and across the cell's
-  mean slip ``mean_slip[c] = (radial, axial, measured)`` (where not measured, measured = 0: the parcel's
-  settling slip a tau) by Csanady's crossing-trajectory factors (1963):
-  T_par = T_L/sqrt(1 + (beta s/sigma)^2), T_perp = T_L/sqrt(1 + 4 (beta s/sigma)^2). A new parcel starts
-  with w ~ N(0, I).
+  a_i = T_i/(T_i + tau) (Thomson 1987's well-mixed solution for tracers, a = 1; the inertial drift keeps the mean
+  fluid seen unbiased). Over a piece the joint (w, v, x) system, linear for frozen coefficients, is advanced by its
+  exact Gaussian transition (:func:`_langevin_path`; Minier, Peirano & Chibbaro 2003; Peirano et al. 2006, §5):
+  nine normal deviates per piece, sigma taken at the mid-point of the displacement they predict (second order in the
+  coefficients' variation). At the wall the end state is mirrored in the wall surface (:func:`_mirror`: the wall
+  model's rebound acts on v there, w's normal component is reversed), the exact image for locally homogeneous
+  turbulence and an elastic wall. The squared integrals of the deposits (ENERGY, SLIP_WORK) are the
+  trapezoid rule's over its ends, FLUCTUATION_WORK that of (m/tau)(u_s - v).u' (unbiased in a stationary state; the
+  drag impulse times the start's or the ends' mean u' is biased at first order in h/T: -5 % at h = T/30). sigma and T_L bilinear
+  (:func:`gas_at`); T_i: T_L shortened along and across the cell's mean slip ``mean_slip[c] = (radial, axial,
+  measured)`` (where not measured, measured = 0: the parcel's settling slip a tau) by Csanady's crossing-trajectory
+  factors (1963): T_par = T_L/sqrt(1 + (beta s/sigma)^2), T_perp = T_L/sqrt(1 + 4 (beta s/sigma)^2). A new parcel
+  starts with w ~ N(0, I). Without turbulence (sigma = 0 or T_L = 0) the piece is the exponential path.
 * **Walls**: the wall surface for a parcel centre is r = R - d/2. A piece whose chord crosses it ends at
   the crossing (the parcel put on the surface), :func:`wall_rebound` acts on the velocity there (``rough``
   walls: :func:`rough_rebound`, the normal tilted by a random roughness angle, :mod:`foamcouple.physics.wall`), and the
@@ -104,13 +115,17 @@ COUNTER_NAMES = ("outlet_mass", "outlet_parcels", "inlet_mass", "inlet_parcels",
                  "substeps", "eddies", "face_crossings", "wall_axial_impulse")
 MAX_BOUNCES = 16
 MAX_FACE_CUTS = 64
-TRACER_FRACTION = 0.02  # langevin: pieces no longer than this fraction of T_L + tau_p (the drift's lag) ...
-CROSSING_FRACTION = 0.5  # ... nor of T_perp (the piecewise-constant fluid seen: +2 % in D_perp)
-# ... unless the turbulence is negligible: sigma below this fraction of the mean gas speed (T_perp -> 0 as k -> 0,
-# e.g. where turbulence modulation damps k out, would cut a step into ever more pieces). The fluid seen is then held
-# over the whole step (its exact OU update still runs); holding it moves a parcel by at most ~3 sigma h, 0.3 % of the
-# mean flow's displacement.
-LAMINAR_INTENSITY = 1e-3
+# langevin: a piece ends where its predicted displacement changes sigma or T_L by more than this fraction (the
+# coefficients are frozen over a piece, sigma taken at its mid-point: a second-order error, (0.2)^2/8 = 0.5 % of
+# sigma where sigma is curved across the piece; within a cell the bilinear sigma is linear, so this binds only where
+# a cell's own gradient is steep)
+COEFFICIENT_CHANGE = 0.2
+# ... and where the turbulence is inhomogeneous (sigma or T_L changing by more than INHOMOGENEOUS over a Lagrangian
+# length sigma T_L), no longer than this fraction of T_L + tau_p (the frozen T_L's error in the drift's balance:
+# tracers 9 % too rich in the wall ring at 0.1 T_L; the exact transition needs no such cut where it is homogeneous)
+TRACER_FRACTION = 0.02
+INHOMOGENEOUS = 0.01
+MAX_SHRINKS = 4  # ... at most this many shorter tries per piece, then the piece is taken as it is
 
 # columns of the statistics sums
 NUMBER, VOLUME, MASS, MOMENTUM_R, MOMENTUM_T, MOMENTUM_Z, ENERGY = range(7)
@@ -453,33 +468,96 @@ def _face_crossing(x, y, z, xe, ye, ze, c, ir, iz, nr, nz, dz, r_in, r_out):
 
 
 @kernel(inline="always")
-def _piece_integrals(weight, particle_mass, particle_volume, drag_rate, h, x, y, dx, dy, dz, vx, vy, vz, ex, ey, ez,
-                     fx, fy, fz, reach, reach2, ax, ay, az, ux, uy, uz, px, py, pz):
-    """The time integrals of one piece (duration h, drag rate 1/tau, displacement d, velocity v -> e, v_inf f, mean
-    gas u, fluctuation seen p), to be added to its cell: (psic_time, psic_momentum radial, axial, psic_work
-    FLUCTUATION_WORK, SLIP_WORK, stats NUMBER, VOLUME, MASS, MOMENTUM_R, MOMENTUM_T, MOMENTUM_Z, ENERGY).
-    Scalars in, scalars out: the caller adds them to its arrays (an array passed into an inlined function
-    costs a reference count per piece). (At most 30 arguments: CPython passes more as *args, which Numba
-    cannot inline.)"""
-    mx, my = x + 0.5 * dx, y + 0.5 * dy
-    mr = math.sqrt(mx * mx + my * my)
-    cr, sr = (mx / mr, my / mr) if mr > 0.0 else (1.0, 0.0)
+def _exponential_squares(h, ux, uy, uz, fx, fy, fz, vx, vy, vz, reach, reach2):
+    """(integral |u - v|^2 dt, integral |v|^2 dt) over h of the exponential path v = f + (v0 - f) e^{-t/tau} (v_inf f,
+    mean gas u; reach = tau (1 - e^{-h/tau}), reach2 = tau (1 - e^{-2h/tau})/2): exact."""
+    bx, by, bz = ux - fx, uy - fy, uz - fz
+    lx, ly, lz = vx - fx, vy - fy, vz - fz
+    lag2 = (lx * lx + ly * ly + lz * lz) * reach2
+    slip_sq = (bx * bx + by * by + bz * bz) * h - 2.0 * (bx * lx + by * ly + bz * lz) * reach + lag2
+    speed_sq = (fx * fx + fy * fy + fz * fz) * h + 2.0 * (fx * lx + fy * ly + fz * lz) * reach + lag2
+    return slip_sq, speed_sq
+
+
+@kernel(inline="always")
+def _trapezoid_squares(h, ux, uy, uz, vx, vy, vz, ex, ey, ez):
+    """(integral |u - v|^2 dt, integral |v|^2 dt) over h by the trapezoid rule, v: v -> e (a Langevin piece, whose
+    path between its ends is random): unbiased for a stationary v, O(h^3/tau^2) for a deterministic one."""
+    s0 = (ux - vx) ** 2 + (uy - vy) ** 2 + (uz - vz) ** 2
+    s1 = (ux - ex) ** 2 + (uy - ey) ** 2 + (uz - ez) ** 2
+    return 0.5 * h * (s0 + s1), 0.5 * h * (vx * vx + vy * vy + vz * vz + ex * ex + ey * ey + ez * ez)
+
+
+@kernel(inline="always")
+def _piece_integrals(weight, particle_mass, particle_volume, drag_rate, h, dx, dy, dz, vx, vy, vz, ex, ey, ez, ax, ay,
+                     az, px, py, pz, slip_sq, speed_sq):
+    """The time integrals of one piece (duration h, drag rate 1/tau, displacement d, velocity v -> e, fluctuation seen
+    p, integral |u - v|^2 dt slip_sq and integral |v|^2 dt speed_sq), to be added to its cell: (psic_time,
+    psic_momentum x, y, z (Cartesian: :func:`_add_integrals` projects them), psic_work FLUCTUATION_WORK, SLIP_WORK,
+    stats NUMBER, VOLUME, MASS, the real mass and the displacement x, y, z, ENERGY). Scalars in, scalars out (an array
+    passed into an inlined function costs a reference count per piece). (At most 30 arguments: CPython passes more
+    as *args, which Numba cannot inline.)"""
     real_mass = weight * particle_mass
     rate = real_mass * drag_rate
     jx = real_mass * (ex - vx - ax * h)
     jy = real_mass * (ey - vy - ay * h)
     jz = real_mass * (ez - vz - az * h)
-    # integral |u - v|^2 dt of u - v = (u - f) - (v0 - f) e^{-t/tau}
-    bx, by, bz = ux - fx, uy - fy, uz - fz
-    lx, ly, lz = vx - fx, vy - fy, vz - fz
-    slip_work = rate * ((bx * bx + by * by + bz * bz) * h - 2.0 * (bx * lx + by * ly + bz * lz) * reach
-                        + (lx * lx + ly * ly + lz * lz) * reach2)
-    # integral |v|^2 dt of v = f + (v0 - f) e^{-t/tau}: |f|^2 h + 2 f.(v0 - f) reach + |v0 - f|^2 reach2
-    energy = ((fx * fx + fy * fy + fz * fz) * h + 2.0 * (fx * lx + fy * ly + fz * lz) * reach
-              + (lx * lx + ly * ly + lz * lz) * reach2)
-    return (rate * h, jx * cr + jy * sr, jz, jx * px + jy * py + jz * pz, slip_work,
-            weight * h, weight * particle_volume * h, real_mass * h, real_mass * (dx * cr + dy * sr),
-            real_mass * (dy * cr - dx * sr), real_mass * dz, real_mass * energy)
+    return (rate * h, jx, jy, jz, jx * px + jy * py + jz * pz, rate * slip_sq, weight * h,
+            weight * particle_volume * h, real_mass * h, real_mass, dx, dy, dz, real_mass * speed_sq)
+
+
+@kernel(inline="always")
+def _add_integrals(psic_time, psic_momentum, psic_work, stats, accumulate_psic, accumulate_stats, c, share, mx, my,
+                   integrals):
+    """Adds ``share`` of a piece's :func:`_piece_integrals` to cell c, its radial and tangential parts projected at
+    the point (mx, my) (the mid-point of the chord's part in the cell)."""
+    (t_psic, jx, jy, jz, w_fluctuation, w_slip, number, volume, mass, real_mass, lx, ly, lz, energy) = integrals
+    mr = math.sqrt(mx * mx + my * my)
+    cr, sr = (mx / mr, my / mr) if mr > 0.0 else (1.0, 0.0)
+    if accumulate_psic:
+        psic_time[c] += share * t_psic
+        psic_momentum[c, 0] += share * (jx * cr + jy * sr)
+        psic_momentum[c, 1] += share * jz
+        psic_work[c, FLUCTUATION_WORK] += share * w_fluctuation
+        psic_work[c, SLIP_WORK] += share * w_slip
+    if accumulate_stats:
+        stats[c, NUMBER] += share * number
+        stats[c, VOLUME] += share * volume
+        stats[c, MASS] += share * mass
+        stats[c, MOMENTUM_R] += share * (real_mass * (lx * cr + ly * sr))
+        stats[c, MOMENTUM_T] += share * (real_mass * (ly * cr - lx * sr))
+        stats[c, MOMENTUM_Z] += share * (real_mass * lz)
+        stats[c, ENERGY] += share * energy
+
+
+@kernel(inline="always")
+def _deposit_along_chord(psic_time, psic_momentum, psic_work, stats, accumulate_psic, accumulate_stats, x, y, z, dx,
+                         dy, dz, c, cell_geometry, r_faces, integrals):
+    """A Langevin piece's integrals shared among the cells its chord (x, y, z) + s (dx, dy, dz), s in [0, 1], crosses,
+    each its chord fraction (the piece's transition is not cut at faces: its coefficients are frozen at its start,
+    their change across it bounded by ``COEFFICIENT_CHANGE``); returns the faces crossed. Up to ``MAX_FACE_CUTS``
+    faces, the rest to the last cell."""
+    _, _, nr, nz, cell_height, _, _ = cell_geometry
+    xe, ye, ze = x + dx, y + dy, z + dz
+    s0 = 0.0
+    crossed = 0.0
+    for cut in range(MAX_FACE_CUTS + 1):
+        s1, neighbour = 1.0, c
+        if cut < MAX_FACE_CUTS:
+            ir, iz = c % nr, c // nr
+            s_rel, beyond = _face_crossing(x + s0 * dx, y + s0 * dy, z + s0 * dz, xe, ye, ze, c, ir, iz, nr, nz,
+                                           cell_height, r_faces[ir], r_faces[ir + 1])
+            if s_rel <= 1.0:
+                s1, neighbour = s0 + s_rel * (1.0 - s0), beyond
+        mid = 0.5 * (s0 + s1)
+        _add_integrals(psic_time, psic_momentum, psic_work, stats, accumulate_psic, accumulate_stats, c, s1 - s0,
+                       x + mid * dx, y + mid * dy, integrals)
+        if neighbour == c:
+            return crossed
+        c = neighbour
+        crossed += 1.0
+        s0 = s1
+    return crossed
 
 
 @kernel(inline="always")
@@ -513,29 +591,6 @@ def _seen_drift(a, sig, ds_dx, ds_dy, ds_dz, t_ratio, dlt_dx, dlt_dy, dlt_dz):
     return (a * (ds_dx + scale * dlt_dx + (1.0 - a) * q * ds_dx),
             a * (ds_dy + scale * dlt_dy + (1.0 - a) * q * ds_dy),
             a * (ds_dz + scale * dlt_dz + (1.0 - a) * q * ds_dz))
-
-
-@kernel(inline="always")
-def _langevin_update(state, qx, qy, qz, h, t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz):
-    """Exact update over h of dw = (-w/T + G) dt + sqrt(2/T) dW with T = T_par and drift G = g along the
-    unit vector n, T = T_perp and G = p across it (n = 0: isotropic T_perp, drift p)."""
-    m_perp = math.expm1(-h / t_perp)  # e^{-h/T} - 1: a = 1 + m, d = -T m, b^2 = 1 - e^{-2h/T} = -m (2 + m)
-    m_par = math.expm1(-h / t_par)
-    a_perp, a_par = 1.0 + m_perp, 1.0 + m_par
-    b_perp = math.sqrt(-m_perp * (2.0 + m_perp))
-    b_par = math.sqrt(-m_par * (2.0 + m_par))
-    d_perp, d_par = -t_perp * m_perp, -t_par * m_par
-    state, xi_x = next_normal(state)
-    state, xi_y = next_normal(state)
-    state, xi_z = next_normal(state)
-    q_n = qx * nx + qy * ny + qz * nz
-    xi_n = xi_x * nx + xi_y * ny + xi_z * nz
-    along = ((a_par - a_perp) * q_n + d_par * (gx * nx + gy * ny + gz * nz) - d_perp * (px * nx + py * ny + pz * nz)
-             + (b_par - b_perp) * xi_n)
-    return (state,
-            a_perp * qx + d_perp * px + b_perp * xi_x + along * nx,
-            a_perp * qy + d_perp * py + b_perp * xi_y + along * ny,
-            a_perp * qz + d_perp * pz + b_perp * xi_z + along * nz)
 
 
 @kernel(inline="always")
@@ -575,23 +630,152 @@ def _langevin_time_scales(mean_slip, c, cx, cy, ax, ay, az, tau, t_l, sig, beta)
 
 
 @kernel(inline="always")
-def _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau, sig, dsig_dr, dsig_dz, t_l,
-                      dtl_dr, dtl_dz, cx, cy):
-    """w over a piece of length ``elapsed``, with the drift grad(sigma a) per time scale, a = T/(T + tau)."""
+def _seen_scales(mean_slip, c, cx, cy, ax, ay, az, tau, sig, dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz, beta):
+    """(T_par, T_perp, unit slip n, drift across p, drift along g) of the fluid seen over a piece: Csanady's time
+    scales from the cell's mean slip (:func:`_langevin_time_scales`) and the drift grad(sigma a) per time scale,
+    a = T/(T + tau) (:func:`_seen_drift`)."""
+    t_par, t_perp, nx, ny, nz = _langevin_time_scales(mean_slip, c, cx, cy, ax, ay, az, tau, t_l, sig, beta)
     ds_x, ds_y = dsig_dr * cx, dsig_dr * cy
     inv_tl = 1.0 / t_l
     dl_r, dl_z = dtl_dr * inv_tl, dtl_dz * inv_tl
-    a_perp, a_par = t_perp / (t_perp + tau), t_par / (t_par + tau)
-    px, py, pz = _seen_drift(a_perp, sig, ds_x, ds_y, dsig_dz, t_perp * inv_tl, dl_r * cx, dl_r * cy, dl_z)
-    gx, gy, gz = _seen_drift(a_par, sig, ds_x, ds_y, dsig_dz, t_par * inv_tl, dl_r * cx, dl_r * cy, dl_z)
-    return _langevin_update(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz)
+    px, py, pz = _seen_drift(t_perp / (t_perp + tau), sig, ds_x, ds_y, dsig_dz, t_perp * inv_tl, dl_r * cx,
+                             dl_r * cy, dl_z)
+    gx, gy, gz = _seen_drift(t_par / (t_par + tau), sig, ds_x, ds_y, dsig_dz, t_par * inv_tl, dl_r * cx, dl_r * cy,
+                             dl_z)
+    return t_par, t_perp, nx, ny, nz, px, py, pz, gx, gy, gz
 
 
 @kernel(inline="always")
-def _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut, h, rate, fx, fy, vx, vy, may_bounce):
-    """What ends the piece (x, y, z) -> (xe, ye, ze) in cell c (``cell_geometry`` = (ir, iz, nr, nz, dz, r_in, r_out),
-    :func:`_face_crossing`) first — leaving through the inlet/outlet, the wall, a cell face, or nothing: (kind,
-    chord fraction s, neighbour cell, s of the inlet/outlet, wall contact point)."""
+def _nine_normals(state):
+    """(state, nine standard normal deviates): a Langevin piece's, (w, v, x) per axis."""
+    state, a0 = next_normal(state)
+    state, a1 = next_normal(state)
+    state, a2 = next_normal(state)
+    state, a3 = next_normal(state)
+    state, a4 = next_normal(state)
+    state, a5 = next_normal(state)
+    state, a6 = next_normal(state)
+    state, a7 = next_normal(state)
+    state, a8 = next_normal(state)
+    return state, (a0, a1, a2, a3, a4, a5, a6, a7, a8)
+
+
+@kernel(inline="always")
+def _seen_coefficients(h, rate, tau, m_b, t):
+    """The joint (w, v, x) transition over h for the time scale T = t (hand copy of
+    :func:`foamcouple.physics.dispersion.seen_transition`, which derives it; m_b = e^{-h/tau} - 1): (a, c_v, c_x)
+    and the covariance's lower Cholesky factor (l_ww, l_vw, l_vv, l_xw, l_xv, l_xx). Entries that round-off leaves
+    negative (pieces far shorter than T and tau, whose noise is then below 1e-8 sigma) are taken as zero."""
+    m_a = math.expm1(-h / t)
+    a, b = 1.0 + m_a, 1.0 + m_b
+    delta = rate - 1.0 / t
+    x = delta * h
+    c_v = rate * (a - b) / delta if abs(x) > 1e-3 else rate * h * a * (1.0 - x * (0.5 - x / 6.0))
+    c_x = -t * m_a - tau * c_v
+    s = t / (t + tau)
+    p_ww = -m_a * (2.0 + m_a)
+    p_wv = s * (1.0 - a * b) - a * c_v
+    p_vv = s * (1.0 - b * b) - c_v * (c_v + 2.0 * b * s)
+    integral_v = 2.0 * c_x - t * p_wv
+    p_wx = t * m_a * m_a - tau * p_wv
+    p_vx = integral_v - tau * p_vv
+    p_xx = 2.0 * t * t * (h / t + m_a - 0.5 * m_a * m_a) - 2.0 * tau * integral_v + tau * tau * p_vv
+    l_ww = math.sqrt(max(p_ww, 0.0))
+    inv_ww = 1.0 / l_ww if l_ww > 0.0 else 0.0
+    l_vw, l_xw = p_wv * inv_ww, p_wx * inv_ww
+    l_vv = math.sqrt(max(p_vv - l_vw * l_vw, 0.0))
+    rest = max(p_xx - l_xw * l_xw, 0.0)
+    limit = math.sqrt(rest)
+    l_xv = min(max((p_vx - l_xw * l_vw) / l_vv, -limit), limit) if l_vv > 0.0 else 0.0
+    return a, c_v, c_x, l_ww, l_vw, l_vv, l_xw, l_xv, math.sqrt(max(rest - l_xv * l_xv, 0.0))
+
+
+@kernel(inline="always")
+def _seen_component(w0, g, t, h, one_minus_b, lag, coefficients, xi_w, xi_v, xi_x):
+    """One component of the joint transition, sigma = 1 (:class:`foamcouple.physics.dispersion.SeenTransition`):
+    (w(h), v's fluctuation part, x's fluctuation part) for the drift g and time scale t; lag = tau (1 - b)."""
+    a, c_v, c_x, l_ww, l_vw, l_vv, l_xw, l_xv, l_xx = coefficients
+    held = g * t
+    excess = w0 - held
+    return (held + excess * a + l_ww * xi_w,
+            held * one_minus_b + excess * c_v + l_vw * xi_w + l_vv * xi_v,
+            held * (h - lag) + excess * c_x + l_xw * xi_w + l_xv * xi_v + l_xx * xi_x)
+
+
+@kernel(inline="always")
+def _seen_transition(h, rate, tau, start, mean, sig, t_par, t_perp, scales, normals):
+    """The joint (w, v, x) transition over h for the coefficients sigma, T_par and T_perp (the rest of ``scales``
+    from the piece's start): (dx, dy, dz, v(h), w(h), rms of the position's noise per unit sigma)."""
+    vx, vy, vz, qx, qy, qz = start
+    ux, uy, uz, ax, ay, az = mean
+    _, _, nx, ny, nz, px, py, pz, gx, gy, gz = scales
+    xw_x, xv_x, xx_x, xw_y, xv_y, xx_y, xw_z, xv_z, xx_z = normals
+    m_b = math.expm1(-h * rate)
+    one_minus_b, lag = -m_b, -tau * m_b
+    perp = _seen_coefficients(h, rate, tau, m_b, t_perp)
+    wx, svx, sxx = _seen_component(qx, px, t_perp, h, one_minus_b, lag, perp, xw_x, xv_x, xx_x)
+    wy, svy, sxy = _seen_component(qy, py, t_perp, h, one_minus_b, lag, perp, xw_y, xv_y, xx_y)
+    wz, svz, sxz = _seen_component(qz, pz, t_perp, h, one_minus_b, lag, perp, xw_z, xv_z, xx_z)
+    if nx != 0.0 or ny != 0.0 or nz != 0.0:
+        par = _seen_coefficients(h, rate, tau, m_b, t_par)
+        q_n = qx * nx + qy * ny + qz * nz
+        xw_n, xv_n = xw_x * nx + xw_y * ny + xw_z * nz, xv_x * nx + xv_y * ny + xv_z * nz
+        xx_n = xx_x * nx + xx_y * ny + xx_z * nz
+        w_a, sv_a, sx_a = _seen_component(q_n, gx * nx + gy * ny + gz * nz, t_par, h, one_minus_b, lag, par, xw_n,
+                                          xv_n, xx_n)
+        w_p, sv_p, sx_p = _seen_component(q_n, px * nx + py * ny + pz * nz, t_perp, h, one_minus_b, lag, perp, xw_n,
+                                          xv_n, xx_n)
+        dw, dsv, dsx = w_a - w_p, sv_a - sv_p, sx_a - sx_p
+        wx, wy, wz = wx + dw * nx, wy + dw * ny, wz + dw * nz
+        svx, svy, svz = svx + dsv * nx, svy + dsv * ny, svz + dsv * nz
+        sxx, sxy, sxz = sxx + dsx * nx, sxy + dsx * ny, sxz + dsx * nz
+    fx, fy, fz = ux + ax * tau, uy + ay * tau, uz + az * tau  # v_inf of the mean gas
+    b = 1.0 + m_b
+    return (fx * h + (vx - fx) * lag + sig * sxx, fy * h + (vy - fy) * lag + sig * sxy,
+            fz * h + (vz - fz) * lag + sig * sxz,
+            fx + (vx - fx) * b + sig * svx, fy + (vy - fy) * b + sig * svy, fz + (vz - fz) * b + sig * svz,
+            wx, wy, wz, math.sqrt(perp[6] * perp[6] + perp[7] * perp[7] + perp[8] * perp[8]))
+
+
+@kernel(inline="always")
+def _langevin_path(h, rate, tau, start, mean, spread, scales, normals):
+    """The Langevin piece of length h (DESIGN §4, :mod:`foamcouple.physics.dispersion`): (dx, dy, dz, v(h), w(h),
+    sigma used, the relative change of sigma or T_L across the piece, estimated before the deviates).
+
+    start = (v, w), mean = (u, a) the mean gas and body force per unit mass, spread = (sigma, grad sigma, T_L,
+    grad T_L), scales = (T_par, T_perp, unit slip n, drift across p, drift along g), normals the nine deviates (w, v,
+    x for each axis). Each Cartesian component follows the T_perp transition with drift p; the component along n is
+    replaced by the T_par transition with drift g (:func:`_seen_transition`). Predictor-corrector: sigma is taken at
+    the mid-point of the displacement predicted with that of the start, the same deviates (second order in its
+    variation across the piece); the time scales are the start's."""
+    sig, gsx, gsy, gsz, t_l, gtx, gty, gtz = spread
+    t_par, t_perp = scales[0], scales[1]
+    dx, dy, dz, _, _, _, _, _, _, noise = _seen_transition(h, rate, tau, start, mean, sig, t_par, t_perp, scales,
+                                                          normals)
+    sig_mid = max(sig + 0.5 * (gsx * dx + gsy * dy + gsz * dz), 0.0)
+    dxm, dym, dzm, vx, vy, vz, wx, wy, wz, _ = _seen_transition(h, rate, tau, start, mean, sig_mid, t_par, t_perp,
+                                                                scales, normals)
+    # the change of sigma and T_L across the piece, estimated before the deviates (a rule that read them would select
+    # them): the drag's mean displacement along each gradient, and the memory of w and twice the noise's rms across
+    ux, uy, uz, ax, ay, az = mean
+    vx0, vy0, vz0, qx, qy, qz = start
+    lag = -tau * math.expm1(-h * rate)
+    fx, fy, fz = ux + ax * tau, uy + ay * tau, uz + az * tau
+    mean_x, mean_y, mean_z = fx * h + (vx0 - fx) * lag, fy * h + (vy0 - fy) * lag, fz * h + (vz0 - fz) * lag
+    spread_x = sig * (math.sqrt(qx * qx + qy * qy + qz * qz) * min(h, t_perp) + 2.0 * noise)
+    grad_s = math.sqrt(gsx * gsx + gsy * gsy + gsz * gsz)
+    grad_t = math.sqrt(gtx * gtx + gty * gty + gtz * gtz)
+    change = max((abs(gsx * mean_x + gsy * mean_y + gsz * mean_z) + grad_s * spread_x) / sig,
+                 (abs(gtx * mean_x + gty * mean_y + gtz * mean_z) + grad_t * spread_x) / t_l)
+    return dxm, dym, dzm, vx, vy, vz, wx, wy, wz, sig_mid, change
+
+
+@kernel(inline="always")
+def _chord_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut):
+    """What the chord (x, y, z) -> (xe, ye, ze) in cell c (``cell_geometry`` = (ir, iz, nr, nz, dz, r_in, r_out),
+    :func:`_face_crossing`) meets first — the inlet/outlet, the wall, a cell face, or nothing: (kind, chord fraction s,
+    neighbour cell, s of the inlet/outlet, wall contact point); kind PIECE_WALL for the wall, whatever the velocity
+    at the contact."""
     s_wall = 2.0
     if xe * xe + ye * ye >= r_wall2:
         s_wall = _circle_exit(x, y, xe - x, ye - y, r_wall2)
@@ -604,20 +788,26 @@ def _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut, 
     if can_cut:
         ir, iz, nr, nz, dz, r_in, r_out = cell_geometry
         s_face, neighbour = _face_crossing(x, y, z, xe, ye, ze, c, ir, iz, nr, nz, dz, r_in, r_out)
-    xc, yc = x, y
     if s_end <= 1.0 and s_end <= s_wall and s_end <= s_face:
-        return PIECE_LEAVES, s_end, neighbour, s_end, xc, yc
+        return PIECE_LEAVES, s_end, neighbour, s_end, x, y
     if s_wall <= 1.0 and s_wall <= s_face:
-        s = s_wall
+        return PIECE_WALL, s_wall, neighbour, s_end, x + s_wall * (xe - x), y + s_wall * (ye - y)
+    if s_face <= 1.0:
+        return PIECE_FACE, s_face, neighbour, s_end, x, y
+    return PIECE_WHOLE, 1.0, neighbour, s_end, x, y
+
+
+@kernel(inline="always")
+def _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut, h, rate, fx, fy, vx, vy, may_bounce):
+    """:func:`_chord_end` for the exponential path (v_inf f, drag rate): a wall contact whose velocity points inward
+    (the path curved outward within the piece), or one past ``may_bounce``, is PIECE_MIRRORED (s = 1)."""
+    kind, s, neighbour, s_end, xc, yc = _chord_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2, can_cut)
+    if kind == PIECE_WALL:
         decay_c = math.exp(-s * h * rate)
-        xc, yc = x + s * (xe - x), y + s * (ye - y)
         vcx, vcy = fx + (vx - fx) * decay_c, fy + (vy - fy) * decay_c
         if vcx * xc + vcy * yc <= 0.0 or not may_bounce:
             return PIECE_MIRRORED, 1.0, neighbour, s_end, xc, yc
-        return PIECE_WALL, s, neighbour, s_end, xc, yc
-    if s_face <= 1.0:
-        return PIECE_FACE, s_face, neighbour, s_end, xc, yc
-    return PIECE_WHOLE, 1.0, neighbour, s_end, xc, yc
+    return kind, s, neighbour, s_end, xc, yc
 
 
 @kernel(inline="always")
@@ -705,80 +895,128 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
                 ay = by - density_ratio * dp_dr * cy
                 az = bz - density_ratio * pressure_gradient[c, 1]
             ugx, ugy = ugr * cx, ugr * cy
-            new_eddy = False
-            t_par, t_perp, nx, ny, nz = 0.0, 0.0, 0.0, 0.0, 0.0
-            h = remaining
-            if eddy:
-                if age >= life:
-                    state, qx, qy, qz, life, new_eddy = _draw_eddy(state, scales[c, 0], scales[c, 2],
-                                                                   dispersion_code, remaining)
-                    if new_eddy:
-                        eddies += 1.0
-                    age = 0.0
-                ex, ey, ez = qx, qy, qz
-            elif langevin:
-                ex, ey, ez = sig * qx, sig * qy, sig * qz
-            else:
-                ex, ey, ez = 0.0, 0.0, 0.0
             substeps += 1.0
-            # frozen coefficients over the piece, from the slip at its start
-            sx, sy, sz = ugx + ex - vx, ugy + ey - vy, ugz + ez - vz
-            slip = math.sqrt(sx * sx + sy * sy + sz * sz)
-            rate = stokes_rate * drag_factor(drag_code, re_per_slip * slip, alpha_c)  # 1/tau
-            tau = 1.0 / rate
-            if eddy:
-                if new_eddy:
-                    life = _eddy_crossing_life(scales[c, 1], tau, slip, life)
-                h = min(remaining, life - age)
-            elif langevin and t_l > 0.0 and sig > 0.0:
-                t_par, t_perp, nx, ny, nz = _langevin_time_scales(mean_slip, c, cx, cy, ax, ay, az, tau, t_l, sig,
-                                                                  crossing_beta)
-                if sig >= LAMINAR_INTENSITY * math.sqrt(ugr * ugr + ugz * ugz):
-                    h = min(remaining, TRACER_FRACTION * (t_l + tau), CROSSING_FRACTION * t_perp)
-            fx, fy, fz = ugx + ex + ax * tau, ugy + ey + ay * tau, ugz + ez + az * tau  # v_inf
-            decay_m1 = math.expm1(-h * rate)  # e^{-h/tau} - 1
-            reach = -decay_m1 * tau
-            xe = x + fx * h + (vx - fx) * reach
-            ye = y + fy * h + (vy - fy) * reach
-            ze = z + fz * h + (vz - fz) * reach
+            h = remaining
             ir, iz = c % nr, c // nr
             cell_geometry = (ir, iz, nr, axial_cells, dz, r_faces[ir], r_faces[ir + 1])
-            wall_nx, wall_ny = 0.0, 0.0
-            kind, s, neighbour, s_end, xc, yc = _piece_end(x, y, z, xe, ye, ze, c, cell_geometry, length, r_wall2,
-                                                           cuts < MAX_FACE_CUTS, h, rate, fx, fy, vx, vy,
-                                                           bounces < MAX_BOUNCES)
-            elapsed = s * h
-            if s < 1.0:
-                decay_m1 = math.expm1(-elapsed * rate)
+            if langevin and t_l > 0.0 and sig > 0.0:  # the joint (w, v, x) transition, exact in distribution
+                ex, ey, ez = sig * qx, sig * qy, sig * qz
+                sx, sy, sz = ugx + ex - vx, ugy + ey - vy, ugz + ez - vz
+                rate = stokes_rate * drag_factor(drag_code, re_per_slip * math.sqrt(sx * sx + sy * sy + sz * sz), alpha_c)
+                tau = 1.0 / rate
+                seen_scales = _seen_scales(mean_slip, c, cx, cy, ax, ay, az, tau, sig, dsig_dr, dsig_dz, t_l, dtl_dr,
+                                           dtl_dz, crossing_beta)
+                spread = (sig, dsig_dr * cx, dsig_dr * cy, dsig_dz, t_l, dtl_dr * cx, dtl_dr * cy, dtl_dz)
+                start_seen, mean = (vx, vy, vz, qx, qy, qz), (ugx, ugy, ugz, ax, ay, az)
+                state, normals = _nine_normals(state)
+                if (abs(dsig_dr) + abs(dsig_dz)) * t_l + (abs(dtl_dr) + abs(dtl_dz)) * sig > INHOMOGENEOUS:
+                    h = min(h, TRACER_FRACTION * (t_l + tau))
+                dxe, dye, dze, nvx, nvy, nvz, nqx, nqy, nqz, sig_used, change = _langevin_path(
+                    h, rate, tau, start_seen, mean, spread, seen_scales, normals)
+                shrinks = 0
+                while change > COEFFICIENT_CHANGE and shrinks < MAX_SHRINKS:
+                    h *= 0.9 * COEFFICIENT_CHANGE / change
+                    dxe, dye, dze, nvx, nvy, nvz, nqx, nqy, nqz, sig_used, change = _langevin_path(
+                        h, rate, tau, start_seen, mean, spread, seen_scales, normals)
+                    shrinks += 1
+                share = 1.0  # of the piece inside the domain
+                ze = z + dze
+                if ze >= length:
+                    share = (length - z) / dze
+                elif ze < 0.0:
+                    share = z / -dze
+                xe, ye = x + dxe, y + dye
+                wall_nx, wall_ny = 0.0, 0.0
+                if share == 1.0 and xe * xe + ye * ye > r_wall2:  # the wall: the end state's image in it
+                    counters[WALL_HITS] += 1.0
+                    counters[WALL_IMPULSE] += real_mass * nvz
+                    state, xe, ye, nvx, nvy, nvz, wx, wy, wz, wall_nx, wall_ny = _mirror(
+                        state, xe, ye, r_wall, nvx, nvy, nvz, wx, wy, wz, d, restitution, friction, wall_model,
+                        wall_roughness)
+                    counters[WALL_IMPULSE] -= real_mass * nvz
+                    nqx, nqy, nqz = _reflect(nqx, nqy, nqz, wall_nx, wall_ny)
+                if accumulate_psic or accumulate_stats:
+                    slip_sq, speed_sq = _trapezoid_squares(h, ugx, ugy, ugz, vx, vy, vz, nvx, nvy, nvz)
+                    integrals = _piece_integrals(w_i, particle_mass, particle_volume, rate, share * h,
+                                                 share * (xe - x), share * (ye - y), share * dze, vx, vy, vz,
+                                                 vx + share * (nvx - vx), vy + share * (nvy - vy),
+                                                 vz + share * (nvz - vz), ax, ay, az, 0.0, 0.0, 0.0, share * slip_sq,
+                                                 share * speed_sq)
+                    # the drag's work on the fluctuation seen, integral (m/tau)(u_s - v).u' dt, by the trapezoid
+                    # rule over the piece's ends: unbiased in a stationary state
+                    e1x, e1y, e1z = sig_used * nqx, sig_used * nqy, sig_used * nqz
+                    work = 0.5 * share * h * rate * w_i * particle_mass * (
+                        (ugx + ex - vx) * ex + (ugy + ey - vy) * ey + (ugz + ez - vz) * ez
+                        + (ugx + e1x - nvx) * e1x + (ugy + e1y - nvy) * e1y + (ugz + e1z - nvz) * e1z)
+                    integrals = integrals[:4] + (work,) + integrals[5:]
+                    crossings += _deposit_along_chord(psic_time, psic_momentum, psic_work, stats, accumulate_psic,
+                                                      accumulate_stats, x, y, z, share * (xe - x), share * (ye - y),
+                                                      share * dze, c, cell_geometry, r_faces, integrals)
+                vx, vy, vz, qx, qy, qz = nvx, nvy, nvz, nqx, nqy, nqz
+                if share < 1.0:
+                    _count_leaving(counters, dze > 0.0, real_mass)
+                    x, y, z = x + share * dxe, y + share * dye, z + share * dze
+                    left = True
+                    break
+                x, y, z = xe, ye, ze
+                moved_to = relocate(math.sqrt(x * x + y * y), z, ir, mesh)
+                if moved_to >= 0:  # (else round-off put it outside: the step's end brings it back)
+                    c = moved_to
+                remaining -= h
+                continue
+            else:  # the exponential path: the fluid seen constant over the piece
+                new_eddy = False
+                if eddy:
+                    if age >= life:
+                        state, qx, qy, qz, life, new_eddy = _draw_eddy(state, scales[c, 0], scales[c, 2],
+                                                                       dispersion_code, remaining)
+                        if new_eddy:
+                            eddies += 1.0
+                        age = 0.0
+                    ex, ey, ez = qx, qy, qz
+                elif langevin:
+                    ex, ey, ez = sig * qx, sig * qy, sig * qz
+                else:
+                    ex, ey, ez = 0.0, 0.0, 0.0
+                sx, sy, sz = ugx + ex - vx, ugy + ey - vy, ugz + ez - vz
+                slip = math.sqrt(sx * sx + sy * sy + sz * sz)
+                rate = stokes_rate * drag_factor(drag_code, re_per_slip * slip, alpha_c)  # 1/tau
+                tau = 1.0 / rate
+                if eddy:
+                    if new_eddy:
+                        life = _eddy_crossing_life(scales[c, 1], tau, slip, life)
+                    h = min(remaining, life - age)
+                fx, fy, fz = ugx + ex + ax * tau, ugy + ey + ay * tau, ugz + ez + az * tau  # v_inf
+                decay_m1 = math.expm1(-h * rate)  # e^{-h/tau} - 1
                 reach = -decay_m1 * tau
-            decay = 1.0 + decay_m1
-            dxe = fx * elapsed + (vx - fx) * reach
-            dye = fy * elapsed + (vy - fy) * reach
-            dze = fz * elapsed + (vz - fz) * reach
-            nvx, nvy, nvz = fx + (vx - fx) * decay, fy + (vy - fy) * decay, fz + (vz - fz) * decay
+                kind, s, neighbour, s_end, xc, yc = _piece_end(x, y, z, x + fx * h + (vx - fx) * reach,
+                                                               y + fy * h + (vy - fy) * reach,
+                                                               z + fz * h + (vz - fz) * reach, c, cell_geometry, length,
+                                                               r_wall2, cuts < MAX_FACE_CUTS, h, rate, fx, fy, vx, vy,
+                                                               bounces < MAX_BOUNCES)
+                elapsed = s * h
+                if s < 1.0:
+                    decay_m1 = math.expm1(-elapsed * rate)
+                    reach = -decay_m1 * tau
+                decay = 1.0 + decay_m1
+                dxe = fx * elapsed + (vx - fx) * reach
+                dye = fy * elapsed + (vy - fy) * reach
+                dze = fz * elapsed + (vz - fz) * reach
+                nvx, nvy, nvz = fx + (vx - fx) * decay, fy + (vy - fy) * decay, fz + (vz - fz) * decay
+                slip_sq, speed_sq = 0.0, 0.0
+                if accumulate_psic or accumulate_stats:
+                    reach2 = -0.5 * tau * decay_m1 * (2.0 + decay_m1)  # tau (1 - e^{-2 h/tau})/2
+                    slip_sq, speed_sq = _exponential_squares(elapsed, ugx, ugy, ugz, fx, fy, fz, vx, vy, vz, reach,
+                                                             reach2)
+            wall_nx, wall_ny = 0.0, 0.0
             if accumulate_psic or accumulate_stats:
-                reach2 = -0.5 * tau * decay_m1 * (2.0 + decay_m1)  # tau (1 - e^{-2 h/tau})/2
-                (t_psic, j_r, j_z, w_fluctuation, w_slip, s_number, s_volume, s_mass, s_r, s_t, s_z,
-                 s_energy) = _piece_integrals(w_i, particle_mass, particle_volume, rate, elapsed, x, y, dxe, dye, dze,
-                                              vx, vy, vz, nvx, nvy, nvz, fx, fy, fz, reach, reach2, ax, ay, az, ugx,
-                                              ugy, ugz, ex, ey, ez)
-                if accumulate_psic:
-                    psic_time[c] += t_psic
-                    psic_momentum[c, 0] += j_r
-                    psic_momentum[c, 1] += j_z
-                    psic_work[c, FLUCTUATION_WORK] += w_fluctuation
-                    psic_work[c, SLIP_WORK] += w_slip
-                if accumulate_stats:
-                    stats[c, NUMBER] += s_number
-                    stats[c, VOLUME] += s_volume
-                    stats[c, MASS] += s_mass
-                    stats[c, MOMENTUM_R] += s_r
-                    stats[c, MOMENTUM_T] += s_t
-                    stats[c, MOMENTUM_Z] += s_z
-                    stats[c, ENERGY] += s_energy
+                integrals = _piece_integrals(w_i, particle_mass, particle_volume, rate, elapsed, dxe, dye, dze, vx, vy, vz,
+                                             nvx, nvy, nvz, ax, ay, az, ex, ey, ez, slip_sq, speed_sq)
+                _add_integrals(psic_time, psic_momentum, psic_work, stats, accumulate_psic, accumulate_stats, c, 1.0,
+                               x + 0.5 * dxe, y + 0.5 * dye, integrals)
             vx, vy, vz = nvx, nvy, nvz
             if kind == PIECE_LEAVES:
-                _count_leaving(counters, ze >= length, real_mass)
+                _count_leaving(counters, dze > 0.0, real_mass)
                 x, y, z = x + dxe, y + dye, z + dze
                 left = True
                 break
@@ -817,9 +1055,6 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
                     crossings += 1.0
             if eddy:
                 age += elapsed
-            elif langevin and t_perp > 0.0 and elapsed > 0.0:
-                state, qx, qy, qz = _langevin_advance(state, qx, qy, qz, elapsed, t_par, t_perp, nx, ny, nz, tau, sig,
-                                                      dsig_dr, dsig_dz, t_l, dtl_dr, dtl_dz, cx, cy)
             if wall_nx != 0.0 or wall_ny != 0.0:  # the wall's image of the fluid seen at the contact (or piece end)
                 qx, qy, qz = _reflect(qx, qy, qz, wall_nx, wall_ny)
             remaining -= elapsed

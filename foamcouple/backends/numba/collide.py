@@ -56,7 +56,7 @@ import numpy as np
 
 from foamcouple.backends.numba.borrow import borrowed
 from foamcouple.backends.numba.conf import kernel
-from foamcouple.backends.numba.streams import next_uniform, stream
+from foamcouple.backends.numba.streams import next_bits, next_uniform, stream
 from foamcouple.physics.collision import COLLISION_SCHEMES
 
 # the kernel codes of the schemes that run (foamcouple/physics/collision.py; ``off`` has none)
@@ -78,6 +78,11 @@ COUNTERS = (
 )
 _CAND, _ACC, _COLL, _REAL, _SUB, _PMAX, _ABOVE, _INVALID, _NEEDED = range(len(COUNTERS))
 
+# unsigned index arithmetic (_pairs_range): an int literal would make uint64 + int64 a float
+_U0, _U1, _U2, _U3 = np.uint64(0), np.uint64(1), np.uint64(2), np.uint64(3)
+_S11 = np.uint64(11)
+_TO_UNIT = 1.0 / 9007199254740992.0  # 2^-53, as streams.next_uniform
+
 _TANGENTIAL_INERTIA = 3.5  # B = 1 + 1/(2/5) for any pair of solid spheres (physics/collision.py)
 
 
@@ -85,21 +90,35 @@ _TANGENTIAL_INERTIA = 3.5  # B = 1 + 1/(2/5) for any pair of solid spheres (phys
 @kernel
 def collision_normal(gx, gy, gz, u_theta, u_phi):
     """Contact normal k ~ (g_hat . k) on the hemisphere (physics.collision.collision_normal)."""
-    g = math.sqrt(gx * gx + gy * gy + gz * gz)
+    return _normal(gx, gy, gz, gx * gx + gy * gy + gz * gz, u_theta, u_phi)
+
+
+@kernel(inline="always")
+def _normal(gx, gy, gz, g2, u_theta, u_phi):
+    """:func:`collision_normal` with g2 = gx gx + gy gy + gz gz (which the caller has: the pair's test took it).
+
+    Without a branch on the data: the basis vector e1 perpendicular to g_hat is built from (h_y, h_z) where
+    |h_x| < 1/2 and from (h_x, h_z) elsewhere, and which is chosen is a select on the operands of one square root
+    and two divisions, not a branch (a coin toss for random g, mispredicted half the time, after a square root and a
+    division: it threw away the work fetched past it). The same operations as the two-branch form, so the same bits:
+    (-h_z)/norm is -(h_z/norm) exactly."""
+    phi = 2.0 * math.pi * u_phi
+    cp, sp = math.cos(phi), math.sin(phi)
+    cos_t = math.sqrt(1.0 - u_theta)
+    sin_t = math.sqrt(u_theta)
+    g = math.sqrt(g2)
     hx, hy, hz = gx / g, gy / g, gz / g
-    if abs(hx) < 0.5:
-        norm = math.sqrt(hy * hy + hz * hz)
-        e1x, e1y, e1z = 0.0, -hz / norm, hy / norm
-    else:
-        norm = math.sqrt(hx * hx + hz * hz)
-        e1x, e1y, e1z = hz / norm, 0.0, -hx / norm
+    small_x = abs(hx) < 0.5
+    other = hy if small_x else hx  # e1 = (0, -h_z, h_y)/|.| where |h_x| < 1/2, else (h_z, 0, -h_x)/|.|
+    norm = math.sqrt(other * other + hz * hz)
+    p = hz / norm
+    r = other / norm
+    e1x = 0.0 if small_x else p
+    e1y = -p if small_x else 0.0
+    e1z = r if small_x else -r
     e2x = hy * e1z - hz * e1y
     e2y = hz * e1x - hx * e1z
     e2z = hx * e1y - hy * e1x
-    cos_t = math.sqrt(1.0 - u_theta)
-    sin_t = math.sqrt(u_theta)
-    phi = 2.0 * math.pi * u_phi
-    cp, sp = math.cos(phi), math.sin(phi)
     return (
         cos_t * hx + sin_t * (cp * e1x + sp * e2x),
         cos_t * hy + sin_t * (cp * e1y + sp * e2y),
@@ -121,23 +140,27 @@ def hard_sphere_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, 
     tx, ty, tz = cx - c_n * kx, cy - c_n * ky, cz - c_n * kz
     g_t = math.sqrt(tx * tx + ty * ty + tz * tz)
     j_n = -(1.0 + restitution) * m_eff * g_n
-    if friction == 0.0:
-        f = 0.0
-    elif g_t <= _TANGENTIAL_INERTIA * friction * (1.0 + restitution) * g_n:
-        f = -m_eff / _TANGENTIAL_INERTIA  # sticking: tangential contact velocity -> 0
-    else:
-        f = -friction * (1.0 + restitution) * m_eff * g_n / g_t  # sliding: |J_t| = mu |J_n|
+    # sticking or sliding: a select of the division's operands, not a branch (it comes at the end of the collision's
+    # longest chain, so a mispredicted branch there threw away all the work fetched past it)
+    sticking = g_t <= _TANGENTIAL_INERTIA * friction * (1.0 + restitution) * g_n
+    # sticking: -m_eff/B, tangential contact velocity -> 0; sliding: -mu (1 + e) m_eff g_n/g_t, |J_t| = mu |J_n|
+    numerator = -m_eff if sticking else -friction * (1.0 + restitution) * m_eff * g_n
+    denominator = _TANGENTIAL_INERTIA if sticking else g_t
+    f = 0.0 if friction == 0.0 else numerator / denominator
     return j_n * kx, j_n * ky, j_n * kz, f * tx, f * ty, f * tz
 
 
 @kernel(inline="always")
-def _pair_impulse(gx, gy, gz, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho_j, restitution, friction, u_theta,
+def _pair_impulse(gx, gy, gz, g2, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho_j, restitution, friction, u_theta,
                   u_phi):
-    """Impulse J on i (-J on j) for relative velocity g and spins w_i, w_j, with a sampled normal k;
+    """Impulse J on i (-J on j) for relative velocity g (g2 = g . g) and spins w_i, w_j, with a sampled normal k;
     returns (J, k x J, m_i, m_j). Both spins change by a (k x J)/I (same sign for both spheres)."""
-    kx, ky, kz = collision_normal(gx, gy, gz, u_theta, u_phi)
+    kx, ky, kz = _normal(gx, gy, gz, g2, u_theta, u_phi)
     m_i = rho_i * math.pi * d_i**3 / 6.0
-    m_j = rho_j * math.pi * d_j**3 / 6.0
+    if d_j == d_i and rho_j == rho_i:  # the same operations on the same operands: a division fewer
+        m_j = m_i
+    else:
+        m_j = rho_j * math.pi * d_j**3 / 6.0
     a_i, a_j = 0.5 * d_i, 0.5 * d_j
     m_eff = m_i * m_j / (m_i + m_j)
     sx = a_i * wi0 + a_j * wj0
@@ -160,26 +183,41 @@ def _impulse_change(sign, Jx, Jy, Jz, qx, qy, qz, mass, diameter):
 
 
 @kernel
+def pair_collision(gx, gy, gz, g2, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho_j, restitution, friction,
+                   u_theta, u_phi):
+    """The changes (dv_i, dw_i, dv_j, dw_j), 12 floats, of a pair with relative velocity g != 0 (g2 = gx gx + gy gy
+    + gz gz, as the caller's test computed it) and spins w_i, w_j.
+    Scalars in and out: a call passing arrays costs two reference-count calls per array (backends/numba/borrow.py),
+    ~40 % of an accepted collision when the perform stage passed five arrays and called collide_parcels with four."""
+    Jx, Jy, Jz, qx, qy, qz, m_i, m_j = _pair_impulse(gx, gy, gz, g2, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i,
+                                                     rho_j, restitution, friction, u_theta, u_phi)
+    change_i = _impulse_change(1.0, Jx, Jy, Jz, qx, qy, qz, m_i, d_i)
+    if m_j == m_i and d_j == d_i:  # equal spheres: (-J)/m_j is -(J/m_i) exactly, the spins' factor the same
+        dvx, dvy, dvz, dwx, dwy, dwz = change_i
+        return change_i + (-dvx, -dvy, -dvz, dwx, dwy, dwz)
+    return change_i + _impulse_change(-1.0, Jx, Jy, Jz, qx, qy, qz, m_j, d_j)
+
+
+@kernel
 def collide_parcels(velocity, omega, diameter, density, i, j, restitution, friction, u_theta, u_phi, update_i, update_j):
     """Collide parcels i and j with a sampled normal; update i and/or j. Returns False if g = 0."""
     gx = velocity[i, 0] - velocity[j, 0]
     gy = velocity[i, 1] - velocity[j, 1]
     gz = velocity[i, 2] - velocity[j, 2]
-    if gx * gx + gy * gy + gz * gz == 0.0:
+    g2 = gx * gx + gy * gy + gz * gz
+    if g2 == 0.0:
         return False
-    Jx, Jy, Jz, qx, qy, qz, m_i, m_j = _pair_impulse(
-        gx, gy, gz, omega[i, 0], omega[i, 1], omega[i, 2], omega[j, 0], omega[j, 1], omega[j, 2], diameter[i],
-        diameter[j], density[i], density[j], restitution, friction, u_theta, u_phi)
+    change = pair_collision(gx, gy, gz, g2, omega[i, 0], omega[i, 1], omega[i, 2], omega[j, 0], omega[j, 1],
+                            omega[j, 2], diameter[i], diameter[j], density[i], density[j], restitution, friction,
+                            u_theta, u_phi)
     if update_i:
-        change = _impulse_change(1.0, Jx, Jy, Jz, qx, qy, qz, m_i, diameter[i])
         for d in range(3):
             velocity[i, d] += change[d]
             omega[i, d] += change[3 + d]
     if update_j:
-        change = _impulse_change(-1.0, Jx, Jy, Jz, qx, qy, qz, m_j, diameter[j])
         for d in range(3):
-            velocity[j, d] += change[d]
-            omega[j, d] += change[3 + d]
+            velocity[j, d] += change[6 + d]
+            omega[j, d] += change[9 + d]
     return True
 
 
@@ -192,10 +230,11 @@ def collide_one_sided(velocity, omega, old, diameter, density, i, k, restitution
     gx = old[i, 0] - old[k, 0]
     gy = old[i, 1] - old[k, 1]
     gz = old[i, 2] - old[k, 2]
-    if gx * gx + gy * gy + gz * gz == 0.0:
+    g2 = gx * gx + gy * gy + gz * gz
+    if g2 == 0.0:
         return False
     Jx, Jy, Jz, qx, qy, qz, m_i, _ = _pair_impulse(
-        gx, gy, gz, old[i, 3], old[i, 4], old[i, 5], old[k, 3], old[k, 4], old[k, 5], diameter[i], diameter[k],
+        gx, gy, gz, g2, old[i, 3], old[i, 4], old[i, 5], old[k, 3], old[k, 4], old[k, 5], diameter[i], diameter[k],
         density[i], density[k], restitution, friction, u_theta, u_phi)
     change = _impulse_change(1.0, Jx, Jy, Jz, qx, qy, qz, m_i, diameter[i])
     for d in range(3):
@@ -342,39 +381,6 @@ def _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, dia
 
 
 @kernel(inline="always")
-def _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
-                           restitution, friction, state, perm):
-    """babovsky_pairs, ``sub_cycles`` times: shuffle, floor(N/2) disjoint pairs, each tested with the pair-count
-    factor. Returns (stream state, tally)."""
-    count = end - start
-    tally = _NO_TALLY
-    for _cycle in range(sub_cycles):
-        for a in range(count):
-            perm[start + a] = a
-        for a in range(count - 1, 0, -1):
-            state, u = next_uniform(state)
-            b = int(u * (a + 1))
-            if b > a:
-                b = a
-            tmp = perm[start + a]
-            perm[start + a] = perm[start + b]
-            perm[start + b] = tmp
-        pairs = count // 2
-        factor = 0.5 * count * (count - 1) / pairs
-        for pair in range(pairs):
-            i = members[start + perm[start + 2 * pair]]
-            j = members[start + perm[start + 2 * pair + 1]]
-            sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
-            w_pair = max(weight[i], weight[j])
-            P = factor * w_pair * sigma * _relative_speed(velocity, i, j) * coefficient
-            state, tally, accepted = _test(P, state, tally)
-            if accepted:
-                state, tally = _perform(velocity, omega, diameter, density, weight, i, j, restitution, friction, state,
-                                        tally)
-    return state, tally
-
-
-@kernel(inline="always")
 def _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, density, weight, coefficient,
                 restitution, friction, sigma_max, g_max, w_max, state):
     """ntc, ``sub_cycles`` times: (1/2) N (N-1) W_max (sigma g)_max dt g0/V candidate pairs (stochastic
@@ -458,9 +464,6 @@ def _collide_range(
         if scheme == NANBU_BABOVSKY:
             state, tally = _select_nanbu_babovsky(sub_cycles, start, end, members, velocity, omega, diameter, density,
                                                   weight, coefficient, restitution, friction, state, old)
-        elif scheme == BABOVSKY_PAIRS:
-            state, tally = _select_babovsky_pairs(sub_cycles, start, end, members, velocity, omega, diameter, density,
-                                                  weight, coefficient, restitution, friction, state, perm)
         elif scheme == NTC:
             state, tally = _select_ntc(sub_cycles, start, end, members, velocity, omega, diameter, density, weight,
                                        coefficient, restitution, friction, sigma_max, g_max, w_max, state)
@@ -474,6 +477,143 @@ def _collide_range(
         counters[c, _INVALID] = invalid
         counters[c, _SUB] = sub_cycles
 
+
+@kernel
+def _pairs_range(
+    c_start, c_stop, velocity, omega, diameter, density, weight, cell_start, members, cell_volume, g0_cell, dt,
+    restitution, friction, max_probability, max_sub_cycles, seed, step, perm, counters,
+):  # fmt: skip
+    """babovsky_pairs on cells [c_start, c_stop), each with >= 2 parcels: the cell's bounds (the operations of
+    :func:`_cell_bounds`), its sub-cycle count, and ``sub_cycles`` times: shuffle, floor(N/2) disjoint pairs, each
+    tested with the pair-count factor and, if accepted, performed with the weight rule (as :func:`_perform`).
+
+    Written for few instructions per parcel, since with nothing accepted the loop is bound by their number: every
+    index is unsigned (a signed one costs a negative-index fix-up per access), velocity and omega are read as flat
+    views (a row index costs a multiply by the row length), and no array is passed to any function (a non-inlined
+    call, or an inlined one with arrays live across its branches, costs two reference-count calls per array:
+    backends/numba/borrow.py). The shuffled order lives in ``perm[base : base + N]``, base the range's first slot:
+    the same few cache lines for every cell of the range (thread-private: the range's own slots)."""
+    v = velocity.reshape(velocity.size)
+    w = omega.reshape(omega.size)
+    base = np.uint64(cell_start[c_start])
+    for cs in range(c_start, c_stop):
+        c = np.uint64(cs)
+        start = np.uint64(cell_start[c])
+        end = np.uint64(cell_start[c + _U1])
+        n = cell_start[c + _U1] - cell_start[c]  # the count, signed: its conversions to float are single instructions
+        if n < 2:
+            continue
+        count = end - start
+        state = stream(seed, step, cs)
+        # the bounds, as _cell_bounds, with the identity order laid out in the same pass
+        ux = uy = uz = 0.0
+        d_max = 0.0
+        w_max = 0.0
+        for a in range(count):
+            q = np.uint64(members[start + a])
+            ux += v[_U3 * q]
+            uy += v[_U3 * q + _U1]
+            uz += v[_U3 * q + _U2]
+            if diameter[q] > d_max:
+                d_max = diameter[q]
+            if weight[q] > w_max:
+                w_max = weight[q]
+            perm[base + a] = np.int64(a)
+        ux /= n
+        uy /= n
+        uz /= n
+        c2_max = 0.0
+        for a in range(count):
+            q = np.uint64(members[start + a])
+            cx, cy, cz = v[_U3 * q] - ux, v[_U3 * q + _U1] - uy, v[_U3 * q + _U2] - uz
+            c2 = cx * cx + cy * cy + cz * cz
+            if c2 > c2_max:
+                c2_max = c2
+        g_max = 2.0 * math.sqrt(c2_max)
+        sigma_max = math.pi * d_max * d_max
+        needed = _needed_sub_cycles(n, w_max, sigma_max, g_max, dt, g0_cell[c], cell_volume[c], max_probability)
+        if needed == 0.0:
+            counters[c, _INVALID] += 1.0
+            continue
+        if needed > max_sub_cycles:  # compared as a float: int(ceil(6e25)) overflows int64 (and ran no sub-cycle)
+            counters[c, _NEEDED] = needed
+            continue
+        sub_cycles = int(math.ceil(needed))
+        counters[c, _NEEDED] = sub_cycles
+        coefficient = (dt / sub_cycles) * g0_cell[c] / cell_volume[c]  # P per unit W sigma g
+        pairs = count // _U2
+        factor = 0.5 * n * (n - 1) / (n // 2)
+        tally = _NO_TALLY
+        for cycle in range(sub_cycles):
+            if cycle > 0:
+                for a in range(count):
+                    perm[base + a] = np.int64(a)
+            a = count - _U1
+            scale = n * _TO_UNIT  # (a + 1) 2^-53, exact: u (a + 1) = bits 2^-53 (a + 1), as next_uniform's u times a + 1
+            while a > _U0:
+                state, bits = next_bits(state)
+                b = np.uint64(int((bits >> _S11) * scale))
+                if b > a:
+                    b = a
+                tmp = perm[base + a]
+                perm[base + a] = perm[base + b]
+                perm[base + b] = tmp
+                a -= _U1
+                scale -= _TO_UNIT
+            for pair in range(pairs):
+                i = np.uint64(members[start + np.uint64(perm[base + _U2 * pair])])
+                j = np.uint64(members[start + np.uint64(perm[base + _U2 * pair + _U1])])
+                sigma = math.pi * 0.25 * (diameter[i] + diameter[j]) ** 2
+                w_i, w_j = weight[i], weight[j]
+                w_pair = max(w_i, w_j)
+                i3, j3 = _U3 * i, _U3 * j
+                gx = v[i3] - v[j3]
+                gy = v[i3 + _U1] - v[j3 + _U1]
+                gz = v[i3 + _U2] - v[j3 + _U2]
+                g2 = gx * gx + gy * gy + gz * gz
+                P = factor * w_pair * sigma * math.sqrt(g2) * coefficient
+                state, tally, accepted = _test(P, state, tally)
+                if not accepted:
+                    continue
+                # the perform stage (_perform): the normal's two uniforms, the weight rule's, the update
+                state, u_theta = next_uniform(state)
+                state, u_phi = next_uniform(state)
+                update_i = True
+                update_j = True
+                if w_i != w_j:
+                    state, u = next_uniform(state)
+                    if w_i > w_j:
+                        update_i = u < w_j / w_i
+                    else:
+                        update_j = u < w_i / w_j
+                if g2 != 0.0:
+                    (dv0, dv1, dv2, dw0, dw1, dw2, ev0, ev1, ev2, ew0, ew1, ew2) = pair_collision(
+                        gx, gy, gz, g2, w[i3], w[i3 + _U1], w[i3 + _U2], w[j3], w[j3 + _U1], w[j3 + _U2], diameter[i],
+                        diameter[j], density[i], density[j], restitution, friction, u_theta, u_phi)
+                    if update_i:
+                        v[i3] += dv0
+                        v[i3 + _U1] += dv1
+                        v[i3 + _U2] += dv2
+                        w[i3] += dw0
+                        w[i3 + _U1] += dw1
+                        w[i3 + _U2] += dw2
+                    if update_j:
+                        v[j3] += ev0
+                        v[j3 + _U1] += ev1
+                        v[j3 + _U2] += ev2
+                        w[j3] += ew0
+                        w[j3 + _U1] += ew1
+                        w[j3 + _U2] += ew2
+                tally = _tally_collision(tally, 1.0, min(w_i, w_j))
+        cand, acc, coll, real, p_max, above, invalid = tally
+        counters[c, _CAND] = cand
+        counters[c, _ACC] = acc
+        counters[c, _COLL] = coll
+        counters[c, _REAL] = real
+        counters[c, _PMAX] = p_max
+        counters[c, _ABOVE] = above
+        counters[c, _INVALID] = invalid
+        counters[c, _SUB] = sub_cycles
 
 @kernel(parallel=True)
 def _collide_cells(
@@ -489,11 +629,17 @@ def _collide_cells(
                                                   borrowed(density), borrowed(weight))
     perm, old, counters, members = borrowed(perm), borrowed(old), borrowed(counters), borrowed(members)
     for j in numba.prange(chunks):
-        _collide_range(
-            j * n_cells // chunks, (j + 1) * n_cells // chunks, scheme, velocity, omega, diameter, density, weight,
-            cell_start, members, cell_volume, g0_cell, dt, restitution, friction, max_probability, max_sub_cycles,
-            seed, step, perm, old, counters,
-        )  # fmt: skip
+        c_start, c_stop = j * n_cells // chunks, (j + 1) * n_cells // chunks
+        if scheme == BABOVSKY_PAIRS:
+            _pairs_range(
+                c_start, c_stop, velocity, omega, diameter, density, weight, cell_start, members, cell_volume,
+                g0_cell, dt, restitution, friction, max_probability, max_sub_cycles, seed, step, perm, counters,
+            )  # fmt: skip
+        else:
+            _collide_range(
+                c_start, c_stop, scheme, velocity, omega, diameter, density, weight, cell_start, members, cell_volume,
+                g0_cell, dt, restitution, friction, max_probability, max_sub_cycles, seed, step, perm, old, counters,
+            )  # fmt: skip
 
 
 @kernel

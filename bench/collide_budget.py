@@ -1,0 +1,142 @@
+"""The collide kernel's budget (issue 30 item 4): ns per parcel-step with nothing accepted, ns per accepted collision.
+
+A benchmark, not a test. ``collide_cells`` alone (no Tracker, no Python side but its own), 1 thread, CPU time
+(``time.process_time``), on a state like the box's at SPARTA's 1e5 (``bench/box_problem.py``): 22^3 cells of 2 mm,
+106 480 parcels placed uniformly (so Poisson counts, mean 10), sorted by cell, Maxwellian velocities of
+sqrt(T) = 0.1 m/s, spins of I<w^2>/(3m) = T, 1 mm spheres, equal weights. Cases (``babovsky_pairs``):
+
+- ``none``: Δt such that no pair is accepted (the box's Δt × 1e-9): the per-cell work (bounds, shuffle, tests);
+- ``smooth``: elastic smooth spheres, Δt for 0.070 accepted pairs per parcel-step (the box's ν·Δt = 0.14);
+- ``spin``: e = 0.9, μ = 0.3 (sticking and sliding, the spins turned), the same Δt.
+
+All cases run with ``max_probability = 1`` so that (almost) every cell takes one sub-cycle in every case; the cost
+of an accepted collision is then (t_case − t_none) / accepted. Each sample restores the start state (outside the
+timed region) and times ``calls`` calls with steps 0..calls−1, so every sample does the same work.
+
+With ``--ref PATH`` the module at PATH (e.g. ``git show main:foamcouple/backends/numba/collide.py > /tmp/ref.py``)
+is timed too, interleaved sample by sample with the current one in the same process, and the two results are
+compared bit for bit (velocities, spins, per-cell counters).
+
+``python bench/collide_budget.py [--ref PATH] [--samples 15] [--calls 5] [--scheme babovsky_pairs]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import math
+import sys
+import time
+from statistics import median
+
+import numba
+import numpy as np
+
+from foamcouple.backends.numba import collide as current
+from foamcouple.physics.collision import COLLISION_SCHEMES
+
+CELLS_PER_SIDE, PARCELS_PER_CELL, CELL_SIDE = 22, 10, 0.002
+DIAMETER, DENSITY, T = 1e-3, 2500.0, 0.01
+ACCEPTED_PER_PARCEL_STEP = 0.070
+CASES = {"none": (1.0, 0.0, 1e-9), "smooth": (1.0, 0.0, 1.0), "spin": (0.9, 0.3, 1.0)}  # e, mu, dt factor
+
+
+def load(path):
+    spec = importlib.util.spec_from_file_location("collide_ref", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["collide_ref"] = module  # Numba's cache rebuilds a kernel's environment by its module's name
+    spec.loader.exec_module(module)
+    return module
+
+
+def state(seed=1):
+    rng = np.random.default_rng(seed)
+    n_cells = CELLS_PER_SIDE**3
+    n = PARCELS_PER_CELL * n_cells
+    cell = np.sort(rng.integers(0, n_cells, n))
+    cell_start = np.zeros(n_cells + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cell, minlength=n_cells), out=cell_start[1:])
+    velocity = rng.standard_normal((n, 3)) * math.sqrt(T)
+    velocity -= velocity.mean(axis=0)
+    omega = rng.standard_normal((n, 3)) * math.sqrt(10.0 * T) / DIAMETER
+    return dict(perm=np.zeros(n, dtype=np.int64), old=np.zeros((n, 6)), per_cell=np.zeros((n_cells, 9)),
+                velocity=velocity, omega=omega, diameter=np.full(n, DIAMETER), density=np.full(n, DENSITY),
+                weight=np.ones(n), cell_start=cell_start, members=np.arange(n, dtype=np.int64),
+                cell_volume=np.full(n_cells, CELL_SIDE**3), g0_cell=np.ones(n_cells))
+
+
+def run(module, s, v0, w0, case, dt, calls, scheme, max_probability=1.0):
+    """Restore, then time ``calls`` calls; (CPU seconds, accepted, sub-cycles, per_cell of the last call)."""
+    restitution, friction, factor = CASES[case]
+    perm, old, per_cell = s["perm"], s["old"], s["per_cell"]  # one workspace, as the collider keeps (first touch)
+    np.copyto(s["velocity"], v0)
+    np.copyto(s["omega"], w0)
+    accepted = sub = 0.0
+    t0 = time.process_time()
+    for step in range(calls):
+        per_cell[:] = 0.0
+        totals, _ = module.collide_cells(
+            scheme, s["velocity"], s["omega"], s["diameter"], s["density"], s["weight"], s["cell_start"],
+            s["members"], s["cell_volume"], s["g0_cell"], dt * factor, restitution, friction, max_probability,
+            1000, 7, step, perm, old, per_cell)
+        accepted += totals[1]
+        sub += totals[4]
+    return time.process_time() - t0, accepted, sub, per_cell.copy()
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--ref")
+    parser.add_argument("--samples", type=int, default=15)
+    parser.add_argument("--calls", type=int, default=5)
+    parser.add_argument("--scheme", default="babovsky_pairs")
+    parser.add_argument("--cases", default="none,smooth,spin")
+    args = parser.parse_args()
+    numba.set_num_threads(1)
+    scheme = COLLISION_SCHEMES.pick(args.scheme).code
+    s = state()
+    v0, w0 = s["velocity"].copy(), s["omega"].copy()
+    n = v0.shape[0]
+    modules = {"new": current}
+    if args.ref:
+        modules = {"ref": load(args.ref), "new": current}
+    # calibrate dt on the current module: accepted pairs per parcel-step ∝ dt while p << 1
+    dt = 1e-3
+    for _ in range(3):
+        _, acc, _, _ = run(current, s, v0, w0, "smooth", dt, 1, scheme)
+        dt *= ACCEPTED_PER_PARCEL_STEP / (acc / n)
+    cases = args.cases.split(",")
+    times = {(m, c): [] for m in modules for c in cases}
+    info = {}
+    for name, module in modules.items():  # compile, and compare bits
+        for case in cases:
+            _, acc, sub, per_cell = run(module, s, v0, w0, case, dt, args.calls, scheme)
+            info[name, case] = (acc, sub, s["velocity"].copy(), s["omega"].copy(), per_cell)
+    for _ in range(args.samples):
+        for case in cases:
+            for name, module in modules.items():
+                seconds, *_ = run(module, s, v0, w0, case, dt, args.calls, scheme)
+                times[name, case].append(seconds)
+    steps = n * args.calls
+    print(f"{args.scheme}, {n} parcels in {CELLS_PER_SIDE}^3 cells, dt = {dt:.4g} s, 1 thread, CPU time, "
+          f"median of {args.samples} samples of {args.calls} calls (min in brackets)")
+    for name in modules:
+        base = median(times[name, "none"]) if "none" in cases else None
+        for case in cases:
+            t = median(times[name, case])
+            acc, sub, *_ = info[name, case]
+            line = (f"  {name:>4} {case:>6}: {t / steps * 1e9:6.2f} ns per parcel-step "
+                    f"[{min(times[name, case]) / steps * 1e9:6.2f}], {acc / steps:.4f} accepted per parcel-step, "
+                    f"{sub / (args.calls * np.count_nonzero(np.diff(s['cell_start']) >= 2)):.3f} sub-cycles per cell")
+            if base is not None and case != "none" and acc > 0:
+                line += f", {(t - base) / acc * 1e9:6.1f} ns per accepted collision"
+            print(line)
+    if "ref" in modules:
+        for case in cases:
+            a, b = info["ref", case], info["new", case]
+            same = all(np.array_equal(x, y) for x, y in zip(a[2:], b[2:]))
+            print(f"  {case}: bit-identical to ref: {same}")
+
+
+if __name__ == "__main__":
+    main()

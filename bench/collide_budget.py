@@ -13,9 +13,9 @@ All cases run with ``max_probability = 1`` so that (almost) every cell takes one
 of an accepted collision is then (t_case − t_none) / accepted. Each sample restores the start state (outside the
 timed region) and times ``calls`` calls with steps 0..calls−1, so every sample does the same work.
 
-With ``--ref PATH`` the module at PATH (e.g. ``git show main:foamcouple/backends/numba/collide.py > /tmp/ref.py``)
-is timed too, interleaved sample by sample with the current one in the same process, and the two results are
-compared bit for bit (velocities, spins, per-cell counters).
+With ``--ref PATH`` (repeatable) the module at PATH (e.g. ``git show main:foamcouple/backends/numba/collide.py >
+/tmp/ref.py``) is timed too, interleaved sample by sample with the current one in the same process, and the results
+are compared bit for bit (velocities, spins, per-cell counters, signs of zeros included).
 
 ``python bench/collide_budget.py [--ref PATH] [--samples 15] [--calls 5] [--scheme babovsky_pairs]``
 """
@@ -30,6 +30,7 @@ import time
 from statistics import median
 
 import numba
+from numba.core.caching import NullCache
 import numpy as np
 
 from foamcouple.backends.numba import collide as current
@@ -41,17 +42,23 @@ ACCEPTED_PER_PARCEL_STEP = 0.070
 CASES = {"none": (1.0, 0.0, 1e-9), "smooth": (1.0, 0.0, 1.0), "spin": (0.9, 0.3, 1.0)}  # e, mu, dt factor
 
 
-def load(path):
-    spec = importlib.util.spec_from_file_location("collide_ref", path)
+def load(path, k=0):
+    """The collide module at ``path`` under its own name, its kernels compiled in memory (not cached: a file's cache
+    is keyed by its path, and a reference module's file is rewritten between runs)."""
+    name = f"collide_ref{k}"
+    spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
-    sys.modules["collide_ref"] = module  # Numba's cache rebuilds a kernel's environment by its module's name
+    sys.modules[name] = module
     spec.loader.exec_module(module)
+    for value in vars(module).values():
+        if isinstance(value, numba.core.dispatcher.Dispatcher) and value.py_func.__module__ == name:
+            value._cache = NullCache()
     return module
 
 
-def state(seed=1):
+def state(seed=1, cells_per_side=CELLS_PER_SIDE):
     rng = np.random.default_rng(seed)
-    n_cells = CELLS_PER_SIDE**3
+    n_cells = cells_per_side**3
     n = PARCELS_PER_CELL * n_cells
     cell = np.sort(rng.integers(0, n_cells, n))
     cell_start = np.zeros(n_cells + 1, dtype=np.int64)
@@ -86,20 +93,20 @@ def run(module, s, v0, w0, case, dt, calls, scheme, max_probability=1.0):
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--ref")
+    parser.add_argument("--ref", action="append", default=[], help="a module to time beside the current one (repeatable)")
     parser.add_argument("--samples", type=int, default=15)
     parser.add_argument("--calls", type=int, default=5)
     parser.add_argument("--scheme", default="babovsky_pairs")
     parser.add_argument("--cases", default="none,smooth,spin")
+    parser.add_argument("--cells", type=int, default=CELLS_PER_SIDE, help="cells per side (22: SPARTA's 1e5)")
     args = parser.parse_args()
     numba.set_num_threads(1)
     scheme = COLLISION_SCHEMES.pick(args.scheme).code
-    s = state()
+    s = state(cells_per_side=args.cells)
     v0, w0 = s["velocity"].copy(), s["omega"].copy()
     n = v0.shape[0]
-    modules = {"new": current}
-    if args.ref:
-        modules = {"ref": load(args.ref), "new": current}
+    modules = {("ref" if k == 0 else f"ref{k}"): load(path, k) for k, path in enumerate(args.ref)}
+    modules["new"] = current
     # calibrate dt on the current module: accepted pairs per parcel-step ∝ dt while p << 1
     dt = 1e-3
     for _ in range(3):
@@ -118,24 +125,27 @@ def main():
                 seconds, *_ = run(module, s, v0, w0, case, dt, args.calls, scheme)
                 times[name, case].append(seconds)
     steps = n * args.calls
-    print(f"{args.scheme}, {n} parcels in {CELLS_PER_SIDE}^3 cells, dt = {dt:.4g} s, 1 thread, CPU time, "
+    print(f"{args.scheme}, {n} parcels in {args.cells}^3 cells, dt = {dt:.4g} s, 1 thread, CPU time, "
           f"median of {args.samples} samples of {args.calls} calls (min in brackets)")
     for name in modules:
-        base = median(times[name, "none"]) if "none" in cases else None
         for case in cases:
             t = median(times[name, case])
             acc, sub, *_ = info[name, case]
-            line = (f"  {name:>4} {case:>6}: {t / steps * 1e9:6.2f} ns per parcel-step "
+            line = (f"  {name:>5} {case:>6}: {t / steps * 1e9:6.2f} ns per parcel-step "
                     f"[{min(times[name, case]) / steps * 1e9:6.2f}], {acc / steps:.4f} accepted per parcel-step, "
                     f"{sub / (args.calls * np.count_nonzero(np.diff(s['cell_start']) >= 2)):.3f} sub-cycles per cell")
-            if base is not None and case != "none" and acc > 0:
-                line += f", {(t - base) / acc * 1e9:6.1f} ns per accepted collision"
+            if "none" in cases and case != "none" and acc > 0:
+                # per round (the cases of one module run back to back): less exposed to a slow spell than medians
+                per_round = [(a - b) / acc * 1e9 for a, b in zip(times[name, case], times[name, "none"])]
+                line += f", {median(per_round):6.1f} ns per accepted collision"
             print(line)
-    if "ref" in modules:
+    for name in modules:
+        if name == "new":
+            continue
         for case in cases:
-            a, b = info["ref", case], info["new", case]
-            same = all(np.array_equal(x, y) for x, y in zip(a[2:], b[2:]))
-            print(f"  {case}: bit-identical to ref: {same}")
+            a, b = info[name, case], info["new", case]
+            same = all(np.array_equal(x, y) and np.array_equal(np.signbit(x), np.signbit(y)) for x, y in zip(a[2:], b[2:]))
+            print(f"  {case}: bit-identical to {name}: {same}")
 
 
 if __name__ == "__main__":

@@ -182,13 +182,15 @@ def _impulse_change(sign, Jx, Jy, Jz, qx, qy, qz, mass, diameter):
     return sign * Jx / mass, sign * Jy / mass, sign * Jz / mass, spin * qx, spin * qy, spin * qz
 
 
-@kernel
+@kernel(inline="always")
 def pair_collision(gx, gy, gz, g2, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho_j, restitution, friction,
                    u_theta, u_phi):
     """The changes (dv_i, dw_i, dv_j, dw_j), 12 floats, of a pair with relative velocity g != 0 (g2 = gx gx + gy gy
     + gz gz, as the caller's test computed it) and spins w_i, w_j.
     Scalars in and out: a call passing arrays costs two reference-count calls per array (backends/numba/borrow.py),
-    ~40 % of an accepted collision when the perform stage passed five arrays and called collide_parcels with four."""
+    ~40 % of an accepted collision when the perform stage passed five arrays and called collide_parcels with four.
+    Inlined: as a call (17 arguments, 12 results through memory, the caller's live registers spilled around it) it
+    cost ~40 ns more per accepted collision (bench/collide_budget.py)."""
     Jx, Jy, Jz, qx, qy, qz, m_i, m_j = _pair_impulse(gx, gy, gz, g2, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i,
                                                      rho_j, restitution, friction, u_theta, u_phi)
     change_i = _impulse_change(1.0, Jx, Jy, Jz, qx, qy, qz, m_i, d_i)

@@ -34,7 +34,8 @@ uniform (Bird 1994, *Molecular Gas Dynamics and the Direct Simulation of Gas Flo
 :data:`COLLISION_SCHEMES` names the DSMC schemes (the valid ``collisions.scheme``); each entry's ``code`` is the
 one the collision kernel's per-cell loop switches on to call that scheme's selection function
 (``backends/numba/collide.py``), None for ``off`` (no kernel runs). Adding a scheme: one ``register`` call here,
-its ``_select_<scheme>`` kernel and branch in ``_collide_range``, its test.
+its ``_select_<scheme>`` kernel and branch in ``_collide_range``, its test (``babovsky_pairs`` alone runs its own
+per-range loop, ``_pairs_range``, for speed).
 """
 
 from __future__ import annotations

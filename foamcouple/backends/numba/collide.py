@@ -3,10 +3,13 @@
 The parcels of cell c are the slots ``members[cell_start[c] : cell_start[c + 1]]`` (:class:`foamcouple.cloud.Cloud`:
 the identity after a sort, the cell lists after an index); every kernel visits them in that order.
 
-A generic per-cell loop (:func:`_collide_cells`: one range of cells per thread; :func:`_collide_range`: its cells,
-each with its bounds, sub-cycle count and counters) calls per sub-cycle the selection function of the cell's scheme
-— one ``njit`` function per scheme, ``_select_<scheme>``, inlined there, which draws the candidates and tests
-and performs them (the pair-level stages ``_test``, ``_perform`` and ``collide_parcels`` are shared). The schemes'
+:func:`_collide_cells` splits the cells into one range per thread. A generic per-cell loop (:func:`_collide_range`:
+its cells, each with its bounds, sub-cycle count and counters) calls per sub-cycle the selection function of the
+cell's scheme — one ``njit`` function per scheme, ``_select_<scheme>``, inlined there, which draws the candidates
+and tests and performs them (the pair-level stages ``_test``, ``_perform`` and ``collide_parcels`` are shared).
+``babovsky_pairs``, the default, has a loop of its own instead, :func:`_pairs_range`: the same stages written out
+for few instructions per parcel (unsigned indices, flat views, no array passed to any function) and the collision
+itself, :func:`pair_collision`, inlined on scalars (issue 30 item 4; bench/bench_collide.py budget). The schemes'
 kernel codes come from the registry ``foamcouple.physics.collision.COLLISION_SCHEMES``; ``off`` has no code and
 never reaches a kernel. The Python side (input checks, g0, the scratch arrays, the counters, errors naming scene
 keys) is :mod:`foamcouple.collider`.
@@ -63,7 +66,7 @@ from foamcouple.physics.collision import COLLISION_SCHEMES
 NANBU_BABOVSKY = COLLISION_SCHEMES.pick("nanbu_babovsky").code
 BABOVSKY_PAIRS = COLLISION_SCHEMES.pick("babovsky_pairs").code
 NTC = COLLISION_SCHEMES.pick("ntc").code
-KERNEL_CODES = (NANBU_BABOVSKY, BABOVSKY_PAIRS, NTC)  # the codes _collide_range has a branch for
+KERNEL_CODES = (NANBU_BABOVSKY, BABOVSKY_PAIRS, NTC)  # the codes _collide_cells runs (pairs: _pairs_range)
 
 COUNTERS = (
     "candidates",
@@ -190,7 +193,7 @@ def pair_collision(gx, gy, gz, g2, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i
     Scalars in and out: a call passing arrays costs two reference-count calls per array (backends/numba/borrow.py),
     ~40 % of an accepted collision when the perform stage passed five arrays and called collide_parcels with four.
     Inlined: as a call (17 arguments, 12 results through memory, the caller's live registers spilled around it) it
-    cost ~40 ns more per accepted collision (bench/collide_budget.py)."""
+    cost ~40 ns more per accepted collision (bench/bench_collide.py budget)."""
     Jx, Jy, Jz, qx, qy, qz, m_i, m_j = _pair_impulse(gx, gy, gz, g2, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i,
                                                      rho_j, restitution, friction, u_theta, u_phi)
     change_i = _impulse_change(1.0, Jx, Jy, Jz, qx, qy, qz, m_i, d_i)
@@ -551,7 +554,7 @@ def _pairs_range(
                 for a in range(count):
                     perm[base + a] = np.int64(a)
             a = count - _U1
-            scale = n * _TO_UNIT  # (a + 1) 2^-53, exact: u (a + 1) = bits 2^-53 (a + 1), as next_uniform's u times a + 1
+            scale = n * _TO_UNIT  # (a + 1) 2^-53, exact: bits (a + 1) 2^-53 is next_uniform's u times a + 1
             while a > _U0:
                 state, bits = next_bits(state)
                 b = np.uint64(int((bits >> _S11) * scale))

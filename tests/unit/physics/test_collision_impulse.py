@@ -5,11 +5,13 @@ relative to the magnitudes that enter each sum (a few ulps times the terms' size
 
 import math
 
+import numba
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from foamcouple.backends.numba import collide as kernel
+from foamcouple.backends.numba.conf import JIT_FLAGS
 from foamcouple.physics import collision as ref
 
 RTOL = 1e-12
@@ -159,3 +161,97 @@ def test_normal_distribution_is_cosine_weighted():
     assert c.min() >= 0.0
     assert abs(c.mean() - 2 / 3) < 5 * math.sqrt(1 / 18 / 20000)
     assert abs((c**2).mean() - 0.5) < 5 * math.sqrt(1 / 12 / 20000)
+
+
+# --- the kernel's branch-free forms are the two-branch forms, bit for bit (issue 30 item 4) ---------------------------
+# The forms of the kernel before it was written for speed, compiled with the kernels' flags (not cached on disk: a
+# test module's import name depends on how it is run): the kernel must give the same floats (signs of zeros included)
+# for any input, so the speed-ups change no result.
+compiled = numba.njit(**JIT_FLAGS)
+@compiled
+def _two_branch_normal(gx, gy, gz, u_theta, u_phi):
+    g = math.sqrt(gx * gx + gy * gy + gz * gz)
+    hx, hy, hz = gx / g, gy / g, gz / g
+    if abs(hx) < 0.5:
+        norm = math.sqrt(hy * hy + hz * hz)
+        e1x, e1y, e1z = 0.0, -hz / norm, hy / norm
+    else:
+        norm = math.sqrt(hx * hx + hz * hz)
+        e1x, e1y, e1z = hz / norm, 0.0, -hx / norm
+    e2x = hy * e1z - hz * e1y
+    e2y = hz * e1x - hx * e1z
+    e2z = hx * e1y - hy * e1x
+    cos_t = math.sqrt(1.0 - u_theta)
+    sin_t = math.sqrt(u_theta)
+    phi = 2.0 * math.pi * u_phi
+    cp, sp = math.cos(phi), math.sin(phi)
+    return (cos_t * hx + sin_t * (cp * e1x + sp * e2x), cos_t * hy + sin_t * (cp * e1y + sp * e2y),
+            cos_t * hz + sin_t * (cp * e1z + sp * e2z))
+
+
+@compiled
+def _three_branch_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, restitution, friction):
+    g_n = gx * kx + gy * ky + gz * kz
+    if g_n <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    cx = gx + (sy * kz - sz * ky)
+    cy = gy + (sz * kx - sx * kz)
+    cz = gz + (sx * ky - sy * kx)
+    c_n = cx * kx + cy * ky + cz * kz
+    tx, ty, tz = cx - c_n * kx, cy - c_n * ky, cz - c_n * kz
+    g_t = math.sqrt(tx * tx + ty * ty + tz * tz)
+    j_n = -(1.0 + restitution) * m_eff * g_n
+    if friction == 0.0:
+        f = 0.0
+    elif g_t <= 3.5 * friction * (1.0 + restitution) * g_n:
+        f = -m_eff / 3.5
+    else:
+        f = -friction * (1.0 + restitution) * m_eff * g_n / g_t
+    return j_n * kx, j_n * ky, j_n * kz, f * tx, f * ty, f * tz
+
+
+@compiled
+def _general_pair_changes(gx, gy, gz, wi0, wi1, wi2, wj0, wj1, wj2, d_i, d_j, rho_i, rho_j, e, mu, u_theta, u_phi):
+    """(dv_i, dw_i, dv_j, dw_j) with both masses and both parcels' changes computed in full (no equal-sphere reuse)."""
+    kx, ky, kz = _two_branch_normal(gx, gy, gz, u_theta, u_phi)
+    m_i = rho_i * math.pi * d_i**3 / 6.0
+    m_j = rho_j * math.pi * d_j**3 / 6.0
+    a_i, a_j = 0.5 * d_i, 0.5 * d_j
+    m_eff = m_i * m_j / (m_i + m_j)
+    sx, sy, sz = a_i * wi0 + a_j * wj0, a_i * wi1 + a_j * wj1, a_i * wi2 + a_j * wj2
+    nx, ny, nz, tx, ty, tz = _three_branch_impulse(gx, gy, gz, sx, sy, sz, kx, ky, kz, m_eff, e, mu)
+    qx, qy, qz = ky * tz - kz * ty, kz * tx - kx * tz, kx * ty - ky * tx
+    Jx, Jy, Jz = nx + tx, ny + ty, nz + tz
+    spin_i, spin_j = a_i / (0.4 * m_i * a_i * a_i), a_j / (0.4 * m_j * a_j * a_j)
+    return (1.0 * Jx / m_i, 1.0 * Jy / m_i, 1.0 * Jz / m_i, spin_i * qx, spin_i * qy, spin_i * qz,
+            -1.0 * Jx / m_j, -1.0 * Jy / m_j, -1.0 * Jz / m_j, spin_j * qx, spin_j * qy, spin_j * qz)
+
+
+def _bitwise(a, b):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return np.array_equal(a, b, equal_nan=True) and np.array_equal(np.signbit(a), np.signbit(b))
+
+
+# g with components exactly zero and of either sign, |h_x| at 1/2, and generic
+g_component = st.one_of(component, st.sampled_from([0.0, -0.0, 0.5, -0.5, 1.0]))
+
+
+@settings(max_examples=400, deadline=None)
+@given(g=st.tuples(g_component, g_component, g_component), u_theta=unit, u_phi=unit)
+def test_branch_free_normal_is_the_two_branch_normal_bit_for_bit(g, u_theta, u_phi):
+    if g[0] * g[0] + g[1] * g[1] + g[2] * g[2] == 0.0:
+        g = (g[0], g[1], 1.0)
+    assert _bitwise(kernel.collision_normal(*g, u_theta, u_phi), _two_branch_normal(*g, u_theta, u_phi))
+
+
+@settings(max_examples=400, deadline=None)
+@given(data=st.data(), e=st.floats(0.0, 1.0), mu=friction, u_theta=unit, u_phi=unit, same=st.booleans())
+def test_pair_collision_is_the_general_formula_bit_for_bit(data, e, mu, u_theta, u_phi, same):
+    # equal spheres (same = True) take the kernel's shortcuts: m_j = m_i, dv_j = -dv_i, one spin factor
+    p = _pair(data)
+    if same:
+        p["d_j"], p["rho_j"] = p["d_i"], p["rho_i"]
+    g = p["v_i"] - p["v_j"]
+    g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2]
+    args = (*p["omega_i"], *p["omega_j"], p["d_i"], p["d_j"], p["rho_i"], p["rho_j"], e, mu, u_theta, u_phi)
+    assert _bitwise(kernel.pair_collision(*g, g2, *args), _general_pair_changes(*g, *args))

@@ -125,6 +125,9 @@ COEFFICIENT_CHANGE = 0.2
 # tracers 9 % too rich in the wall ring at 0.1 T_L; the exact transition needs no such cut where it is homogeneous)
 TRACER_FRACTION = 0.02
 INHOMOGENEOUS = 0.01
+# ... unless the turbulence is negligible: sigma below this fraction of the mean gas speed (T_L -> 0 as k -> 0, e.g.
+# where turbulence modulation damps k out, would cut a step into ever more pieces; the drift's error scales with sigma)
+LAMINAR_INTENSITY = 1e-3
 MAX_SHRINKS = 4  # ... at most this many shorter tries per piece, then the piece is taken as it is
 
 # columns of the statistics sums
@@ -703,9 +706,10 @@ def _seen_component(w0, g, t, h, one_minus_b, lag, coefficients, xi_w, xi_v, xi_
 
 
 @kernel(inline="always")
-def _seen_transition(h, rate, tau, start, mean, sig, t_par, t_perp, scales, normals):
-    """The joint (w, v, x) transition over h for the coefficients sigma, T_par and T_perp (the rest of ``scales``
-    from the piece's start): (dx, dy, dz, v(h), w(h), rms of the position's noise per unit sigma)."""
+def _seen_transition(h, rate, tau, start, mean, t_par, t_perp, scales, normals):
+    """The joint (w, v, x) transition over h for the time scales T_par and T_perp (the rest of ``scales`` from the
+    piece's start), split by sigma: ((dx, v(h)) of the mean gas alone, (dx, v(h)) per unit sigma, w(h), rms of the
+    position's noise per unit sigma); dx = first + sigma second."""
     vx, vy, vz, qx, qy, qz = start
     ux, uy, uz, ax, ay, az = mean
     _, _, nx, ny, nz, px, py, pz, gx, gy, gz = scales
@@ -731,10 +735,10 @@ def _seen_transition(h, rate, tau, start, mean, sig, t_par, t_perp, scales, norm
         sxx, sxy, sxz = sxx + dsx * nx, sxy + dsx * ny, sxz + dsx * nz
     fx, fy, fz = ux + ax * tau, uy + ay * tau, uz + az * tau  # v_inf of the mean gas
     b = 1.0 + m_b
-    return (fx * h + (vx - fx) * lag + sig * sxx, fy * h + (vy - fy) * lag + sig * sxy,
-            fz * h + (vz - fz) * lag + sig * sxz,
-            fx + (vx - fx) * b + sig * svx, fy + (vy - fy) * b + sig * svy, fz + (vz - fz) * b + sig * svz,
-            wx, wy, wz, math.sqrt(perp[6] * perp[6] + perp[7] * perp[7] + perp[8] * perp[8]))
+    return ((fx * h + (vx - fx) * lag, fy * h + (vy - fy) * lag, fz * h + (vz - fz) * lag,
+             fx + (vx - fx) * b, fy + (vy - fy) * b, fz + (vz - fz) * b),
+            (sxx, sxy, sxz, svx, svy, svz), (wx, wy, wz),
+            math.sqrt(perp[6] * perp[6] + perp[7] * perp[7] + perp[8] * perp[8]))
 
 
 @kernel(inline="always")
@@ -747,27 +751,23 @@ def _langevin_path(h, rate, tau, start, mean, spread, scales, normals):
     x for each axis). Each Cartesian component follows the T_perp transition with drift p; the component along n is
     replaced by the T_par transition with drift g (:func:`_seen_transition`). Predictor-corrector: sigma is taken at
     the mid-point of the displacement predicted with that of the start, the same deviates (second order in its
-    variation across the piece); the time scales are the start's."""
+    variation across the piece; x and v are linear in sigma, so the corrector costs six multiply-adds); the time
+    scales are the start's."""
     sig, gsx, gsy, gsz, t_l, gtx, gty, gtz = spread
-    t_par, t_perp = scales[0], scales[1]
-    dx, dy, dz, _, _, _, _, _, _, noise = _seen_transition(h, rate, tau, start, mean, sig, t_par, t_perp, scales,
-                                                          normals)
-    sig_mid = max(sig + 0.5 * (gsx * dx + gsy * dy + gsz * dz), 0.0)
-    dxm, dym, dzm, vx, vy, vz, wx, wy, wz, _ = _seen_transition(h, rate, tau, start, mean, sig_mid, t_par, t_perp,
-                                                                scales, normals)
+    (dfx, dfy, dfz, vfx, vfy, vfz), (sxx, sxy, sxz, svx, svy, svz), (wx, wy, wz), noise = _seen_transition(
+        h, rate, tau, start, mean, scales[0], scales[1], scales, normals)
+    predicted = gsx * (dfx + sig * sxx) + gsy * (dfy + sig * sxy) + gsz * (dfz + sig * sxz)
+    sig_mid = max(sig + 0.5 * predicted, 0.0)
     # the change of sigma and T_L across the piece, estimated before the deviates (a rule that read them would select
     # them): the drag's mean displacement along each gradient, and the memory of w and twice the noise's rms across
-    ux, uy, uz, ax, ay, az = mean
-    vx0, vy0, vz0, qx, qy, qz = start
-    lag = -tau * math.expm1(-h * rate)
-    fx, fy, fz = ux + ax * tau, uy + ay * tau, uz + az * tau
-    mean_x, mean_y, mean_z = fx * h + (vx0 - fx) * lag, fy * h + (vy0 - fy) * lag, fz * h + (vz0 - fz) * lag
-    spread_x = sig * (math.sqrt(qx * qx + qy * qy + qz * qz) * min(h, t_perp) + 2.0 * noise)
+    qx, qy, qz = start[3], start[4], start[5]
+    spread_x = sig * (math.sqrt(qx * qx + qy * qy + qz * qz) * min(h, scales[1]) + 2.0 * noise)
     grad_s = math.sqrt(gsx * gsx + gsy * gsy + gsz * gsz)
     grad_t = math.sqrt(gtx * gtx + gty * gty + gtz * gtz)
-    change = max((abs(gsx * mean_x + gsy * mean_y + gsz * mean_z) + grad_s * spread_x) / sig,
-                 (abs(gtx * mean_x + gty * mean_y + gtz * mean_z) + grad_t * spread_x) / t_l)
-    return dxm, dym, dzm, vx, vy, vz, wx, wy, wz, sig_mid, change
+    change = max((abs(gsx * dfx + gsy * dfy + gsz * dfz) + grad_s * spread_x) / sig,
+                 (abs(gtx * dfx + gty * dfy + gtz * dfz) + grad_t * spread_x) / t_l)
+    return (dfx + sig_mid * sxx, dfy + sig_mid * sxy, dfz + sig_mid * sxz,
+            vfx + sig_mid * svx, vfy + sig_mid * svy, vfz + sig_mid * svz, wx, wy, wz, sig_mid, change)
 
 
 @kernel(inline="always")
@@ -909,7 +909,8 @@ def advance_range(start, stop, parcels, mesh, gas, physics, dt, seed, step, firs
                 spread = (sig, dsig_dr * cx, dsig_dr * cy, dsig_dz, t_l, dtl_dr * cx, dtl_dr * cy, dtl_dz)
                 start_seen, mean = (vx, vy, vz, qx, qy, qz), (ugx, ugy, ugz, ax, ay, az)
                 state, normals = _nine_normals(state)
-                if (abs(dsig_dr) + abs(dsig_dz)) * t_l + (abs(dtl_dr) + abs(dtl_dz)) * sig > INHOMOGENEOUS:
+                if ((abs(dsig_dr) + abs(dsig_dz)) * t_l + (abs(dtl_dr) + abs(dtl_dz)) * sig > INHOMOGENEOUS
+                        and sig >= LAMINAR_INTENSITY * math.sqrt(ugr * ugr + ugz * ugz)):
                     h = min(h, TRACER_FRACTION * (t_l + tau))
                 dxe, dye, dze, nvx, nvy, nvz, nqx, nqy, nqz, sig_used, change = _langevin_path(
                     h, rate, tau, start_seen, mean, spread, seen_scales, normals)

@@ -14,7 +14,8 @@ asserts on speed. Sections (each skipped with its reason when a piece is missing
    without collisions or statistics, ``move_drag`` (drag + gravity + walls), ``move_eddy`` (+ eddy dispersion),
    ``move_eddy_psic`` (+ eddy + PSIC) and ``move_langevin`` (+ Langevin dispersion); the marginal rates between
    two move figures, ``dispersion`` (eddy), ``dispersion_langevin``, ``psic_accumulation`` (with eddy) and
-   ``psic_statistics_langevin`` (what PSIC and the statistics add to the full step's move).
+   ``psic_statistics_langevin`` (what PSIC and the statistics add to the full step's move);
+   ``langevin_pieces_per_parcel_step`` the full step's pieces per parcel-step at the headline size, 1 thread.
 2. **2 threads** — ``full_step_2threads`` and ``speedup_2threads``: medians of PAIRS interleaved (1-thread,
    2-thread) full-step measurements at the headline size (1e6, or the largest), so that a slow spell of a shared
    machine falls on both members of a pair; ``speedup_2threads_spread`` the pairs' [min, max] ratio.
@@ -294,6 +295,7 @@ def run(sizes, threads_list=(1, 2), *, quick: bool = False, sparta: bool = True,
     results["headline_parcels"] = headline
     results["full_step_1thread"] = _rate(table, headline, 1, "full_step")
     results["full_step_1thread_cpu"] = _rate(table, headline, 1, "full_step_cpu")
+    results["langevin_pieces_per_parcel_step"] = _rate(table, headline, 1, "langevin_substeps_per_parcel")
     print(f"2 threads: interleaved (1-thread, 2-thread) pairs of full steps at {headline:.0e} parcels", flush=True)
     pairs = results["thread_pairs"] = thread_pairs_section(headline, threads_list, quick)
     for key, figure in (("full_step_2threads", "full_step_threaded"), ("speedup_2threads", "speedup"),

@@ -17,8 +17,8 @@ import pytest
 from tests.conftest import hang_guard
 
 BENCH = Path(__file__).resolve().parents[2] / "bench"
-REQUIRED_KEYS = ("full_step_1thread", "full_step_1thread_cpu", "full_step_2threads", "speedup_2threads",
-                 "ratio_vs_dpmfoam", "ratio_full_step_vs_dpmfoam", "ratio_vs_dpmfoam_collisions",
+REQUIRED_KEYS = ("full_step_1thread", "full_step_1thread_cpu", "langevin_pieces_per_parcel_step", "full_step_2threads",
+                 "speedup_2threads", "ratio_vs_dpmfoam", "ratio_full_step_vs_dpmfoam", "ratio_vs_dpmfoam_collisions",
                  "move_bandwidth_fraction", "cost_ratio_1e7_vs_1e5", "bytes_per_parcel", "box_1e5_1thread",
                  "box_1e6_1thread", "box_ratio_vs_sparta_1e5", "box_ratio_vs_sparta_1e6", "nproc", "cpu_model",
                  "date")
